@@ -1,0 +1,5 @@
+//! pamkit: learn how a legged object moves when a robot pushes or pulls one of its legs, then plan
+//! collision-free pushes and pulls that deliver it where a patient needs it.
+//!
+//! The data flows one way: **files -> descriptions -> compiled model -> posterior -> plan -> robot**.
+#![warn(missing_docs)]
