@@ -3,3 +3,6 @@
 //!
 //! The data flows one way: **files -> descriptions -> compiled model -> posterior -> plan -> robot**.
 #![warn(missing_docs)]
+
+pub mod describe;
+pub mod geometry;
