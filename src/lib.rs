@@ -4,5 +4,6 @@
 //! The data flows one way: **files -> descriptions -> compiled model -> posterior -> plan -> robot**.
 #![warn(missing_docs)]
 
+pub mod data;
 pub mod describe;
 pub mod geometry;
