@@ -18,6 +18,7 @@ mod object;
 mod prior;
 mod robot;
 mod scene;
+mod summary;
 pub mod urdf;
 mod yaml;
 
@@ -32,6 +33,7 @@ pub use robot::{
     Tracker,
 };
 pub use scene::{BoxShape, Goal, Obstacle, Room, SceneDesc, SceneFile, Start, Tolerance};
+pub use summary::{summarize, summarize_object, summarize_robot, summarize_scene};
 pub use urdf::{ImportOptions, UrdfError, UrdfObject};
 
 /// Any description file, recognised from its content.

@@ -18,6 +18,10 @@ pub fn parse<T: DeserializeOwned>(file: &Path, text: &str) -> Result<T> {
             None => (locate(text, &key), None),
         };
         let mut message = strip_location(&inner.to_string());
+        // serde_yaml repeats the path at the front of its message; the location already names it
+        if let Some(rest) = message.strip_prefix(&format!("{key}: ")) {
+            message = rest.to_string();
+        }
         if message.contains("invalid type: unit value") || message.contains("found unit") {
             message.push_str(" (the key has no value: write one after the colon)");
         }
