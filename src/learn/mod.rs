@@ -1,0 +1,4 @@
+//! Learning: Bayesian regression of an object's dynamic parameters from trial logs, with convergence
+//! diagnostics and posterior summaries.
+
+pub mod diagnostics;
