@@ -2,3 +2,4 @@
 //! diagnostics and posterior summaries.
 
 pub mod diagnostics;
+pub mod nuts;

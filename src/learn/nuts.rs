@@ -1,0 +1,683 @@
+//! The No-U-Turn Sampler: Stan's multinomial NUTS with the generalised no-U-turn criterion
+//! (including the checks across merged subtrees), a diagonal mass matrix and Stan's windowed
+//! warm-up (dual-averaging step size, mass matrix from the variance of each window's draws).
+//!
+//! The sampler sees only a [`LogDensity`]: an unnormalised log density over `R^n` that writes its
+//! gradient into a caller's buffer. Adaptation state ([`Adaptation`]) can be handed to a later run so
+//! that re-learning with new data starts from the previous step size and mass matrix.
+
+use rand::{Rng, SeedableRng};
+use rand_distr::StandardNormal;
+
+/// An unnormalised log density over `R^dim` with its gradient.
+pub trait LogDensity {
+    /// Number of coordinates.
+    fn dim(&self) -> usize;
+    /// The log density at `x`; writes the gradient into `grad` (length `dim`). A non-finite value
+    /// means "outside the support" and is treated as a divergence by the sampler.
+    fn logp(&mut self, x: &[f64], grad: &mut [f64]) -> f64;
+}
+
+/// Settings of one NUTS run (per chain).
+#[derive(Debug, Clone, PartialEq)]
+pub struct NutsSettings {
+    /// Warm-up (tuning) iterations; default 1000.
+    pub tune: usize,
+    /// Kept draws; default 1000.
+    pub draws: usize,
+    /// Maximum tree depth (at most `2^max_depth - 1` leapfrog steps); default 10.
+    pub max_depth: u32,
+    /// Target mean acceptance statistic of the step-size adaptation; default 0.8.
+    pub target_accept: f64,
+    /// An energy error above this is a divergence; default 1000.
+    pub max_energy_error: f64,
+    /// Initial points are drawn uniformly in `(-init_radius, init_radius)^dim`; default 2 (as Stan).
+    pub init_radius: f64,
+    /// Random seed; chain `c` uses a stream derived from `(seed, c)`.
+    pub seed: u64,
+}
+
+impl Default for NutsSettings {
+    fn default() -> Self {
+        Self {
+            tune: 1000,
+            draws: 1000,
+            max_depth: 10,
+            target_accept: 0.8,
+            max_energy_error: 1000.0,
+            init_radius: 2.0,
+            seed: 0,
+        }
+    }
+}
+
+/// Step size and diagonal inverse mass matrix, the state of adaptation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Adaptation {
+    /// Leapfrog step size.
+    pub step_size: f64,
+    /// Diagonal of the inverse mass matrix (posterior variance estimates).
+    pub inv_mass: Vec<f64>,
+}
+
+/// What one chain produced.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ChainDraws {
+    /// Number of coordinates.
+    pub dim: usize,
+    /// Kept draws, row-major: draw `i` is `positions[i * dim..(i + 1) * dim]` (unconstrained space).
+    pub positions: Vec<f64>,
+    /// Log density of each kept draw.
+    pub lp: Vec<f64>,
+    /// Whether each kept draw's trajectory diverged.
+    pub diverging: Vec<bool>,
+    /// Tree depth of each kept draw.
+    pub depth: Vec<u32>,
+    /// Mean acceptance statistic of each kept draw.
+    pub accept: Vec<f64>,
+    /// Divergences during warm-up.
+    pub tune_divergences: usize,
+    /// Gradient evaluations, warm-up included.
+    pub gradient_evals: u64,
+    /// Adaptation at the end of warm-up.
+    pub adaptation: Adaptation,
+}
+
+/// Why a chain could not run.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum NutsError {
+    /// No initial point with a finite log density and gradient was found.
+    #[error("no initial point with a finite log density was found in {tries} tries")]
+    NoInitialPoint {
+        /// Points tried.
+        tries: usize,
+    },
+    /// The settings are unusable.
+    #[error("invalid NUTS setting `{name}`: {reason}")]
+    Settings {
+        /// The setting.
+        name: &'static str,
+        /// Why.
+        reason: String,
+    },
+}
+
+struct State {
+    q: Vec<f64>,
+    p: Vec<f64>,
+    grad: Vec<f64>,
+    lp: f64,
+}
+
+struct Sampler<'a, D: LogDensity> {
+    density: &'a mut D,
+    inv_mass: Vec<f64>,
+    eps: f64,
+    max_energy_error: f64,
+    n_grad: u64,
+    rng: rand::rngs::StdRng,
+}
+
+/// Summary of one subtree: its end points' sharp momenta and momenta, summed momentum, weight and proposal.
+struct Tree {
+    p_sharp_beg: Vec<f64>,
+    p_sharp_end: Vec<f64>,
+    p_beg: Vec<f64>,
+    p_end: Vec<f64>,
+    rho: Vec<f64>,
+    log_weight: f64,
+    proposal: (Vec<f64>, Vec<f64>, f64),
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+fn log_add(a: f64, b: f64) -> f64 {
+    if a == f64::NEG_INFINITY {
+        return b;
+    }
+    if b == f64::NEG_INFINITY {
+        return a;
+    }
+    let m = a.max(b);
+    m + ((a - m).exp() + (b - m).exp()).ln()
+}
+
+fn no_u_turn(p_sharp_minus: &[f64], p_sharp_plus: &[f64], rho: &[f64]) -> bool {
+    dot(p_sharp_plus, rho) > 0.0 && dot(p_sharp_minus, rho) > 0.0
+}
+
+impl<D: LogDensity> Sampler<'_, D> {
+    fn hamiltonian(&self, s: &State) -> f64 {
+        let kinetic: f64 = s.p.iter().zip(&self.inv_mass).map(|(p, m)| 0.5 * m * p * p).sum();
+        let h = -s.lp + kinetic;
+        if h.is_nan() {
+            f64::INFINITY
+        } else {
+            h
+        }
+    }
+
+    fn eval(&mut self, s: &mut State) {
+        self.n_grad += 1;
+        s.lp = self.density.logp(&s.q, &mut s.grad);
+        if !s.grad.iter().all(|g| g.is_finite()) {
+            s.lp = f64::NEG_INFINITY;
+        }
+    }
+
+    fn leapfrog(&mut self, s: &mut State, eps: f64) {
+        for (p, g) in s.p.iter_mut().zip(&s.grad) {
+            *p += 0.5 * eps * g;
+        }
+        for ((q, p), m) in s.q.iter_mut().zip(&s.p).zip(&self.inv_mass) {
+            *q += eps * m * p;
+        }
+        self.eval(s);
+        if s.lp.is_finite() {
+            for (p, g) in s.p.iter_mut().zip(&s.grad) {
+                *p += 0.5 * eps * g;
+            }
+        }
+    }
+
+    fn sharp(&self, p: &[f64]) -> Vec<f64> {
+        p.iter().zip(&self.inv_mass).map(|(p, m)| p * m).collect()
+    }
+
+    /// Build a subtree of `depth` from `s` in direction `dir`; `None` on divergence or U-turn.
+    fn build(&mut self, s: &mut State, depth: u32, dir: f64, h0: f64, stats: &mut (f64, u64, bool)) -> Option<Tree> {
+        if depth == 0 {
+            self.leapfrog(s, dir * self.eps);
+            stats.1 += 1;
+            let h = self.hamiltonian(s);
+            if !s.lp.is_finite() || h - h0 > self.max_energy_error {
+                stats.2 = true;
+                return None;
+            }
+            stats.0 += if h0 - h > 0.0 { 1.0 } else { (h0 - h).exp() };
+            let ps = self.sharp(&s.p);
+            return Some(Tree {
+                p_sharp_beg: ps.clone(),
+                p_sharp_end: ps,
+                p_beg: s.p.clone(),
+                p_end: s.p.clone(),
+                rho: s.p.clone(),
+                log_weight: h0 - h,
+                proposal: (s.q.clone(), s.grad.clone(), s.lp),
+            });
+        }
+        let left = self.build(s, depth - 1, dir, h0, stats)?;
+        let right = self.build(s, depth - 1, dir, h0, stats)?;
+        let log_weight = log_add(left.log_weight, right.log_weight);
+        let accept_right = (right.log_weight - log_weight).exp();
+        let proposal = if self.rng.random::<f64>() < accept_right {
+            right.proposal
+        } else {
+            left.proposal
+        };
+        let rho: Vec<f64> = left.rho.iter().zip(&right.rho).map(|(a, b)| a + b).collect();
+        let mut persist = no_u_turn(&left.p_sharp_beg, &right.p_sharp_end, &rho);
+        let ext: Vec<f64> = left.rho.iter().zip(&right.p_beg).map(|(a, b)| a + b).collect();
+        persist &= no_u_turn(&left.p_sharp_beg, &right.p_sharp_beg, &ext);
+        let ext: Vec<f64> = right.rho.iter().zip(&left.p_end).map(|(a, b)| a + b).collect();
+        persist &= no_u_turn(&left.p_sharp_end, &right.p_sharp_end, &ext);
+        if !persist {
+            return None;
+        }
+        Some(Tree {
+            p_sharp_beg: left.p_sharp_beg,
+            p_sharp_end: right.p_sharp_end,
+            p_beg: left.p_beg,
+            p_end: right.p_end,
+            rho,
+            log_weight,
+            proposal,
+        })
+    }
+
+    /// One NUTS transition from `(q, grad, lp)`; returns (new point, depth, accept stat, diverged).
+    fn transition(&mut self, cur: &mut State, max_depth: u32) -> (u32, f64, bool) {
+        for (p, m) in cur.p.iter_mut().zip(&self.inv_mass) {
+            let z: f64 = self.rng.sample(StandardNormal);
+            *p = z / m.sqrt();
+        }
+        let h0 = self.hamiltonian(cur);
+        let mut fwd = State {
+            q: cur.q.clone(),
+            p: cur.p.clone(),
+            grad: cur.grad.clone(),
+            lp: cur.lp,
+        };
+        let mut bck = State {
+            q: cur.q.clone(),
+            p: cur.p.clone(),
+            grad: cur.grad.clone(),
+            lp: cur.lp,
+        };
+        let p_sharp0 = self.sharp(&cur.p);
+        let (mut ps_bck, mut ps_fwd) = (p_sharp0.clone(), p_sharp0);
+        let (mut p_bck, mut p_fwd) = (cur.p.clone(), cur.p.clone());
+        let mut rho = cur.p.clone();
+        let mut log_weight = 0.0;
+        let mut proposal = (cur.q.clone(), cur.grad.clone(), cur.lp);
+        let mut stats = (0.0, 0u64, false);
+        let mut depth = 0;
+        while depth < max_depth {
+            let forward = self.rng.random::<bool>();
+            let (tree, rho_old) = if forward {
+                (self.build(&mut fwd, depth, 1.0, h0, &mut stats), rho.clone())
+            } else {
+                (self.build(&mut bck, depth, -1.0, h0, &mut stats), rho.clone())
+            };
+            let Some(tree) = tree else { break };
+            depth += 1;
+            if tree.log_weight > log_weight || self.rng.random::<f64>() < (tree.log_weight - log_weight).exp() {
+                proposal = tree.proposal.clone();
+            }
+            log_weight = log_add(log_weight, tree.log_weight);
+            rho = rho_old.iter().zip(&tree.rho).map(|(a, b)| a + b).collect();
+            // the merged tree's ends, and the extra checks across the join
+            let persist = if forward {
+                let ok = no_u_turn(&ps_bck, &tree.p_sharp_end, &rho)
+                    && no_u_turn(&ps_bck, &tree.p_sharp_beg, &add(&rho_old, &tree.p_beg))
+                    && no_u_turn(&ps_fwd, &tree.p_sharp_end, &add(&tree.rho, &p_fwd));
+                ps_fwd = tree.p_sharp_end;
+                p_fwd = tree.p_end;
+                ok
+            } else {
+                // the new subtree lies before the old tree: its `beg` is the far (backward) end
+                let ok = no_u_turn(&tree.p_sharp_end, &ps_fwd, &rho)
+                    && no_u_turn(&tree.p_sharp_beg, &ps_fwd, &add(&rho_old, &tree.p_beg))
+                    && no_u_turn(&tree.p_sharp_end, &ps_bck, &add(&tree.rho, &p_bck));
+                ps_bck = tree.p_sharp_end;
+                p_bck = tree.p_end;
+                ok
+            };
+            if !persist {
+                break;
+            }
+        }
+        cur.q.copy_from_slice(&proposal.0);
+        cur.grad.copy_from_slice(&proposal.1);
+        cur.lp = proposal.2;
+        let accept = if stats.1 > 0 { stats.0 / stats.1 as f64 } else { 0.0 };
+        (depth, accept, stats.2)
+    }
+
+    /// Stan's heuristic: double or halve the step size until one leapfrog step's acceptance crosses 0.8.
+    fn init_step_size(&mut self, cur: &State) {
+        let mut s = State {
+            q: cur.q.clone(),
+            p: vec![0.0; cur.q.len()],
+            grad: cur.grad.clone(),
+            lp: cur.lp,
+        };
+        let mut direction = 0.0;
+        for _ in 0..100 {
+            s.q.copy_from_slice(&cur.q);
+            s.grad.copy_from_slice(&cur.grad);
+            s.lp = cur.lp;
+            for (p, m) in s.p.iter_mut().zip(&self.inv_mass) {
+                let z: f64 = self.rng.sample(StandardNormal);
+                *p = z / m.sqrt();
+            }
+            let h0 = self.hamiltonian(&s);
+            self.leapfrog(&mut s, self.eps);
+            let delta = h0 - self.hamiltonian(&s);
+            let dir = if delta > 0.8f64.ln() { 1.0 } else { -1.0 };
+            if direction == 0.0 {
+                direction = dir;
+            }
+            if dir != direction {
+                break;
+            }
+            self.eps = if direction > 0.0 {
+                2.0 * self.eps
+            } else {
+                0.5 * self.eps
+            };
+            if !(1e-10..=1e7).contains(&self.eps) {
+                self.eps = self.eps.clamp(1e-10, 1e7);
+                break;
+            }
+        }
+    }
+}
+
+fn add(a: &[f64], b: &[f64]) -> Vec<f64> {
+    a.iter().zip(b).map(|(x, y)| x + y).collect()
+}
+
+/// Stan's warm-up windows for `tune` iterations: (initial fast buffer, first slow window, final fast buffer).
+fn windows(tune: usize) -> (usize, usize, usize) {
+    let (init, base, term) = (75, 25, 50);
+    if tune < 20 {
+        (tune, 0, 0)
+    } else if init + base + term > tune {
+        let i = (0.15 * tune as f64) as usize;
+        let t = (0.1 * tune as f64) as usize;
+        (i, tune - i - t, t)
+    } else {
+        (init, base, term)
+    }
+}
+
+struct DualAverage {
+    mu: f64,
+    s_bar: f64,
+    x_bar: f64,
+    counter: f64,
+    target: f64,
+}
+
+impl DualAverage {
+    fn new(eps: f64, target: f64) -> Self {
+        Self {
+            mu: (10.0 * eps).ln(),
+            s_bar: 0.0,
+            x_bar: 0.0,
+            counter: 0.0,
+            target,
+        }
+    }
+    fn update(&mut self, accept: f64) -> f64 {
+        let (gamma, t0, kappa) = (0.05, 10.0, 0.75);
+        self.counter += 1.0;
+        let accept = accept.clamp(0.0, 1.0);
+        let eta = 1.0 / (self.counter + t0);
+        self.s_bar = (1.0 - eta) * self.s_bar + eta * (self.target - accept);
+        let x = self.mu - self.s_bar * self.counter.sqrt() / gamma;
+        let x_eta = self.counter.powf(-kappa);
+        self.x_bar = (1.0 - x_eta) * self.x_bar + x_eta * x;
+        x.exp()
+    }
+    fn final_step(&self) -> f64 {
+        self.x_bar.exp()
+    }
+}
+
+/// Run one chain: warm-up, then `settings.draws` kept draws. `warm` starts adaptation from an earlier
+/// run's step size and mass matrix; `init` overrides the random initial point.
+pub fn sample_chain<D: LogDensity>(
+    density: &mut D,
+    settings: &NutsSettings,
+    chain: usize,
+    init: Option<&[f64]>,
+    warm: Option<&Adaptation>,
+) -> Result<ChainDraws, NutsError> {
+    validate(settings)?;
+    let dim = density.dim();
+    let seed = settings
+        .seed
+        .wrapping_mul(0x9E37_79B9_7F4A_7C15)
+        .wrapping_add(chain as u64 * 0xD1B5_4A32_D192_ED03 + 1);
+    let mut sampler = Sampler {
+        density,
+        inv_mass: warm.map(|w| w.inv_mass.clone()).unwrap_or_else(|| vec![1.0; dim]),
+        eps: warm.map(|w| w.step_size).unwrap_or(1.0),
+        max_energy_error: settings.max_energy_error,
+        n_grad: 0,
+        rng: rand::rngs::StdRng::seed_from_u64(seed),
+    };
+    let mut cur = State {
+        q: vec![0.0; dim],
+        p: vec![0.0; dim],
+        grad: vec![0.0; dim],
+        lp: f64::NEG_INFINITY,
+    };
+    let tries = 100;
+    let mut found = false;
+    for t in 0..tries {
+        match (init, t) {
+            (Some(x), 0) if x.len() == dim => cur.q.copy_from_slice(x),
+            _ => {
+                for q in cur.q.iter_mut() {
+                    *q = sampler.rng.random_range(-settings.init_radius..=settings.init_radius);
+                }
+            }
+        }
+        sampler.eval(&mut cur);
+        if cur.lp.is_finite() {
+            found = true;
+            break;
+        }
+    }
+    if !found {
+        return Err(NutsError::NoInitialPoint { tries });
+    }
+    if warm.is_none() {
+        sampler.init_step_size(&cur);
+    }
+    let (init_buf, first_window, term_buf) = windows(settings.tune);
+    let mut da = DualAverage::new(sampler.eps, settings.target_accept);
+    let mut window_end = init_buf + first_window;
+    let mut window_len = first_window;
+    let (mut w_n, mut w_mean, mut w_m2) = (0usize, vec![0.0; dim], vec![0.0; dim]);
+    let mut tune_divergences = 0;
+    for it in 0..settings.tune {
+        let (_, accept, div) = sampler.transition(&mut cur, settings.max_depth);
+        tune_divergences += div as usize;
+        sampler.eps = da.update(accept);
+        let in_slow = it >= init_buf && it < settings.tune - term_buf && first_window > 0;
+        if in_slow {
+            w_n += 1;
+            for k in 0..dim {
+                let d = cur.q[k] - w_mean[k];
+                w_mean[k] += d / w_n as f64;
+                w_m2[k] += d * (cur.q[k] - w_mean[k]);
+            }
+            if it + 1 == window_end {
+                let n = w_n as f64;
+                for k in 0..dim {
+                    let var = w_m2[k] / (n - 1.0).max(1.0);
+                    sampler.inv_mass[k] = (n / (n + 5.0)) * var + 1e-3 * (5.0 / (n + 5.0));
+                }
+                (w_n, w_mean, w_m2) = (0, vec![0.0; dim], vec![0.0; dim]);
+                sampler.init_step_size(&cur);
+                da = DualAverage::new(sampler.eps, settings.target_accept);
+                window_len *= 2;
+                let next_end = window_end + window_len;
+                // the last slow window stretches to the final fast buffer
+                window_end = if next_end + 2 * window_len > settings.tune - term_buf {
+                    settings.tune - term_buf
+                } else {
+                    next_end
+                };
+            }
+        }
+    }
+    if settings.tune > 0 {
+        sampler.eps = da.final_step();
+    }
+    let mut out = ChainDraws {
+        dim,
+        positions: Vec::with_capacity(settings.draws * dim),
+        lp: Vec::with_capacity(settings.draws),
+        diverging: Vec::with_capacity(settings.draws),
+        depth: Vec::with_capacity(settings.draws),
+        accept: Vec::with_capacity(settings.draws),
+        tune_divergences,
+        gradient_evals: 0,
+        adaptation: Adaptation {
+            step_size: sampler.eps,
+            inv_mass: sampler.inv_mass.clone(),
+        },
+    };
+    for _ in 0..settings.draws {
+        let (depth, accept, div) = sampler.transition(&mut cur, settings.max_depth);
+        out.positions.extend_from_slice(&cur.q);
+        out.lp.push(cur.lp);
+        out.diverging.push(div);
+        out.depth.push(depth);
+        out.accept.push(accept);
+    }
+    out.gradient_evals = sampler.n_grad;
+    Ok(out)
+}
+
+/// Run `chains` chains in parallel threads, each on its own clone of `density`.
+pub fn sample_chains<D: LogDensity + Clone + Send>(
+    density: &D,
+    settings: &NutsSettings,
+    chains: usize,
+    warm: Option<&Adaptation>,
+) -> Result<Vec<ChainDraws>, NutsError> {
+    validate(settings)?;
+    std::thread::scope(|scope| {
+        let handles: Vec<_> = (0..chains)
+            .map(|c| {
+                let mut d = density.clone();
+                scope.spawn(move || sample_chain(&mut d, settings, c, None, warm))
+            })
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| {
+                h.join().unwrap_or(Err(NutsError::Settings {
+                    name: "chains",
+                    reason: "a chain thread panicked".into(),
+                }))
+            })
+            .collect()
+    })
+}
+
+fn validate(s: &NutsSettings) -> Result<(), NutsError> {
+    let bad = |name, reason: &str| {
+        Err(NutsError::Settings {
+            name,
+            reason: reason.to_string(),
+        })
+    };
+    if !(s.target_accept > 0.0 && s.target_accept < 1.0) {
+        return bad("target_accept", "must lie strictly between 0 and 1");
+    }
+    if s.max_depth == 0 || s.max_depth > 20 {
+        return bad("max_depth", "must be between 1 and 20");
+    }
+    if !(s.max_energy_error > 0.0) {
+        return bad("max_energy_error", "must be positive");
+    }
+    if !(s.init_radius > 0.0 && s.init_radius.is_finite()) {
+        return bad("init_radius", "must be positive and finite");
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::learn::diagnostics::{ess_bulk, rhat};
+
+    /// An anisotropic Gaussian with means `mu` and sds `sd`.
+    #[derive(Clone)]
+    struct Gauss {
+        mu: Vec<f64>,
+        sd: Vec<f64>,
+    }
+
+    impl LogDensity for Gauss {
+        fn dim(&self) -> usize {
+            self.mu.len()
+        }
+        fn logp(&mut self, x: &[f64], grad: &mut [f64]) -> f64 {
+            let mut lp = 0.0;
+            for k in 0..x.len() {
+                let z = (x[k] - self.mu[k]) / self.sd[k];
+                lp -= 0.5 * z * z;
+                grad[k] = -z / self.sd[k];
+            }
+            lp
+        }
+    }
+
+    #[test]
+    fn recovers_gaussian_moments_within_mcse() {
+        let g = Gauss {
+            mu: vec![1.0, -3.0, 10.0, 0.0],
+            sd: vec![0.01, 1.0, 5.0, 100.0],
+        };
+        let settings = NutsSettings {
+            tune: 1000,
+            draws: 1000,
+            seed: 7,
+            ..Default::default()
+        };
+        let chains = sample_chains(&g, &settings, 4, None).unwrap();
+        for k in 0..4 {
+            let per_chain: Vec<Vec<f64>> = chains
+                .iter()
+                .map(|c| c.positions.iter().skip(k).step_by(4).copied().collect())
+                .collect();
+            let refs: Vec<&[f64]> = per_chain.iter().map(|c| c.as_slice()).collect();
+            let all: Vec<f64> = per_chain.concat();
+            let mean = all.iter().sum::<f64>() / all.len() as f64;
+            let var = all.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (all.len() - 1) as f64;
+            let ess = ess_bulk(&refs);
+            assert!(rhat(&refs) < 1.01, "rhat {}", rhat(&refs));
+            assert!(ess > 1000.0, "ess {ess}");
+            // 4.5 Monte Carlo standard errors: a false alarm about once in 150,000 checks
+            let mcse = g.sd[k] / ess.sqrt();
+            assert!(
+                (mean - g.mu[k]).abs() < 4.5 * mcse,
+                "dim {k}: mean {mean} vs {} (mcse {mcse})",
+                g.mu[k]
+            );
+            // the variance of a normal sample has sd ~ var * sqrt(2 / ess)
+            let rel = (var / (g.sd[k] * g.sd[k]) - 1.0).abs();
+            assert!(rel < 4.5 * (2.0 / ess).sqrt(), "dim {k}: var ratio off by {rel}");
+        }
+        let divergences: usize = chains.iter().map(|c| c.diverging.iter().filter(|&&d| d).count()).sum();
+        assert_eq!(divergences, 0);
+    }
+
+    #[test]
+    fn same_seed_same_draws_and_warm_start_skips_search() {
+        let g = Gauss {
+            mu: vec![0.0, 2.0],
+            sd: vec![1.0, 3.0],
+        };
+        let s = NutsSettings {
+            tune: 200,
+            draws: 100,
+            seed: 3,
+            ..Default::default()
+        };
+        let a = sample_chains(&g, &s, 2, None).unwrap();
+        let b = sample_chains(&g, &s, 2, None).unwrap();
+        assert_eq!(a, b);
+        let warm = a[0].adaptation.clone();
+        assert!((warm.inv_mass[1] / 9.0 - 1.0).abs() < 0.5, "{warm:?}");
+        let c = sample_chains(&g, &NutsSettings { tune: 50, ..s }, 2, Some(&warm)).unwrap();
+        assert_eq!(c[0].positions.len(), 200);
+    }
+
+    #[test]
+    fn nowhere_finite_density_is_an_error() {
+        #[derive(Clone)]
+        struct Nothing;
+        impl LogDensity for Nothing {
+            fn dim(&self) -> usize {
+                2
+            }
+            fn logp(&mut self, _: &[f64], _: &mut [f64]) -> f64 {
+                f64::NEG_INFINITY
+            }
+        }
+        let r = sample_chains(&Nothing, &NutsSettings::default(), 1, None);
+        assert_eq!(r.unwrap_err(), NutsError::NoInitialPoint { tries: 100 });
+        let bad = NutsSettings {
+            target_accept: 1.5,
+            ..Default::default()
+        };
+        assert!(matches!(
+            sample_chains(&Nothing, &bad, 1, None),
+            Err(NutsError::Settings {
+                name: "target_accept",
+                ..
+            })
+        ));
+    }
+}
