@@ -470,9 +470,9 @@ pub fn sample_chain<D: LogDensity>(
             }
             if it + 1 == window_end {
                 let n = w_n as f64;
-                for k in 0..dim {
-                    let var = w_m2[k] / (n - 1.0).max(1.0);
-                    sampler.inv_mass[k] = (n / (n + 5.0)) * var + 1e-3 * (5.0 / (n + 5.0));
+                for (m, m2) in sampler.inv_mass.iter_mut().zip(&w_m2) {
+                    let var = m2 / (n - 1.0).max(1.0);
+                    *m = (n / (n + 5.0)) * var + 1e-3 * (5.0 / (n + 5.0));
                 }
                 (w_n, w_mean, w_m2) = (0, vec![0.0; dim], vec![0.0; dim]);
                 sampler.init_step_size(&cur);
@@ -557,7 +557,7 @@ fn validate(s: &NutsSettings) -> Result<(), NutsError> {
     if s.max_depth == 0 || s.max_depth > 20 {
         return bad("max_depth", "must be between 1 and 20");
     }
-    if !(s.max_energy_error > 0.0) {
+    if s.max_energy_error.is_nan() || s.max_energy_error <= 0.0 {
         return bad("max_energy_error", "must be positive");
     }
     if !(s.init_radius > 0.0 && s.init_radius.is_finite()) {
