@@ -3,3 +3,4 @@
 
 pub mod diagnostics;
 pub mod nuts;
+pub mod posterior;
