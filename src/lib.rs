@@ -8,3 +8,4 @@ pub mod data;
 pub mod describe;
 pub mod geometry;
 pub mod learn;
+pub mod plan;
