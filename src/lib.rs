@@ -9,3 +9,4 @@ pub mod describe;
 pub mod geometry;
 pub mod learn;
 pub mod plan;
+pub mod plot;

@@ -32,7 +32,10 @@ fn cluttered_doorway_is_the_only_way() {
     let (s, g) = (scene.file.object.start, scene.file.goal.pose);
     let path = ws.shortest_path([s[0], s[1]], [g[0], g[1]]).unwrap();
     // the path crosses the partition line y = 3 between x = 2.0 and 3.0 (the 1.0 m doorway)
-    let crossing = path.windows(2).find(|w| (w[0][1] - 3.0) * (w[1][1] - 3.0) <= 0.0).unwrap();
+    let crossing = path
+        .windows(2)
+        .find(|w| (w[0][1] - 3.0) * (w[1][1] - 3.0) <= 0.0)
+        .unwrap();
     let t = (3.0 - crossing[0][1]) / (crossing[1][1] - crossing[0][1]);
     let x = crossing[0][0] + t * (crossing[1][0] - crossing[0][0]);
     assert!((2.0..=3.0).contains(&x), "crosses at x = {x}");
