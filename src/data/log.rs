@@ -1,4 +1,17 @@
 //! The trial-log CSV: one row per sample with the columns of `FORMATS.md`, grouped by `trial`.
+//!
+//! Reading accepts `\n` or `\r\n` line ends, a UTF-8 byte-order mark, blank lines, spaces around fields
+//! and columns beyond [`COLUMNS`] (ignored, in any position). It rejects, naming the file, line and
+//! column: an empty file, a header without rows, missing or repeated columns, rows with the wrong number
+//! of fields, values that are not numbers or not finite, a `trial` that is not a non-negative integer,
+//! time not strictly increasing within a trial and a trial whose rows are not contiguous.
+//!
+//! Writing is atomic (temporary file, fsync, rename) and exact (shortest round-trip floats).
+
+use std::io::{BufWriter, Read, Write};
+use std::path::Path;
+
+use super::error::{LogError, Result};
 
 /// The columns of a trial log, in order.
 pub const COLUMNS: [&str; 15] = [
@@ -53,4 +66,428 @@ impl TrialLog {
     pub fn rows(&self) -> usize {
         self.trials.iter().map(|t| t.rows.len()).sum()
     }
+}
+
+impl Trial {
+    /// Number of rows.
+    pub fn len(&self) -> usize {
+        self.rows.len()
+    }
+
+    /// Whether the trial has no rows.
+    pub fn is_empty(&self) -> bool {
+        self.rows.is_empty()
+    }
+
+    /// Time from the first row to the last (s); 0 for fewer than two rows.
+    pub fn duration(&self) -> f64 {
+        match (self.rows.first(), self.rows.last()) {
+            (Some(a), Some(b)) => b.time - a.time,
+            _ => 0.0,
+        }
+    }
+
+    /// The time steps `t[i+1] - t[i]` (one fewer than the rows).
+    pub fn dts(&self) -> Vec<f64> {
+        self.rows.windows(2).map(|w| w[1].time - w[0].time).collect()
+    }
+
+    /// The median time step (s), `None` for fewer than two rows. For an even number of steps, the mean
+    /// of the two middle ones (as `numpy.median`).
+    pub fn median_dt(&self) -> Option<f64> {
+        let mut d = self.dts();
+        if d.is_empty() {
+            return None;
+        }
+        d.sort_by(f64::total_cmp);
+        let n = d.len();
+        Some(if n % 2 == 1 { d[n / 2] } else { 0.5 * (d[n / 2 - 1] + d[n / 2]) })
+    }
+}
+
+impl TrialLog {
+    /// Read a trial log from a CSV file. Errors name the file, the line and the column.
+    pub fn read(path: impl AsRef<Path>) -> Result<Self> {
+        let path = path.as_ref();
+        let bytes = std::fs::read(path).map_err(|source| LogError::Io {
+            file: path.to_path_buf(),
+            action: "cannot read the file",
+            source,
+        })?;
+        parse(&bytes, path)
+    }
+
+    /// Read a trial log from any reader; `source` names it in errors.
+    pub fn from_reader<R: Read>(mut reader: R, source: impl AsRef<Path>) -> Result<Self> {
+        let source = source.as_ref();
+        let mut bytes = Vec::new();
+        reader.read_to_end(&mut bytes).map_err(|e| LogError::Io {
+            file: source.to_path_buf(),
+            action: "cannot read",
+            source: e,
+        })?;
+        parse(&bytes, source)
+    }
+
+    /// Parse a trial log from CSV text; `source` names it in errors (a path, or something like `<stdin>`).
+    ///
+    /// The header must hold every name of [`COLUMNS`] (in any order; further columns are ignored).
+    /// Rows with the same `trial` index must be contiguous and their `time` strictly increasing.
+    ///
+    /// ```
+    /// use pamkit::data::{TrialLog, COLUMNS};
+    ///
+    /// let text = format!(
+    ///     "{}\n0,0.0,0,0,0,0,0,0,1,2,0.5,0,0,0,-3.5\n0,0.1,0,0,0,0,0,0,1,2,0.5,0,0,0,-4\n1,7.0,0,0,0,0,0,0,1,2,0.5,0,0,0,2\n",
+    ///     COLUMNS.join(",")
+    /// );
+    /// let log = TrialLog::from_str(&text, "example.csv").unwrap();
+    /// assert_eq!(log.trials.len(), 2);
+    /// assert_eq!(log.trials[0].rows[1].force, -4.0);
+    /// assert_eq!(log.trials[1].index, 1);
+    ///
+    /// let bad = text.replace("0,0.1,", "0,-0.1,");
+    /// let err = TrialLog::from_str(&bad, "example.csv").unwrap_err();
+    /// assert_eq!(err.line(), Some(3));
+    /// assert_eq!(err.column(), Some("time"));
+    /// ```
+    pub fn from_str(text: &str, source: impl AsRef<Path>) -> Result<Self> {
+        parse(text.as_bytes(), source.as_ref())
+    }
+
+    /// Write the log as CSV, atomically: the text goes to a temporary file in the same directory, which is
+    /// flushed to disk and then renamed over `path`. On any error (including a value that cannot be
+    /// written, found midway) `path` keeps its previous content and no temporary file is left behind.
+    ///
+    /// The header is exactly [`COLUMNS`]; floats are written in Rust's shortest round-trip form, so
+    /// [`TrialLog::read`] gives back bit-identical values.
+    pub fn write(&self, path: impl AsRef<Path>) -> Result<()> {
+        let path = path.as_ref();
+        atomic_write(path, |w| self.serialize(w, path))
+    }
+
+    /// Write the log as CSV to any writer (not atomic); `name` names the destination in errors.
+    /// Validates while writing: no empty trial, no repeated trial index, finite values, increasing time.
+    pub fn write_to<W: Write>(&self, writer: W, name: impl AsRef<Path>) -> Result<()> {
+        let name = name.as_ref();
+        let mut w = BufWriter::new(writer);
+        self.serialize(&mut w, name)?;
+        w.flush().map_err(|source| LogError::Io {
+            file: name.to_path_buf(),
+            action: "cannot write",
+            source,
+        })
+    }
+
+    /// The CSV text of the log (as [`TrialLog::write`] would write it).
+    pub fn to_csv_string(&self) -> Result<String> {
+        let mut out = Vec::with_capacity(self.rows() * 200 + 200);
+        self.serialize(&mut out, Path::new("<string>"))?;
+        // Only ASCII is written.
+        Ok(String::from_utf8(out).expect("the CSV writer writes ASCII only"))
+    }
+
+    /// Add one finished trial to the log file at `path`, creating the file when it does not exist. The
+    /// whole file is rewritten atomically, so an interrupted session keeps every trial finished before the
+    /// interruption and a crash during the append leaves the previous file intact. Fails (file unchanged)
+    /// when the file holds a trial with the same index or cannot be read.
+    pub fn append_trial(path: impl AsRef<Path>, trial: &Trial) -> Result<()> {
+        let path = path.as_ref();
+        let mut log = if path.exists() { Self::read(path)? } else { Self::default() };
+        log.trials.push(trial.clone());
+        log.write(path)
+    }
+
+    /// The trial with this index.
+    pub fn trial(&self, index: usize) -> Option<&Trial> {
+        self.trials.iter().find(|t| t.index == index)
+    }
+
+    /// The trial indices in file order.
+    pub fn indices(&self) -> Vec<usize> {
+        self.trials.iter().map(|t| t.index).collect()
+    }
+
+    /// A log of the trials whose index is in `indices` (in this log's order; unknown indices are ignored).
+    pub fn select(&self, indices: &[usize]) -> TrialLog {
+        TrialLog {
+            trials: self.trials.iter().filter(|t| indices.contains(&t.index)).cloned().collect(),
+        }
+    }
+
+    /// Split into `(kept, held_out)`: the trials whose index is not in `held_out`, and those that are.
+    pub fn split(&self, held_out: &[usize]) -> (TrialLog, TrialLog) {
+        let (out, keep): (Vec<_>, Vec<_>) = self.trials.iter().cloned().partition(|t| held_out.contains(&t.index));
+        (TrialLog { trials: keep }, TrialLog { trials: out })
+    }
+
+    fn serialize<W: Write>(&self, w: &mut W, file: &Path) -> Result<()> {
+        let io = |source| LogError::Io {
+            file: file.to_path_buf(),
+            action: "cannot write",
+            source,
+        };
+        writeln!(w, "{}", COLUMNS.join(",")).map_err(io)?;
+        let mut line = 1usize;
+        let mut started: Vec<(usize, usize)> = Vec::with_capacity(self.trials.len());
+        for trial in &self.trials {
+            let first_line = line + 1;
+            if let Some(&(_, first)) = started.iter().find(|(i, _)| *i == trial.index) {
+                return Err(LogError::TrialReappears {
+                    file: file.to_path_buf(),
+                    line: first_line,
+                    trial: trial.index,
+                    first_line: first,
+                });
+            }
+            started.push((trial.index, first_line));
+            if trial.rows.is_empty() {
+                return Err(LogError::EmptyTrial {
+                    file: file.to_path_buf(),
+                    line: first_line,
+                    trial: trial.index,
+                });
+            }
+            let mut previous: Option<f64> = None;
+            for row in &trial.rows {
+                line += 1;
+                let values = row_values(row);
+                if let Some(k) = values.iter().position(|v| !v.is_finite()) {
+                    return Err(LogError::NonFiniteWrite {
+                        file: file.to_path_buf(),
+                        line,
+                        trial: trial.index,
+                        column: COLUMNS[k + 1],
+                        value: values[k],
+                    });
+                }
+                if let Some(p) = previous {
+                    if row.time <= p {
+                        return Err(LogError::TimeNotIncreasing {
+                            file: file.to_path_buf(),
+                            line,
+                            trial: trial.index,
+                            previous: p,
+                            time: row.time,
+                        });
+                    }
+                }
+                previous = Some(row.time);
+                write!(w, "{}", trial.index).map_err(io)?;
+                for v in values {
+                    write!(w, ",{v:?}").map_err(io)?;
+                }
+                w.write_all(b"\n").map_err(io)?;
+            }
+        }
+        Ok(())
+    }
+}
+
+impl std::str::FromStr for TrialLog {
+    type Err = LogError;
+
+    /// Parse CSV text; errors name the source `<string>`.
+    fn from_str(text: &str) -> Result<Self> {
+        parse(text.as_bytes(), Path::new("<string>"))
+    }
+}
+
+/// The 14 values of a row after `trial`, in [`COLUMNS`] order.
+fn row_values(row: &LogRow) -> [f64; 14] {
+    let mut v = [0.0; 14];
+    v[0] = row.time;
+    v[1..7].copy_from_slice(&row.robot);
+    v[7..13].copy_from_slice(&row.object);
+    v[13] = row.force;
+    v
+}
+
+/// Write through `fill` into a temporary file beside `path`, fsync it, rename it over `path`, then fsync the
+/// directory (best effort). The temporary file is removed on any error.
+fn atomic_write(path: &Path, fill: impl FnOnce(&mut BufWriter<&std::fs::File>) -> Result<()>) -> Result<()> {
+    let io = |action: &'static str| {
+        move |source| LogError::Io {
+            file: path.to_path_buf(),
+            action,
+            source,
+        }
+    };
+    let dir = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let tmp = tempfile::Builder::new()
+        .prefix(&format!(".{name}."))
+        .suffix(".tmp")
+        .tempfile_in(dir)
+        .map_err(io("cannot create a temporary file beside it"))?;
+    {
+        let mut w = BufWriter::with_capacity(1 << 16, tmp.as_file());
+        fill(&mut w)?;
+        w.flush().map_err(io("cannot write a temporary file"))?;
+    }
+    tmp.as_file().sync_all().map_err(io("cannot flush a temporary file to disk"))?;
+    tmp.persist(path).map_err(|e| LogError::Io {
+        file: path.to_path_buf(),
+        action: "cannot rename the temporary file over it",
+        source: e.error,
+    })?;
+    #[cfg(unix)]
+    if let Ok(d) = std::fs::File::open(dir) {
+        // Makes the rename durable; failure here cannot lose data already renamed, so it is ignored.
+        let _ = d.sync_all();
+    }
+    Ok(())
+}
+
+/// Text of a bad value for an error message: at most 40 characters.
+fn excerpt(s: &str) -> String {
+    let s = s.trim();
+    match s.char_indices().nth(40) {
+        Some((i, _)) => format!("{}...", &s[..i]),
+        None => s.to_string(),
+    }
+}
+
+fn parse(bytes: &[u8], file: &Path) -> Result<TrialLog> {
+    let file_buf = || file.to_path_buf();
+    let text = match std::str::from_utf8(bytes) {
+        Ok(t) => t,
+        Err(e) => {
+            let line = 1 + bytes[..e.valid_up_to()].iter().filter(|&&b| b == b'\n').count();
+            return Err(LogError::NotUtf8 { file: file_buf(), line });
+        }
+    };
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let mut lines = text.split('\n').enumerate().map(|(i, l)| (i + 1, l.strip_suffix('\r').unwrap_or(l)));
+
+    // Header: the first non-blank line.
+    let (header_line, header) = loop {
+        match lines.next() {
+            None => return Err(LogError::EmptyFile { file: file_buf() }),
+            Some((n, l)) if !l.trim().is_empty() => break (n, l),
+            Some(_) => {}
+        }
+    };
+    let names: Vec<&str> = header.split(',').map(str::trim).collect();
+    let mut pos = [0usize; 15];
+    let mut missing = Vec::new();
+    for (k, col) in COLUMNS.iter().enumerate() {
+        let mut found = names.iter().enumerate().filter(|(_, n)| *n == col).map(|(i, _)| i);
+        match (found.next(), found.next()) {
+            (Some(first), None) => pos[k] = first,
+            (Some(first), Some(second)) => {
+                return Err(LogError::DuplicateColumn {
+                    file: file_buf(),
+                    line: header_line,
+                    column: col.to_string(),
+                    first: first + 1,
+                    second: second + 1,
+                })
+            }
+            (None, _) => missing.push(col.to_string()),
+        }
+    }
+    if !missing.is_empty() {
+        return Err(LogError::MissingColumns {
+            file: file_buf(),
+            line: header_line,
+            missing,
+        });
+    }
+    let expected = names.len();
+
+    let mut trials: Vec<Trial> = Vec::new();
+    let mut first_lines: Vec<usize> = Vec::new();
+    let mut fields: Vec<&str> = Vec::with_capacity(expected);
+    let mut last_line = header_line;
+    for (n, l) in lines {
+        if l.trim().is_empty() {
+            continue;
+        }
+        last_line = n;
+        fields.clear();
+        fields.extend(l.split(','));
+        if fields.len() != expected {
+            return Err(LogError::FieldCount {
+                file: file_buf(),
+                line: n,
+                expected,
+                found: fields.len(),
+                column: (fields.len() < expected).then(|| names[fields.len()].to_string()),
+            });
+        }
+        let index_text = fields[pos[0]].trim();
+        let index: usize = index_text.parse().map_err(|_| LogError::NotNumeric {
+            file: file_buf(),
+            line: n,
+            column: COLUMNS[0].to_string(),
+            value: excerpt(index_text),
+            expected: "a non-negative integer",
+        })?;
+        let mut v = [0.0f64; 14];
+        for k in 0..14 {
+            let s = fields[pos[k + 1]].trim();
+            let x: f64 = s.parse().map_err(|_| LogError::NotNumeric {
+                file: file_buf(),
+                line: n,
+                column: COLUMNS[k + 1].to_string(),
+                value: excerpt(s),
+                expected: "a number",
+            })?;
+            if !x.is_finite() {
+                return Err(LogError::NonFinite {
+                    file: file_buf(),
+                    line: n,
+                    column: COLUMNS[k + 1].to_string(),
+                    value: excerpt(s),
+                });
+            }
+            v[k] = x;
+        }
+        let row = LogRow {
+            time: v[0],
+            robot: [v[1], v[2], v[3], v[4], v[5], v[6]],
+            object: [v[7], v[8], v[9], v[10], v[11], v[12]],
+            force: v[13],
+        };
+        match trials.last_mut() {
+            Some(t) if t.index == index => {
+                let previous = t.rows.last().map_or(f64::NEG_INFINITY, |r| r.time);
+                if row.time <= previous {
+                    return Err(LogError::TimeNotIncreasing {
+                        file: file_buf(),
+                        line: n,
+                        trial: index,
+                        previous,
+                        time: row.time,
+                    });
+                }
+                t.rows.push(row);
+            }
+            _ => {
+                if let Some(k) = trials.iter().position(|t| t.index == index) {
+                    return Err(LogError::TrialReappears {
+                        file: file_buf(),
+                        line: n,
+                        trial: index,
+                        first_line: first_lines[k],
+                    });
+                }
+                first_lines.push(n);
+                let mut rows = Vec::with_capacity(trials.last().map_or(64, |t| t.rows.len() + 16));
+                rows.push(row);
+                trials.push(Trial { index, rows });
+            }
+        }
+    }
+    if trials.is_empty() {
+        return Err(LogError::NoRows {
+            file: file_buf(),
+            line: last_line,
+        });
+    }
+    Ok(TrialLog { trials })
 }
