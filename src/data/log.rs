@@ -101,7 +101,11 @@ impl Trial {
         }
         d.sort_by(f64::total_cmp);
         let n = d.len();
-        Some(if n % 2 == 1 { d[n / 2] } else { 0.5 * (d[n / 2 - 1] + d[n / 2]) })
+        Some(if n % 2 == 1 {
+            d[n / 2]
+        } else {
+            0.5 * (d[n / 2 - 1] + d[n / 2])
+        })
     }
 }
 
@@ -193,7 +197,11 @@ impl TrialLog {
     /// when the file holds a trial with the same index or cannot be read.
     pub fn append_trial(path: impl AsRef<Path>, trial: &Trial) -> Result<()> {
         let path = path.as_ref();
-        let mut log = if path.exists() { Self::read(path)? } else { Self::default() };
+        let mut log = if path.exists() {
+            Self::read(path)?
+        } else {
+            Self::default()
+        };
         log.trials.push(trial.clone());
         log.write(path)
     }
@@ -211,7 +219,12 @@ impl TrialLog {
     /// A log of the trials whose index is in `indices` (in this log's order; unknown indices are ignored).
     pub fn select(&self, indices: &[usize]) -> TrialLog {
         TrialLog {
-            trials: self.trials.iter().filter(|t| indices.contains(&t.index)).cloned().collect(),
+            trials: self
+                .trials
+                .iter()
+                .filter(|t| indices.contains(&t.index))
+                .cloned()
+                .collect(),
         }
     }
 
@@ -317,7 +330,10 @@ fn atomic_write(path: &Path, fill: impl FnOnce(&mut BufWriter<&std::fs::File>) -
         Some(p) if !p.as_os_str().is_empty() => p,
         _ => Path::new("."),
     };
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
     let tmp = tempfile::Builder::new()
         .prefix(&format!(".{name}."))
         .suffix(".tmp")
@@ -328,7 +344,9 @@ fn atomic_write(path: &Path, fill: impl FnOnce(&mut BufWriter<&std::fs::File>) -
         fill(&mut w)?;
         w.flush().map_err(io("cannot write a temporary file"))?;
     }
-    tmp.as_file().sync_all().map_err(io("cannot flush a temporary file to disk"))?;
+    tmp.as_file()
+        .sync_all()
+        .map_err(io("cannot flush a temporary file to disk"))?;
     tmp.persist(path).map_err(|e| LogError::Io {
         file: path.to_path_buf(),
         action: "cannot rename the temporary file over it",
@@ -361,7 +379,10 @@ fn parse(bytes: &[u8], file: &Path) -> Result<TrialLog> {
         }
     };
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-    let mut lines = text.split('\n').enumerate().map(|(i, l)| (i + 1, l.strip_suffix('\r').unwrap_or(l)));
+    let mut lines = text
+        .split('\n')
+        .enumerate()
+        .map(|(i, l)| (i + 1, l.strip_suffix('\r').unwrap_or(l)));
 
     // Header: the first non-blank line.
     let (header_line, header) = loop {
