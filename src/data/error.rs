@@ -208,13 +208,14 @@ impl LogError {
         }
     }
 
-    /// The name of the column at fault, if one is.
+    /// The name of the column at fault, if one is (for missing columns: the first missing one).
     pub fn column(&self) -> Option<&str> {
         match self {
             Self::NotNumeric { column, .. } | Self::NonFinite { column, .. } | Self::DuplicateColumn { column, .. } => {
                 Some(column)
             }
             Self::FieldCount { column, .. } => column.as_deref(),
+            Self::MissingColumns { missing, .. } => missing.first().map(String::as_str),
             Self::NonFiniteWrite { column, .. } => Some(column),
             Self::TimeNotIncreasing { .. } => Some("time"),
             Self::TrialReappears { .. } => Some("trial"),

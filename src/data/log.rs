@@ -430,7 +430,16 @@ fn parse(bytes: &[u8], file: &Path) -> Result<TrialLog> {
         }
         last_line = n;
         fields.clear();
-        fields.extend(l.split(','));
+        // Byte scan: faster than `str::split` for short fields; commas are ASCII, so slices stay on
+        // character boundaries.
+        let mut from = 0;
+        for (i, &b) in l.as_bytes().iter().enumerate() {
+            if b == b',' {
+                fields.push(&l[from..i]);
+                from = i + 1;
+            }
+        }
+        fields.push(&l[from..]);
         if fields.len() != expected {
             return Err(LogError::FieldCount {
                 file: file_buf(),

@@ -1,0 +1,38 @@
+//! Reading speed of the trial-log CSV: 280,000 rows (the size of the paper's data set) in well under a
+//! second in release builds. A test binary of its own, so no other test of this crate runs beside it.
+
+use std::path::Path;
+
+use pamkit::data::{Trial, TrialLog};
+
+#[test]
+fn reading_280000_rows_is_fast() {
+    let real = TrialLog::read(Path::new(env!("CARGO_MANIFEST_DIR")).join("data/walker_train.csv")).unwrap();
+    let mut trials = Vec::new();
+    while trials.iter().map(Trial::len).sum::<usize>() < 280_000 {
+        for t in &real.trials {
+            let mut t = t.clone();
+            t.index = trials.len();
+            trials.push(t);
+        }
+    }
+    let log = TrialLog { trials };
+    let text = log.to_csv_string().unwrap();
+    // Best of three, so a busy machine does not decide the result.
+    let mut best = f64::INFINITY;
+    for _ in 0..3 {
+        let start = std::time::Instant::now();
+        let back = TrialLog::from_str(&text, "big.csv").unwrap();
+        best = best.min(start.elapsed().as_secs_f64());
+        assert_eq!(back, log);
+    }
+    let rows = log.rows();
+    println!(
+        "read {rows} rows ({:.1} MB) in {best:.3} s: {:.0} rows/s",
+        text.len() as f64 / 1e6,
+        rows as f64 / best
+    );
+    if !cfg!(debug_assertions) {
+        assert!(best < 1.0, "reading {rows} rows took {best} s");
+    }
+}
