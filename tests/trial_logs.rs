@@ -366,6 +366,25 @@ proptest! {
     }
 }
 
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(200))]
+
+    #[test]
+    fn preparing_any_valid_log_never_panics(log in log_strategy(), lowpass in any::<bool>(), drop in any::<bool>()) {
+        let opts = if lowpass { PrepareOptions::authors() } else { PrepareOptions::default() }.drop_rest_rows(drop);
+        match prepare(&log, &opts) {
+            Ok(p) => {
+                prop_assert_eq!(p.len(), log.trials.len());
+                for (p, t) in p.iter().zip(&log.trials) {
+                    prop_assert!(p.len() <= t.len() && !p.is_empty());
+                    prop_assert!(p.force.len() == p.len() && p.grasp.len() == p.len() && p.state.len() == p.len());
+                }
+            }
+            Err(e) => prop_assert!(matches!(e, LogError::Prepare { .. }), "{}", e),
+        }
+    }
+}
+
 #[test]
 fn the_real_files_survive_write_and_read_unchanged() {
     let dir = tempfile::tempdir().unwrap();

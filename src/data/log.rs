@@ -187,8 +187,8 @@ impl TrialLog {
     pub fn to_csv_string(&self) -> Result<String> {
         let mut out = Vec::with_capacity(self.rows() * 200 + 200);
         self.serialize(&mut out, Path::new("<string>"))?;
-        // Only ASCII is written.
-        Ok(String::from_utf8(out).expect("the CSV writer writes ASCII only"))
+        // Only ASCII is written, so this never needs the lossy path.
+        Ok(String::from_utf8(out).unwrap_or_else(|e| String::from_utf8_lossy(e.as_bytes()).into_owned()))
     }
 
     /// Add one finished trial to the log file at `path`, creating the file when it does not exist. The

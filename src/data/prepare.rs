@@ -15,8 +15,12 @@ use crate::describe::RobotDesc;
 
 use std::f64::consts::PI;
 
-/// A zero-phase Butterworth low-pass filter of the force reading.
-#[derive(Debug, Clone, Copy, PartialEq)]
+use serde::{Deserialize, Serialize};
+
+/// A zero-phase Butterworth low-pass filter of the force reading. In YAML (learning settings):
+/// `{order: 6, cutoff_hz: 1.0}`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct LowPass {
     /// Filter order (the authors: 6).
     pub order: usize,
@@ -50,7 +54,18 @@ impl Default for LowPass {
 /// assert_eq!(opts.grasp_offset, 0.30);
 /// assert_eq!(opts.force_sign, -1.0);
 /// ```
-#[derive(Debug, Clone, Copy, PartialEq)]
+///
+/// The options (de)serialise with serde, so learning settings can hold them; missing keys take the
+/// defaults, unknown keys are an error:
+///
+/// ```
+/// use pamkit::data::PrepareOptions;
+/// let opts: PrepareOptions = serde_yaml::from_str("lowpass: {order: 6, cutoff_hz: 1.0}\ngrasp_offset: 0.3").unwrap();
+/// assert_eq!(opts, PrepareOptions::authors().grasp_offset(0.3));
+/// assert!(serde_yaml::from_str::<PrepareOptions>("grasp_ofset: 0.3").is_err());
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct PrepareOptions {
     /// Base centre to grasp point along the robot heading (m). Default 0.26 (the PAM robot; normally the
     /// robot file's `gripper.offset`).
