@@ -108,7 +108,12 @@ fn a_quirky_but_valid_log_reads() {
 /// (file, line, column, a piece of the message)
 const BAD: &[(&str, usize, Option<&str>, &str)] = &[
     ("blank_lines_only.csv", 1, None, "the file is empty"),
-    ("comma_decimal.csv", 2, None, "16 fields but the header has 15"),
+    (
+        "comma_decimal.csv",
+        2,
+        None,
+        "16 fields but the header has 15 (field 16 has no column",
+    ),
     ("crlf_nan.csv", 3, Some("object_ydot"), "not finite"),
     ("duplicate_column.csv", 1, Some("force"), "appears twice"),
     ("empty.csv", 1, None, "the file is empty"),
@@ -141,7 +146,12 @@ const BAD: &[(&str, usize, Option<&str>, &str)] = &[
         Some("object_y"),
         "`1.3.0` is not a number",
     ),
-    ("semicolon_separated.csv", 1, Some("trial"), "missing columns"),
+    (
+        "semicolon_separated.csv",
+        1,
+        Some("trial"),
+        "separated by ';'; fields must be separated by commas",
+    ),
     (
         "short_row.csv",
         3,
@@ -191,6 +201,7 @@ fn every_bad_log_is_rejected_naming_file_line_and_column() {
         let path = dir.join(name);
         let err = TrialLog::read(&path).expect_err(name);
         let msg = err.to_string();
+        println!("{msg}");
         assert_eq!(err.file(), Some(path.as_path()), "{name}: {msg}");
         assert_eq!(err.line(), Some(line), "{name}: {msg}");
         assert_eq!(err.column(), column, "{name}: {msg}");

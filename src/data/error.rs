@@ -39,10 +39,10 @@ pub enum LogError {
         line: usize,
     },
     /// Required columns are absent from the header.
-    #[error("{}: line {line}: missing column{} {}; a trial log needs the columns {}", file.display(),
+    #[error("{}: line {line}: missing column{} {}; a trial log needs the columns {}{}", file.display(),
         if missing.len() == 1 { "" } else { "s" },
         missing.iter().map(|c| format!("`{c}`")).collect::<Vec<_>>().join(", "),
-        crate::data::COLUMNS.join(","))]
+        crate::data::COLUMNS.join(","), hint)]
     MissingColumns {
         /// The file.
         file: PathBuf,
@@ -50,6 +50,8 @@ pub enum LogError {
         line: usize,
         /// Every missing column, in `COLUMNS` order.
         missing: Vec<String>,
+        /// A hint on the likely cause (another separator), or empty.
+        hint: String,
     },
     /// A column name appears twice in the header.
     #[error("{}: line {line}: column `{column}` appears twice in the header (fields {first} and {second})", file.display())]
@@ -68,7 +70,8 @@ pub enum LogError {
     /// A row has a different number of fields from the header.
     #[error("{}: line {line}: {found} field{} but the header has {expected}{}", file.display(),
         if *found == 1 { "" } else { "s" },
-        column.as_ref().map(|c| format!(" (column `{c}` is missing from this row)")).unwrap_or_default())]
+        column.as_ref().map(|c| format!(" (column `{c}` is missing from this row)"))
+            .unwrap_or_else(|| format!(" (field {} has no column: a decimal comma or a stray comma?)", expected + 1)))]
     FieldCount {
         /// The file.
         file: PathBuf,
