@@ -685,6 +685,40 @@ mod tests {
         s
     }
 
+    #[test]
+    fn median_dt_and_duration_follow_numpy() {
+        let rows = |ts: &[f64]| Trial {
+            index: 0,
+            rows: ts
+                .iter()
+                .map(|&time| LogRow {
+                    time,
+                    ..LogRow::default()
+                })
+                .collect(),
+        };
+        assert_eq!(rows(&[0.0, 0.1, 0.5, 0.6]).median_dt(), Some(0.1));
+        // Even number of steps: mean of the middle two (0.2 and 0.4).
+        let m = rows(&[0.0, 0.2, 0.6, 1.6, 1.7]).median_dt().unwrap();
+        assert!((m - 0.3).abs() < 1e-15, "{m}");
+        assert_eq!(rows(&[1.0]).median_dt(), None);
+        assert_eq!(rows(&[1.0]).duration(), 0.0);
+        assert_eq!(rows(&[1.0, 3.5]).duration(), 2.5);
+    }
+
+    #[test]
+    fn long_bad_values_are_shortened_in_messages_and_from_str_trait_works() {
+        let long = "x".repeat(100);
+        let text = format!("{}\n0,{long},0,0,0,0,0,0,0,0,0,0,0,0,0\n", COLUMNS.join(","));
+        let err = text.parse::<TrialLog>().unwrap_err();
+        assert_eq!(err.file(), Some(Path::new("<string>")));
+        let msg = err.to_string();
+        assert!(msg.contains(&format!("`{}...`", "x".repeat(40))), "{msg}");
+        assert!(!msg.contains(&"x".repeat(41)));
+        let ok = text.replace(&long, "1.5").parse::<TrialLog>().unwrap();
+        assert_eq!(ok.trials[0].rows[0].time, 1.5);
+    }
+
     fn same(a: &Result<TrialLog>, b: &Result<TrialLog>) -> bool {
         match (a, b) {
             (Ok(x), Ok(y)) => x == y,
