@@ -808,3 +808,34 @@ fn authors_preparation_filters_the_force_like_scipy() {
     let worst = want.iter().zip(&x).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
     assert!(worst > 0.5, "{worst}");
 }
+
+#[test]
+fn heading_unwrapping_matches_numpy_on_the_wrapping_training_trials() {
+    let rows = read_csv("tests/data/filter/unwrap.csv");
+    let tr = train();
+    let prepared = prepare(&tr, &PrepareOptions::default()).unwrap();
+    let trials: BTreeSet<usize> = rows.iter().map(|r| r[0].parse().unwrap()).collect();
+    assert_eq!(trials, BTreeSet::from([22, 26, 27, 28]));
+    for trial in trials {
+        let mine: Vec<&Vec<String>> = rows.iter().filter(|r| r[0] == trial.to_string()).collect();
+        let phi: Vec<f64> = mine.iter().map(|r| r[2].parse().unwrap()).collect();
+        let want: Vec<f64> = mine.iter().map(|r| r[3].parse().unwrap()).collect();
+        let t = tr.trial(trial).unwrap();
+        assert_eq!(phi, t.rows.iter().map(|r| r.object[2]).collect::<Vec<_>>());
+        let got = pamkit::data::unwrap(&phi);
+        let p = prepared.iter().find(|p| p.trial == trial).unwrap();
+        for i in 0..want.len() {
+            assert!(
+                (got[i] - want[i]).abs() < 1e-12,
+                "trial {trial} [{i}]: {} vs numpy {}",
+                got[i],
+                want[i]
+            );
+            assert_eq!(p.state[i][2], got[i]);
+        }
+        assert!(
+            got.iter().zip(&phi).any(|(u, p)| (u - p).abs() > 6.0),
+            "trial {trial} really unwraps"
+        );
+    }
+}

@@ -6,6 +6,8 @@ Run from this folder with numpy and scipy installed:  python3 make_reference.py
 Writes coefficients.csv (case, kind b|a, k, value) and signals.csv (case, i, x, y), where
 y = scipy.signal.filtfilt(b, a, x[, padlen]) and (b, a) = scipy.signal.butter(order, cutoff, fs=fs).
 Cases are listed in cases.csv (case, order, cutoff_hz, sample_hz, padlen; padlen -1 = scipy's default).
+unwrap.csv (trial, i, phi, unwrapped) holds numpy.unwrap of object_phi for the training trials whose
+heading wraps (numpy.unwrap semantics of pamkit's preparation).
 Python's repr of a float is its shortest round-trip form, so the CSVs hold the exact doubles.
 The Rust test needs none of this: it reads the CSVs.
 """
@@ -63,3 +65,18 @@ with open(os.path.join(HERE, "cases.csv"), "w", newline="") as fc, \
         for i, (xi, yi) in enumerate(zip(x, y)):
             ws.writerow([name, i, repr(float(xi)), repr(float(yi))])
 print("wrote", len(cases), "cases")
+
+# numpy.unwrap of the object heading of every training trial that wraps.
+with open(TRAIN, newline="") as f:
+    all_rows = list(csv.DictReader(f))
+by_trial = {}
+for r in all_rows:
+    by_trial.setdefault(int(r["trial"]), []).append(float(r["object_phi"]))
+with open(os.path.join(HERE, "unwrap.csv"), "w", newline="") as fu:
+    wu = csv.writer(fu, lineterminator="\n")
+    wu.writerow(["trial", "i", "phi", "unwrapped"])
+    for trial, phi in by_trial.items():
+        phi = np.array(phi)
+        if np.any(np.abs(np.diff(phi)) > np.pi):
+            for i, (a, b) in enumerate(zip(phi, np.unwrap(phi))):
+                wu.writerow([trial, i, repr(float(a)), repr(float(b))])
