@@ -89,7 +89,8 @@ pub struct PrepareOptions {
     /// [`clean_trial`], to `robot_phidot`. Default true.
     pub recompute_phidot_at_wraps: bool,
     /// Drop the rows at rest at the start of each trial, keeping the last one before the object moves.
-    /// A trial in which the object never moves is kept whole. Default false.
+    /// A trial in which the object never moves is kept whole. Trimming happens after the low-pass, so the
+    /// filter sees the whole trial. Default false.
     pub drop_rest_rows: bool,
     /// Object speed (m/s) up to which a row counts as at rest. Default 1e-3.
     pub rest_speed: f64,
