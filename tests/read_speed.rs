@@ -17,7 +17,9 @@ fn reading_280000_rows_is_fast() {
         }
     }
     let log = TrialLog { trials };
+    let start = std::time::Instant::now();
     let text = log.to_csv_string().unwrap();
+    let write_secs = start.elapsed().as_secs_f64();
     // Best of three, so a busy machine does not decide the result.
     let mut best = f64::INFINITY;
     for _ in 0..3 {
@@ -32,6 +34,17 @@ fn reading_280000_rows_is_fast() {
         text.len() as f64 / 1e6,
         rows as f64 / best
     );
+    println!(
+        "wrote them in {write_secs:.3} s: {:.0} rows/s",
+        rows as f64 / write_secs
+    );
+    let start = std::time::Instant::now();
+    let prepared = log.prepare(&pamkit::data::PrepareOptions::authors()).unwrap();
+    println!(
+        "prepared them (authors' low-pass) in {:.3} s",
+        start.elapsed().as_secs_f64()
+    );
+    assert_eq!(prepared.iter().map(|p| p.len()).sum::<usize>(), rows);
     if !cfg!(debug_assertions) {
         assert!(best < 1.0, "reading {rows} rows took {best} s");
     }

@@ -241,60 +241,85 @@ impl TrialLog {
             source,
         };
         writeln!(w, "{}", COLUMNS.join(",")).map_err(io)?;
-        let mut line = 1usize;
-        let mut started: Vec<(usize, usize)> = Vec::with_capacity(self.trials.len());
-        for trial in &self.trials {
-            let first_line = line + 1;
-            if let Some(&(_, first)) = started.iter().find(|(i, _)| *i == trial.index) {
+        // Each trial is formatted (and its rows checked) on its own, in parallel for large logs; the
+        // texts are then written in order, so the first fault in file order is reported, after the
+        // trials before it have been written.
+        let mut first_lines = Vec::with_capacity(self.trials.len());
+        let mut line = 2usize;
+        for t in &self.trials {
+            first_lines.push(line);
+            line += t.rows.len();
+        }
+        let format = |(t, &first): (&Trial, &usize)| format_trial(t, first, file);
+        let texts: Vec<Result<String>> = if self.rows() >= PARALLEL_WRITE_FROM {
+            use rayon::prelude::*;
+            self.trials.par_iter().zip(first_lines.par_iter()).map(format).collect()
+        } else {
+            self.trials.iter().zip(first_lines.iter()).map(format).collect()
+        };
+        for (k, (trial, text)) in self.trials.iter().zip(texts).enumerate() {
+            if let Some(j) = self.trials[..k].iter().position(|t| t.index == trial.index) {
                 return Err(LogError::TrialReappears {
                     file: file.to_path_buf(),
-                    line: first_line,
+                    line: first_lines[k],
                     trial: trial.index,
-                    first_line: first,
+                    first_line: first_lines[j],
                 });
             }
-            started.push((trial.index, first_line));
-            if trial.rows.is_empty() {
-                return Err(LogError::EmptyTrial {
-                    file: file.to_path_buf(),
-                    line: first_line,
-                    trial: trial.index,
-                });
-            }
-            let mut previous: Option<f64> = None;
-            for row in &trial.rows {
-                line += 1;
-                let values = row_values(row);
-                if let Some(k) = values.iter().position(|v| !v.is_finite()) {
-                    return Err(LogError::NonFiniteWrite {
-                        file: file.to_path_buf(),
-                        line,
-                        trial: trial.index,
-                        column: COLUMNS[k + 1],
-                        value: values[k],
-                    });
-                }
-                if let Some(p) = previous {
-                    if row.time <= p {
-                        return Err(LogError::TimeNotIncreasing {
-                            file: file.to_path_buf(),
-                            line,
-                            trial: trial.index,
-                            previous: p,
-                            time: row.time,
-                        });
-                    }
-                }
-                previous = Some(row.time);
-                write!(w, "{}", trial.index).map_err(io)?;
-                for v in values {
-                    write!(w, ",{v:?}").map_err(io)?;
-                }
-                w.write_all(b"\n").map_err(io)?;
-            }
+            w.write_all(text?.as_bytes()).map_err(io)?;
         }
         Ok(())
     }
+}
+
+/// Logs with at least this many rows are formatted in parallel.
+const PARALLEL_WRITE_FROM: usize = 20_000;
+
+/// The CSV lines of one trial whose first row goes on line `first_line`; fails on an empty trial, a
+/// non-finite value or time not increasing.
+fn format_trial(trial: &Trial, first_line: usize, file: &Path) -> Result<String> {
+    use std::fmt::Write as _;
+    if trial.rows.is_empty() {
+        return Err(LogError::EmptyTrial {
+            file: file.to_path_buf(),
+            line: first_line,
+            trial: trial.index,
+        });
+    }
+    let mut out = String::with_capacity(trial.rows.len() * 280);
+    let mut previous: Option<f64> = None;
+    for (k, row) in trial.rows.iter().enumerate() {
+        let line = first_line + k;
+        let values = row_values(row);
+        if let Some(c) = values.iter().position(|v| !v.is_finite()) {
+            return Err(LogError::NonFiniteWrite {
+                file: file.to_path_buf(),
+                line,
+                trial: trial.index,
+                column: COLUMNS[c + 1],
+                value: values[c],
+            });
+        }
+        if let Some(p) = previous {
+            if row.time <= p {
+                return Err(LogError::TimeNotIncreasing {
+                    file: file.to_path_buf(),
+                    line,
+                    trial: trial.index,
+                    previous: p,
+                    time: row.time,
+                });
+            }
+        }
+        previous = Some(row.time);
+        // Writing to a String cannot fail.
+        let _ = write!(out, "{}", trial.index);
+        for v in values {
+            let _ = write!(out, ",{v:?}");
+        }
+        out.push('\n');
+    }
+    Ok(out)
 }
 
 impl std::str::FromStr for TrialLog {
@@ -717,6 +742,56 @@ mod tests {
         assert!(!msg.contains(&"x".repeat(41)));
         let ok = text.replace(&long, "1.5").parse::<TrialLog>().unwrap();
         assert_eq!(ok.trials[0].rows[0].time, 1.5);
+    }
+
+    #[test]
+    fn parallel_and_sequential_writing_report_the_first_fault_in_file_order() {
+        let trial = |index: usize, n: usize| Trial {
+            index,
+            rows: (0..n)
+                .map(|i| LogRow {
+                    time: i as f64,
+                    force: index as f64,
+                    ..LogRow::default()
+                })
+                .collect(),
+        };
+        for n in [10, 3_000] {
+            // 10 trials of n rows: 100 rows (sequential) or 30,000 (parallel).
+            let good = TrialLog {
+                trials: (0..10).map(|k| trial(k, n)).collect(),
+            };
+            let text = good.to_csv_string().unwrap();
+            assert_eq!(TrialLog::from_str(&text, "x").unwrap(), good);
+            let mut bad = good.clone();
+            bad.trials[4].rows[2].robot[3] = f64::INFINITY;
+            bad.trials[7].index = 1;
+            bad.trials[8].rows.clear();
+            let e = bad.to_csv_string().unwrap_err();
+            assert!(
+                matches!(
+                    e,
+                    LogError::NonFiniteWrite {
+                        trial: 4,
+                        column: "robot_xdot",
+                        ..
+                    }
+                ),
+                "{e}"
+            );
+            assert_eq!(e.line(), Some(2 + 4 * n + 2));
+            bad.trials[4] = trial(4, n);
+            let e = bad.to_csv_string().unwrap_err();
+            assert!(
+                matches!(e, LogError::TrialReappears { trial: 1, first_line, .. } if first_line == 2 + n),
+                "{e}"
+            );
+            assert_eq!(e.line(), Some(2 + 7 * n));
+            bad.trials[7].index = 7;
+            let e = bad.to_csv_string().unwrap_err();
+            assert!(matches!(e, LogError::EmptyTrial { trial: 8, .. }), "{e}");
+            assert_eq!(e.line(), Some(2 + 8 * n));
+        }
     }
 
     fn same(a: &Result<TrialLog>, b: &Result<TrialLog>) -> bool {
