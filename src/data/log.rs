@@ -195,6 +195,8 @@ impl TrialLog {
     /// whole file is rewritten atomically, so an interrupted session keeps every trial finished before the
     /// interruption and a crash during the append leaves the previous file intact. Fails (file unchanged)
     /// when the file holds a trial with the same index or cannot be read.
+    ///
+    /// There is no file lock: one writer per log file (two processes appending at once may lose a trial).
     pub fn append_trial(path: impl AsRef<Path>, trial: &Trial) -> Result<()> {
         let path = path.as_ref();
         let mut log = if path.exists() {
