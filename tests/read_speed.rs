@@ -22,15 +22,20 @@ fn reading_280000_rows_is_fast() {
     let write_secs = start.elapsed().as_secs_f64();
     // Best of three, so a busy machine does not decide the result.
     let mut best = f64::INFINITY;
+    let mut cpu = f64::INFINITY;
     for _ in 0..3 {
+        let cpu0 = process_cpu_seconds();
         let start = std::time::Instant::now();
         let back = TrialLog::from_str(&text, "big.csv").unwrap();
         best = best.min(start.elapsed().as_secs_f64());
+        if let (Some(a), Some(b)) = (cpu0, process_cpu_seconds()) {
+            cpu = cpu.min(b - a);
+        }
         assert_eq!(back, log);
     }
     let rows = log.rows();
     println!(
-        "read {rows} rows ({:.1} MB) in {best:.3} s: {:.0} rows/s",
+        "read {rows} rows ({:.1} MB) in {best:.3} s wall ({cpu:.2} s CPU, all threads): {:.0} rows/s",
         text.len() as f64 / 1e6,
         rows as f64 / best
     );
@@ -48,4 +53,14 @@ fn reading_280000_rows_is_fast() {
     if !cfg!(debug_assertions) {
         assert!(best < 1.0, "reading {rows} rows took {best} s");
     }
+}
+
+/// User plus system CPU time of this process (Linux `/proc/self/stat`, 100 ticks per second), to tell a
+/// slow reader from a busy machine.
+fn process_cpu_seconds() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    let after = &stat[stat.rfind(')')? + 2..];
+    let f: Vec<&str> = after.split_whitespace().collect();
+    let ticks: f64 = f.get(11)?.parse::<f64>().ok()? + f.get(12)?.parse::<f64>().ok()?;
+    Some(ticks / 100.0)
 }
