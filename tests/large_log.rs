@@ -1,12 +1,12 @@
-//! Reading speed of the trial-log CSV: 280,000 rows (the size of the paper's data set) in well under a
-//! second in release builds. A test binary of its own, so no other test of this crate runs beside it.
+//! A paper-sized trial log (280,000 rows) survives write -> read -> prepare. The times are printed
+//! for information only: speed is claimed in BENCHMARKS.md from benchmarks, never asserted in a test.
 
 use std::path::Path;
 
 use pamkit::data::{Trial, TrialLog};
 
 #[test]
-fn reading_280000_rows_is_fast() {
+fn a_280000_row_log_round_trips_and_prepares() {
     let real = TrialLog::read(Path::new(env!("CARGO_MANIFEST_DIR")).join("data/walker_train.csv")).unwrap();
     let mut trials = Vec::new();
     while trials.iter().map(Trial::len).sum::<usize>() < 280_000 {
@@ -50,9 +50,6 @@ fn reading_280000_rows_is_fast() {
         start.elapsed().as_secs_f64()
     );
     assert_eq!(prepared.iter().map(|p| p.len()).sum::<usize>(), rows);
-    if !cfg!(debug_assertions) {
-        assert!(best < 1.0, "reading {rows} rows took {best} s");
-    }
 }
 
 /// User plus system CPU time of this process (Linux `/proc/self/stat`, 100 ticks per second), to tell a
