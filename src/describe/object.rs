@@ -11,7 +11,7 @@ use serde::{Deserialize, Serialize};
 use super::error::{DescribeError, Result};
 use super::family::{Kinematics, ModelFamily, ParamInfo};
 use super::prior::{Prior, PriorSpec};
-use super::urdf::{self, ImportOptions, UrdfObject};
+use super::urdf::{self, ImportOptions, UrdfError, UrdfObject};
 use super::yaml::{self, Checker};
 use crate::geometry::Polygon;
 
@@ -182,7 +182,16 @@ impl ObjectDesc {
                     );
                     None
                 } else {
-                    Some(urdf::import_file(&p, &ImportOptions::default())?)
+                    match urdf::import_file(&p, &ImportOptions::default()) {
+                        Ok(u) => Some(u),
+                        // a mesh-only URDF: the YAML overlay declares the legs and footprint itself
+                        Err(UrdfError::NoContact { partial, .. })
+                            if file.legs.is_some() && file.footprint.is_some() =>
+                        {
+                            Some(*partial)
+                        }
+                        Err(e) => return Err(e.into()),
+                    }
                 }
             }
             None => None,

@@ -1,0 +1,478 @@
+//! From the placed geometry to an object: floor contacts, wheels and casters, the reference point,
+//! the footprint, height, mass and yaw inertia.
+
+use std::collections::BTreeSet;
+use std::path::Path;
+
+use nalgebra::{Matrix3, Vector3};
+use urdf_rs::{Geometry, JointType, Robot};
+
+use super::error::UrdfError;
+use super::shape::{measure, origin, Placed, Shape};
+use super::tree::Tree;
+use super::{ImportOptions, UrdfObject};
+use crate::describe::object::{Contact, Leg, Wheel};
+use crate::geometry::{Point, Polygon};
+
+/// A floor contact is measured on its slice this high above its lowest point (m), or on the whole
+/// primitive when it is lower.
+pub const SLICE_BAND: f64 = 0.02;
+
+/// A floor contact whose slice is wider than this across (m) is a base or a mattress, not a leg.
+pub const LEG_MAX_WIDTH: f64 = 0.25;
+
+/// Legs are at least this wide (m): the slice of a thin shape may have almost no width.
+pub const LEG_MIN_DIAMETER: f64 = 0.005;
+
+/// Largest axle height (m) of a mesh wheel (a continuous joint higher up is not a wheel).
+const MESH_WHEEL_MAX_AXLE: f64 = 0.25;
+
+/// Sides of the polygon standing for each contact disc in the footprint.
+const DISC_SIDES: usize = 32;
+
+/// cos(45 degrees): axes closer than this to vertical are swivels, the others roll.
+const COS45: f64 = std::f64::consts::FRAC_1_SQRT_2;
+
+struct Prim {
+    link: usize,
+    /// The `name` of the `<visual>` or `<collision>`, if it has one.
+    name: Option<String>,
+    placed: Placed,
+    low: f64,
+    high: f64,
+}
+
+struct Mesh {
+    link: usize,
+    z: f64,
+}
+
+struct WheelInfo {
+    diameter: f64,
+    leg_diameter: f64,
+    axis_deg: f64,
+    caster: bool,
+}
+
+struct Found {
+    leg: Leg,
+    count: usize,
+}
+
+/// Derive the object from a robot whose tree is built.
+pub(crate) fn derive(robot: &Robot, tree: &Tree, file: &Path, opts: &ImportOptions) -> Result<UrdfObject, UrdfError> {
+    let tol = if opts.floor_tolerance.is_finite() && opts.floor_tolerance >= 0.0 {
+        opts.floor_tolerance
+    } else {
+        ImportOptions::default().floor_tolerance
+    };
+    let (prims, meshes) = collect(robot, tree, file)?;
+    let floor = prims.iter().map(|p| p.low).fold(f64::INFINITY, f64::min);
+    let floor = floor.is_finite().then_some(floor);
+    let floor_z = floor.unwrap_or(0.0);
+    let ctx = Ctx {
+        robot,
+        tree,
+        prims: &prims,
+        meshes: &meshes,
+        floor_z,
+        tol,
+    };
+
+    // wheels and casters
+    let mut consumed: BTreeSet<usize> = BTreeSet::new();
+    let mut legs: Vec<Found> = Vec::new();
+    for (j, joint) in robot.joints.iter().enumerate() {
+        if joint.joint_type != JointType::Continuous {
+            continue;
+        }
+        let axis = continuous_axis(robot, tree, j, file)?;
+        if axis.z.abs() < COS45 {
+            continue;
+        }
+        let below = tree.subtree(tree.joint_child[j]);
+        let wheel = robot
+            .joints
+            .iter()
+            .enumerate()
+            .filter(|(k, _)| below.contains(&tree.joint_parent[*k]))
+            .find_map(|(k, _)| ctx.wheel_of(k, file).transpose());
+        if let Some(w) = wheel {
+            let w = w?;
+            consumed.extend(below);
+            legs.push(wheel_leg(&robot.links[tree.joint_child[j]].name, tree, j, w, true));
+        }
+    }
+    for j in 0..robot.joints.len() {
+        if consumed.contains(&tree.joint_child[j]) {
+            continue;
+        }
+        if let Some(w) = ctx.wheel_of(j, file)? {
+            consumed.extend(tree.subtree(tree.joint_child[j]));
+            let caster = w.caster;
+            legs.push(wheel_leg(&robot.links[tree.joint_child[j]].name, tree, j, w, caster));
+        }
+    }
+
+    // primitive contacts
+    let mut large = Vec::new();
+    for p in prims
+        .iter()
+        .filter(|p| !consumed.contains(&p.link) && p.low <= floor_z + tol)
+    {
+        let band = SLICE_BAND.min(p.high - p.low);
+        let Some(o) = measure(&p.placed.slice(band)) else {
+            continue;
+        };
+        let name = p.name.as_ref().unwrap_or(&robot.links[p.link].name);
+        if o.max_width > LEG_MAX_WIDTH {
+            large.push(format!(
+                "link `{}` ({:.2} m across)",
+                robot.links[p.link].name, o.max_width
+            ));
+            continue;
+        }
+        let leg = Leg {
+            name: name.clone(),
+            at: o.centre,
+            diameter: o.min_width.max(LEG_MIN_DIAMETER),
+            contact: Contact::Foot,
+            wheel: None,
+        };
+        merge(&mut legs, leg);
+    }
+
+    // meshes that reach below every primitive, or meshes where no leg was found
+    let mut mesh_links: Vec<String> = Vec::new();
+    let mut add_mesh = |m: &Mesh| {
+        let n = &robot.links[m.link].name;
+        if !mesh_links.contains(n) {
+            mesh_links.push(n.clone());
+        }
+    };
+    let free_meshes = meshes.iter().filter(|m| !consumed.contains(&m.link));
+    match floor {
+        Some(f) if !legs.is_empty() => free_meshes.filter(|m| m.z < f - tol).for_each(&mut add_mesh),
+        _ => free_meshes.for_each(&mut add_mesh),
+    }
+    let name = if robot.name.trim().is_empty() {
+        file.file_stem().and_then(|s| s.to_str()).unwrap_or("urdf").to_string()
+    } else {
+        robot.name.clone()
+    };
+    let height = floor.map(|f| prims.iter().map(|p| p.high).fold(f, f64::max) - f);
+    if legs.is_empty() || !mesh_links.is_empty() {
+        let (mass, inertia) = inertial(robot, tree, [0.0, 0.0]);
+        let partial = UrdfObject {
+            name: name.clone(),
+            source: file.to_path_buf(),
+            legs: Vec::new(),
+            footprint: Polygon::new(Vec::new()),
+            height,
+            mass,
+            inertia,
+            reference: [0.0, 0.0],
+        };
+        return Err(UrdfError::NoContact {
+            file: file.to_path_buf(),
+            object: name,
+            mesh_links,
+            large,
+            partial: Box::new(partial),
+        });
+    }
+
+    let mut legs: Vec<Leg> = legs.into_iter().map(|f| f.leg).collect();
+    unique_names(&mut legs);
+    let n = legs.len() as f64;
+    let reference = [
+        legs.iter().map(|l| l.at[0]).sum::<f64>() / n,
+        legs.iter().map(|l| l.at[1]).sum::<f64>() / n,
+    ];
+    for l in &mut legs {
+        l.at = [l.at[0] - reference[0], l.at[1] - reference[1]];
+    }
+    let footprint = footprint(&legs);
+    let (mass, inertia) = inertial(robot, tree, reference);
+    Ok(UrdfObject {
+        name,
+        source: file.to_path_buf(),
+        legs,
+        footprint,
+        height,
+        mass,
+        inertia,
+        reference,
+    })
+}
+
+struct Ctx<'a> {
+    robot: &'a Robot,
+    tree: &'a Tree,
+    prims: &'a [Prim],
+    meshes: &'a [Mesh],
+    floor_z: f64,
+    tol: f64,
+}
+
+impl Ctx<'_> {
+    /// The wheel a joint carries, if it is a wheel joint: continuous with a horizontal axis, or
+    /// fixed with a round child at the floor.
+    fn wheel_of(&self, j: usize, file: &Path) -> Result<Option<WheelInfo>, UrdfError> {
+        let joint = &self.robot.joints[j];
+        let child = self.tree.joint_child[j];
+        let continuous = joint.joint_type == JointType::Continuous;
+        if !continuous && joint.joint_type != JointType::Fixed {
+            return Ok(None);
+        }
+        let axis = if continuous {
+            let a = continuous_axis(self.robot, self.tree, j, file)?;
+            if a.z.abs() >= COS45 {
+                return Ok(None);
+            }
+            Some(a)
+        } else {
+            None
+        };
+        let named_caster = [joint.name.as_str(), self.robot.links[child].name.as_str()]
+            .iter()
+            .any(|n| n.to_lowercase().contains("caster") || n.to_lowercase().contains("castor"));
+        let own: Vec<&Prim> = self.prims.iter().filter(|p| p.link == child).collect();
+        let round = own
+            .iter()
+            .filter(|p| matches!(p.placed.shape, Shape::Cylinder { .. } | Shape::Sphere { .. }))
+            .min_by(|a, b| a.low.total_cmp(&b.low));
+        if let Some(p) = round {
+            if p.low > self.floor_z + self.tol {
+                return Ok(None);
+            }
+            let (diameter, roll_axis, ball) = match p.placed.shape {
+                Shape::Cylinder { radius, .. } => {
+                    let a = p.placed.axis();
+                    if !continuous && a.z.abs() >= COS45 {
+                        return Ok(None); // an upright puck: a glide, not a wheel
+                    }
+                    (2.0 * radius, axis.unwrap_or(a), false)
+                }
+                Shape::Sphere { radius } => (2.0 * radius, axis.unwrap_or_else(Vector3::y), !continuous),
+                _ => return Ok(None),
+            };
+            let band = SLICE_BAND.min(p.high - p.low);
+            let width = measure(&p.placed.slice(band)).map(|o| o.min_width).unwrap_or(0.0);
+            return Ok(Some(WheelInfo {
+                diameter,
+                leg_diameter: width.max(LEG_MIN_DIAMETER),
+                axis_deg: rolling_deg(roll_axis),
+                caster: ball || named_caster,
+            }));
+        }
+        let has_mesh = self.meshes.iter().any(|m| m.link == child);
+        if let (Some(a), true, true) = (axis, own.is_empty(), has_mesh) {
+            let axle = self.tree.joint_pose[j].translation.z - self.floor_z;
+            if axle > 0.5 * LEG_MIN_DIAMETER && axle <= MESH_WHEEL_MAX_AXLE {
+                return Ok(Some(WheelInfo {
+                    diameter: 2.0 * axle,
+                    leg_diameter: 2.0 * axle,
+                    axis_deg: rolling_deg(a),
+                    caster: named_caster,
+                }));
+            }
+        }
+        Ok(None)
+    }
+}
+
+fn continuous_axis(robot: &Robot, tree: &Tree, j: usize, file: &Path) -> Result<Vector3<f64>, UrdfError> {
+    tree.joint_axis(robot, j).ok_or_else(|| UrdfError::Invalid {
+        file: file.to_path_buf(),
+        element: format!("joint `{}` > <axis>", robot.joints[j].name),
+        message: format!(
+            "a continuous joint needs a nonzero, finite axis, got xyz=\"{} {} {}\"",
+            robot.joints[j].axis.xyz[0], robot.joints[j].axis.xyz[1], robot.joints[j].axis.xyz[2]
+        ),
+    })
+}
+
+/// Rolling direction of a wheel with this axis, degrees from +x in (-90, 90].
+fn rolling_deg(axis: Vector3<f64>) -> f64 {
+    let (rx, ry) = (-axis.y, axis.x);
+    if rx.hypot(ry) < 1e-9 {
+        return 0.0;
+    }
+    let mut d = ry.atan2(rx).to_degrees();
+    if d <= -90.0 {
+        d += 180.0;
+    } else if d > 90.0 {
+        d -= 180.0;
+    }
+    if d.abs() < 1e-9 {
+        0.0
+    } else {
+        d
+    }
+}
+
+fn wheel_leg(name: &str, tree: &Tree, j: usize, w: WheelInfo, caster: bool) -> Found {
+    let t = tree.joint_pose[j].translation;
+    Found {
+        leg: Leg {
+            name: name.to_string(),
+            at: [t.x, t.y],
+            diameter: w.leg_diameter,
+            contact: if caster { Contact::Caster } else { Contact::Wheel },
+            wheel: Some(Wheel {
+                diameter: w.diameter,
+                axis_deg: w.axis_deg,
+            }),
+        },
+        count: 1,
+    }
+}
+
+/// Add a primitive contact, merging it into a leg whose disc holds its centre (or whose centre its
+/// disc holds); a wheel absorbs primitive contacts.
+fn merge(legs: &mut Vec<Found>, leg: Leg) {
+    let near = legs.iter_mut().find(|f| {
+        let d = (f.leg.at[0] - leg.at[0]).hypot(f.leg.at[1] - leg.at[1]);
+        d <= 0.5 * f.leg.diameter.max(leg.diameter)
+    });
+    match near {
+        Some(f) if f.leg.wheel.is_some() => {}
+        Some(f) => {
+            let k = f.count as f64;
+            f.leg.at = [
+                (f.leg.at[0] * k + leg.at[0]) / (k + 1.0),
+                (f.leg.at[1] * k + leg.at[1]) / (k + 1.0),
+            ];
+            f.leg.diameter = f.leg.diameter.max(leg.diameter);
+            f.count += 1;
+        }
+        None => legs.push(Found { leg, count: 1 }),
+    }
+}
+
+/// Legs sharing a name get `_1`, `_2`, ... in order.
+fn unique_names(legs: &mut [Leg]) {
+    let names: Vec<String> = legs.iter().map(|l| l.name.clone()).collect();
+    let mut used: BTreeSet<String> = BTreeSet::new();
+    for i in 0..legs.len() {
+        if names.iter().filter(|n| **n == names[i]).count() > 1 {
+            let mut k = names[..i].iter().filter(|n| **n == names[i]).count() + 1;
+            while used.contains(&format!("{}_{k}", names[i])) || names.contains(&format!("{}_{k}", names[i])) {
+                k += 1;
+            }
+            legs[i].name = format!("{}_{k}", names[i]);
+        }
+        used.insert(legs[i].name.clone());
+    }
+}
+
+/// Convex hull (parry2d) of the legs' discs, each a circumscribed polygon, counter-clockwise.
+fn footprint(legs: &[Leg]) -> Polygon {
+    use parry2d_f64::math::Vector2;
+    let grow = 1.0 / (std::f64::consts::PI / DISC_SIDES as f64).cos();
+    let mut pts: Vec<Vector2> = Vec::new();
+    for l in legs {
+        let r = 0.5 * l.diameter * grow;
+        for k in 0..DISC_SIDES {
+            let t = std::f64::consts::TAU * (k as f64 + 0.5) / DISC_SIDES as f64;
+            pts.push(Vector2::new(l.at[0] + r * t.cos(), l.at[1] + r * t.sin()));
+        }
+    }
+    pts.retain(|p| p.x.is_finite() && p.y.is_finite());
+    if pts.len() < 3 {
+        return Polygon::new(pts.iter().map(|p| [p.x, p.y]).collect());
+    }
+    let hull = parry2d_f64::transformation::convex_hull(&pts);
+    Polygon::new(hull.iter().map(|p| [p.x, p.y]).collect::<Vec<Point>>()).ccw()
+}
+
+/// Total positive mass and the yaw inertia about `reference` (planar, URDF root frame).
+fn inertial(robot: &Robot, tree: &Tree, reference: Point) -> (Option<f64>, Option<f64>) {
+    let (mut mass, mut yaw, mut tensors) = (0.0, 0.0, false);
+    for (i, link) in robot.links.iter().enumerate() {
+        let inl = &link.inertial;
+        let m = inl.mass.value;
+        if !(m.is_finite() && m > 0.0) {
+            continue;
+        }
+        let pose = tree.link_pose[i] * origin(inl.origin.xyz.0, inl.origin.rpy.0);
+        let c = pose.translation.vector;
+        if !c.iter().all(|v| v.is_finite()) {
+            continue;
+        }
+        mass += m;
+        yaw += m * ((c.x - reference[0]).powi(2) + (c.y - reference[1]).powi(2));
+        let t = &inl.inertia;
+        let local = Matrix3::new(t.ixx, t.ixy, t.ixz, t.ixy, t.iyy, t.iyz, t.ixz, t.iyz, t.izz);
+        if local.iter().all(|v| v.is_finite()) && local.iter().any(|v| *v != 0.0) {
+            let r = pose.rotation.to_rotation_matrix();
+            let world = r.matrix() * local * r.matrix().transpose();
+            let zz = world[(2, 2)];
+            if zz > 0.0 {
+                yaw += zz;
+                tensors = true;
+            }
+        }
+    }
+    let mass = (mass > 0.0).then_some(mass);
+    let inertia = (tensors && yaw > 0.0 && yaw.is_finite()).then_some(yaw);
+    (mass, inertia)
+}
+
+/// Every primitive and mesh of the links, placed in the world; unusable values are errors.
+fn collect(robot: &Robot, tree: &Tree, file: &Path) -> Result<(Vec<Prim>, Vec<Mesh>), UrdfError> {
+    let mut prims = Vec::new();
+    let mut meshes = Vec::new();
+    for (i, link) in robot.links.iter().enumerate() {
+        let elems = link
+            .visual
+            .iter()
+            .map(|v| ("visual", &v.name, &v.origin, &v.geometry))
+            .chain(
+                link.collision
+                    .iter()
+                    .map(|c| ("collision", &c.name, &c.origin, &c.geometry)),
+            );
+        for (kind, name, o, g) in elems {
+            let pose = tree.link_pose[i] * origin(o.xyz.0, o.rpy.0);
+            let bad = |what: &str| UrdfError::Invalid {
+                file: file.to_path_buf(),
+                element: format!("link `{}` > <{kind}>", link.name),
+                message: what.to_string(),
+            };
+            let finite = pose.translation.vector.iter().all(|v| v.is_finite())
+                && pose.rotation.coords.iter().all(|v| v.is_finite());
+            if !finite {
+                return Err(bad("its pose (origin, or a joint origin above it) is not finite"));
+            }
+            let shape = match *g {
+                Geometry::Box { size } => Shape::Box(size.0),
+                Geometry::Cylinder { radius, length } => Shape::Cylinder { radius, length },
+                Geometry::Sphere { radius } => Shape::Sphere { radius },
+                Geometry::Capsule { radius, length } => Shape::Capsule { radius, length },
+                Geometry::Mesh { .. } => {
+                    meshes.push(Mesh {
+                        link: i,
+                        z: pose.translation.z,
+                    });
+                    continue;
+                }
+            };
+            if !shape.is_valid() {
+                return Err(bad(&format!(
+                    "{shape:?}: sizes must be positive finite numbers (a capsule's length may be 0)"
+                )));
+            }
+            let placed = Placed { shape, pose };
+            prims.push(Prim {
+                link: i,
+                name: name.clone().filter(|n| !n.trim().is_empty()),
+                low: placed.lowest(),
+                high: placed.highest(),
+                placed,
+            });
+        }
+    }
+    Ok((prims, meshes))
+}
