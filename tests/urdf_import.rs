@@ -474,3 +474,28 @@ fn joints_in_a_loop_are_reported() {
         "{e:?}"
     );
 }
+
+#[test]
+fn shipped_walker_urdf_matches_walker_yaml() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let u = import_file(&root.join("objects/walker.urdf"), &ImportOptions::default()).unwrap();
+    let y = ObjectDesc::from_path(root.join("objects/walker.yaml")).unwrap();
+    assert_eq!(u.legs.len(), y.legs.len(), "{:?}", u.legs);
+    for leg in &y.legs {
+        let l = leg_at(&u, leg.at, 1e-6);
+        assert_eq!(
+            l.contact == Contact::Wheel,
+            leg.contact == Contact::Wheel,
+            "{l:?} vs {leg:?}"
+        );
+        assert!(
+            close(l.diameter, leg.diameter, 1e-3),
+            "leg tube width: {l:?} vs {leg:?}"
+        );
+        if let (Some(a), Some(b)) = (&l.wheel, &leg.wheel) {
+            assert!(close(a.diameter, b.diameter, 1e-9) && close(a.axis_deg, b.axis_deg, 1e-9));
+        }
+    }
+    // the URDF's rails top out at 0.835 m, the YAML rounds to 0.84
+    assert!(close(u.height.unwrap(), y.file.height.unwrap(), 0.01), "{:?}", u.height);
+}

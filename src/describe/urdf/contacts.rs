@@ -27,6 +27,9 @@ pub const LEG_MIN_DIAMETER: f64 = 0.005;
 /// Largest axle height (m) of a mesh wheel (a continuous joint higher up is not a wheel).
 const MESH_WHEEL_MAX_AXLE: f64 = 0.25;
 
+/// Largest gap (m) between a wheel's axle and the bottom of the leg tube above it.
+const TUBE_MAX_GAP: f64 = 0.3;
+
 /// Sides of the polygon standing for each contact disc in the footprint.
 const DISC_SIDES: usize = 32;
 
@@ -48,6 +51,8 @@ struct Mesh {
 }
 
 struct WheelInfo {
+    /// The wheel's own link.
+    link: usize,
     diameter: f64,
     leg_diameter: f64,
     axis_deg: f64,
@@ -100,7 +105,15 @@ pub(crate) fn derive(robot: &Robot, tree: &Tree, file: &Path, opts: &ImportOptio
         if let Some(w) = wheel {
             let w = w?;
             consumed.extend(below);
-            legs.push(wheel_leg(&robot.links[tree.joint_child[j]].name, tree, j, w, true));
+            let tube = ctx.tube_width(j, w.link);
+            legs.push(wheel_leg(
+                &robot.links[tree.joint_child[j]].name,
+                tree,
+                j,
+                w,
+                true,
+                tube,
+            ));
         }
     }
     for j in 0..robot.joints.len() {
@@ -109,8 +122,15 @@ pub(crate) fn derive(robot: &Robot, tree: &Tree, file: &Path, opts: &ImportOptio
         }
         if let Some(w) = ctx.wheel_of(j, file)? {
             consumed.extend(tree.subtree(tree.joint_child[j]));
-            let caster = w.caster;
-            legs.push(wheel_leg(&robot.links[tree.joint_child[j]].name, tree, j, w, caster));
+            let (caster, tube) = (w.caster, ctx.tube_width(j, w.link));
+            legs.push(wheel_leg(
+                &robot.links[tree.joint_child[j]].name,
+                tree,
+                j,
+                w,
+                caster,
+                tube,
+            ));
         }
     }
 
@@ -260,6 +280,7 @@ impl Ctx<'_> {
             let band = SLICE_BAND.min(p.high - p.low);
             let width = measure(&p.placed.slice(band)).map(|o| o.min_width).unwrap_or(0.0);
             return Ok(Some(WheelInfo {
+                link: child,
                 diameter,
                 leg_diameter: width.max(LEG_MIN_DIAMETER),
                 axis_deg: rolling_deg(roll_axis),
@@ -271,6 +292,7 @@ impl Ctx<'_> {
             let axle = self.tree.joint_pose[j].translation.z - self.floor_z;
             if axle > 0.5 * LEG_MIN_DIAMETER && axle <= MESH_WHEEL_MAX_AXLE {
                 return Ok(Some(WheelInfo {
+                    link: child,
                     diameter: 2.0 * axle,
                     leg_diameter: 2.0 * axle,
                     axis_deg: rolling_deg(a),
@@ -279,6 +301,26 @@ impl Ctx<'_> {
             }
         }
         Ok(None)
+    }
+}
+
+impl Ctx<'_> {
+    /// Width of the leg tube above a wheel: the lowest primitive (not of the wheel's own link, at
+    /// most [`LEG_MAX_WIDTH`] across) whose bottom slice holds the joint origin, no lower than the
+    /// axle and at most [`TUBE_MAX_GAP`] above it.
+    fn tube_width(&self, j: usize, wheel_link: usize) -> Option<f64> {
+        let t = self.tree.joint_pose[j].translation;
+        self.prims
+            .iter()
+            .filter(|p| p.link != wheel_link && p.low >= t.z - 1e-9 && p.low <= t.z + TUBE_MAX_GAP)
+            .filter_map(|p| {
+                let hull = p.placed.slice(SLICE_BAND.min(p.high - p.low));
+                let o = measure(&hull)?;
+                let holds = Polygon::new(hull).contains([t.x, t.y], 1e-6);
+                (holds && o.max_width <= LEG_MAX_WIDTH).then_some((p.low, o.min_width))
+            })
+            .min_by(|a, b| a.0.total_cmp(&b.0))
+            .map(|(_, w)| w.max(LEG_MIN_DIAMETER))
     }
 }
 
@@ -312,13 +354,13 @@ fn rolling_deg(axis: Vector3<f64>) -> f64 {
     }
 }
 
-fn wheel_leg(name: &str, tree: &Tree, j: usize, w: WheelInfo, caster: bool) -> Found {
+fn wheel_leg(name: &str, tree: &Tree, j: usize, w: WheelInfo, caster: bool, tube: Option<f64>) -> Found {
     let t = tree.joint_pose[j].translation;
     Found {
         leg: Leg {
             name: name.to_string(),
             at: [t.x, t.y],
-            diameter: w.leg_diameter,
+            diameter: tube.unwrap_or(w.leg_diameter),
             contact: if caster { Contact::Caster } else { Contact::Wheel },
             wheel: Some(Wheel {
                 diameter: w.diameter,

@@ -81,7 +81,10 @@ pub struct UrdfObject {
 /// horizontal is a wheel rolling perpendicular to its axis; one within 45 degrees of vertical
 /// with a wheel below it is a caster; a fixed joint whose child has a sphere at the floor is a
 /// caster, one with a horizontal cylinder at the floor a wheel (a caster when the joint or link
-/// name says `caster`/`castor`). A mesh wheel's diameter is twice its axle height. Contacts closer
+/// name says `caster`/`castor`). A mesh wheel's diameter is twice its axle height. A wheel leg's
+/// diameter is the width of the leg tube above it (the lowest primitive, at most [`LEG_MAX_WIDTH`]
+/// across, whose bottom slice holds the joint origin, within 0.3 m above the axle), else the
+/// width of the wheel's own slice (the tyre). Contacts closer
 /// than their radius merge (a visual and a collision of one leg). Mass is the sum of the positive
 /// `<inertial>` masses (0 means unknown); the yaw inertia about the reference sums each tensor's
 /// world zz term and the parallel-axis term, and is `None` when no positive-mass link has a tensor.
