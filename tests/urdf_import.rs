@@ -394,7 +394,13 @@ fn object_yaml_completes_a_mesh_only_urdf() {
 #[test]
 fn a_urdf_loads_on_its_own_through_describe_load() {
     match pamkit::describe::load(data("quirks/walker.urdf")).unwrap() {
-        pamkit::describe::Description::Urdf(o) => assert_eq!(o.legs.len(), 4),
+        pamkit::describe::Description::Urdf(o) => {
+            assert_eq!(o.legs.len(), 4);
+            // the URDF's inertial values are the prior means
+            assert!(close(o.prior("mass").unwrap().center(), 5.4, 1e-9));
+            let inertia = o.urdf.as_ref().unwrap().inertia.unwrap();
+            assert!(close(o.prior("inertia").unwrap().center(), inertia, 1e-9));
+        }
         other => panic!("{other:?}"),
     }
 }

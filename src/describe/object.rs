@@ -168,9 +168,17 @@ impl ObjectDesc {
 
     /// Validate a parsed object file. `text` (may be empty) is used to find lines for errors.
     pub fn from_file(file: ObjectFile, text: &str, path: &Path) -> Result<Self> {
+        Self::from_parts(file, text, path, None)
+    }
+
+    /// [`from_file`](Self::from_file) with an already imported URDF (which then gives the
+    /// inertial prior means) instead of the file's `urdf:` key.
+    fn from_parts(file: ObjectFile, text: &str, path: &Path, imported: Option<UrdfObject>) -> Result<Self> {
         let mut ck = Checker::new(text);
-        let urdf = match &file.urdf {
-            Some(rel) => {
+        let urdf = match (imported, &file.urdf) {
+            (Some(u), _) => Some(u),
+            (None, None) => None,
+            (None, Some(rel)) => {
                 let p = path.parent().unwrap_or(Path::new(".")).join(rel);
                 if !p.is_file() {
                     ck.fail(
@@ -194,7 +202,6 @@ impl ObjectDesc {
                     }
                 }
             }
-            None => None,
         };
         ck.require(!file.name.trim().is_empty(), "name", "must not be empty");
         if let Some(h) = file.height {
@@ -259,9 +266,7 @@ impl ObjectDesc {
             model: ModelSpec::default(),
             priors: BTreeMap::new(),
         };
-        let mut o = Self::from_file(file, "", path)?;
-        o.urdf = Some(u);
-        Ok(o)
+        Self::from_parts(file, "", path, Some(u))
     }
 
     /// The object's name.

@@ -426,7 +426,9 @@ fn footprint(legs: &[Leg]) -> Polygon {
         return Polygon::new(pts.iter().map(|p| [p.x, p.y]).collect());
     }
     let hull = parry2d_f64::transformation::convex_hull(&pts);
-    Polygon::new(hull.iter().map(|p| [p.x, p.y]).collect::<Vec<Point>>()).ccw()
+    // snap to a nanometre so that symmetric objects give symmetric numbers
+    let snap = |v: f64| (v * 1e9).round() / 1e9;
+    Polygon::new(hull.iter().map(|p| [snap(p.x), snap(p.y)]).collect::<Vec<Point>>()).ccw()
 }
 
 /// Total positive mass and the yaw inertia about `reference` (planar, URDF root frame).
