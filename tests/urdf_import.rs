@@ -505,3 +505,52 @@ fn shipped_walker_urdf_matches_walker_yaml() {
     // the URDF's rails top out at 0.835 m, the YAML rounds to 0.84
     assert!(close(u.height.unwrap(), y.file.height.unwrap(), 0.01), "{:?}", u.height);
 }
+
+/// Every URDF text of the test data (shared files and quirks).
+fn all_texts() -> Vec<String> {
+    let mut out = Vec::new();
+    for dir in std::fs::read_dir(data("")).unwrap() {
+        let dir = dir.unwrap().path();
+        if !dir.is_dir() {
+            continue;
+        }
+        for f in std::fs::read_dir(&dir).unwrap() {
+            let f = f.unwrap().path();
+            let name = f.to_string_lossy().to_string();
+            if name.ends_with(".urdf") || name.ends_with(".xacro") {
+                out.push(std::fs::read_to_string(&f).unwrap());
+            }
+        }
+    }
+    out
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(400))]
+
+    /// Cut, spliced and corrupted files give an import or an error naming the file, never a panic.
+    #[test]
+    fn corrupted_files_never_panic(
+        pick in 0usize..64,
+        cut in 0.0f64..1.0,
+        at in 0.0f64..1.0,
+        insert in proptest::sample::select(vec!["", "<", ">", "\"", "/>", "</link>", "<link name=\"z\"/>",
+            " nan", "-1e308", "<joint name=\"q\" type=\"continuous\"><parent link=\"z\"/><child link=\"z\"/></joint>"]),
+    ) {
+        let texts = all_texts();
+        let text = &texts[pick % texts.len()];
+        let boundary = |f: f64| {
+            let mut k = (f * text.len() as f64) as usize;
+            while !text.is_char_boundary(k) {
+                k -= 1;
+            }
+            k
+        };
+        let (a, b) = (boundary(at.min(cut)), boundary(cut.max(at)));
+        let mutated = format!("{}{insert}{}", &text[..a], &text[b..]);
+        // either direction: the import succeeds or names the file
+        if let Err(e) = import_str(&mutated, "fuzz.urdf", &ImportOptions::default()) {
+            proptest::prop_assert!(e.to_string().contains("fuzz.urdf"), "{e}");
+        }
+    }
+}

@@ -425,7 +425,12 @@ fn footprint(legs: &[Leg]) -> Polygon {
     if pts.len() < 3 {
         return Polygon::new(pts.iter().map(|p| [p.x, p.y]).collect());
     }
-    let hull = parry2d_f64::transformation::convex_hull(&pts);
+    // parry asserts on degenerate clouds (all points equal in floating point, far from the origin):
+    // fall back to the crate's own hull rather than panic
+    let hull = std::panic::catch_unwind(|| parry2d_f64::transformation::convex_hull(&pts)).unwrap_or_else(|_| {
+        let own = crate::geometry::convex_hull(&pts.iter().map(|p| [p.x, p.y]).collect::<Vec<_>>());
+        own.vertices.iter().map(|p| Vector2::new(p[0], p[1])).collect()
+    });
     // snap to a nanometre so that symmetric objects give symmetric numbers
     let snap = |v: f64| (v * 1e9).round() / 1e9;
     Polygon::new(hull.iter().map(|p| [snap(p.x), snap(p.y)]).collect::<Vec<Point>>()).ccw()
@@ -519,4 +524,54 @@ fn collect(robot: &Robot, tree: &Tree, file: &Path) -> Result<(Vec<Prim>, Vec<Me
         }
     }
     Ok((prims, meshes))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rolling_direction_is_perpendicular_to_the_axis() {
+        assert_eq!(rolling_deg(Vector3::y()), 0.0);
+        assert_eq!(rolling_deg(-Vector3::y()), 0.0);
+        assert!((rolling_deg(Vector3::x()) - 90.0).abs() < 1e-12);
+        assert!((rolling_deg(Vector3::new(1.0, 1.0, 0.0)) + 45.0).abs() < 1e-12);
+        assert_eq!(rolling_deg(Vector3::z()), 0.0);
+    }
+
+    #[test]
+    fn duplicate_names_get_numbers() {
+        let leg = |n: &str| Leg {
+            name: n.into(),
+            at: [0.0, 0.0],
+            diameter: 0.03,
+            contact: Contact::Foot,
+            wheel: None,
+        };
+        let mut legs = vec![leg("a"), leg("b"), leg("a"), leg("a_2")];
+        unique_names(&mut legs);
+        let names: Vec<_> = legs.iter().map(|l| l.name.as_str()).collect();
+        assert_eq!(names, ["a_1", "b", "a_3", "a_2"]);
+    }
+
+    #[test]
+    fn footprint_holds_every_disc() {
+        let legs = [[0.3, 0.2], [-0.3, 0.2], [0.0, -0.25]].map(|at| Leg {
+            name: "l".into(),
+            at,
+            diameter: 0.04,
+            contact: Contact::Foot,
+            wheel: None,
+        });
+        let f = footprint(&legs);
+        assert!(f.is_convex() && f.signed_area() > 0.0);
+        for l in &legs {
+            assert!(f.contains(l.at, 0.0) && f.distance_to_boundary(l.at) >= 0.02 - 1e-8);
+        }
+        let far = footprint(&[Leg {
+            at: [1e300, 1e300],
+            ..legs[0].clone()
+        }]);
+        assert!(!far.vertices.is_empty());
+    }
 }

@@ -39,7 +39,7 @@ pub use error::UrdfError;
 #[derive(Debug, Clone, PartialEq)]
 pub struct ImportOptions {
     /// A primitive whose lowest point is within this distance of the lowest primitive touches the
-    /// floor (m). Default 0.03.
+    /// floor (m). Default 0.03; a negative or non-finite value means the default.
     pub floor_tolerance: f64,
 }
 

@@ -93,6 +93,15 @@ impl Tree {
             for &j in &children[l] {
                 let o = &robot.joints[j].origin;
                 let pose = here * origin(o.xyz.0, o.rpy.0);
+                let finite = pose.translation.vector.iter().all(|v| v.is_finite())
+                    && pose.rotation.coords.iter().all(|v| v.is_finite());
+                if !finite {
+                    return Err(UrdfError::Invalid {
+                        file,
+                        element: format!("joint `{}` > <origin>", robot.joints[j].name),
+                        message: "xyz and rpy must be finite numbers".into(),
+                    });
+                }
                 joint_pose[j] = pose;
                 let c = joint_child[j];
                 if link_pose[c].is_none() {

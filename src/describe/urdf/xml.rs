@@ -368,6 +368,10 @@ pub(crate) fn locate(doc: &Doc, message: &str) -> Located {
             if req.contains(&field.as_str()) && field_missing(i, &field) {
                 let what = if matches!(field.as_str(), "parent" | "child" | "geometry" | "mass" | "inertia") {
                     format!("a `<{field}>` element is required")
+                } else if field == "velocity" {
+                    "the `velocity` attribute is missing: urdf-rs requires it on every <limit> \
+                     (add e.g. velocity=\"1.0\", or declare <robot version=\"1.2\"> where it defaults to no limit)"
+                        .to_string()
                 } else {
                     format!("the `{field}` attribute is missing (it is required)")
                 };
