@@ -554,3 +554,28 @@ proptest::proptest! {
         }
     }
 }
+
+#[test]
+fn mesh_wheels_sit_at_their_joint_origins() {
+    let o = ok("quirks/mesh_wheels.urdf");
+    assert_eq!(o.legs.len(), 4, "{:?}", o.legs);
+    for at in [[0.3, 0.2], [0.3, -0.2], [-0.3, 0.2], [-0.3, -0.2]] {
+        let l = leg_at(&o, at, 1e-9);
+        assert_eq!(l.contact, Contact::Wheel);
+        let w = l.wheel.as_ref().unwrap();
+        assert!(close(w.diameter, 0.1, 1e-12) && close(w.axis_deg, 0.0, 1e-12), "{l:?}");
+    }
+    assert_eq!(o.height, None, "meshes only: no height");
+    assert!(close(o.inertia.unwrap(), 0.9, 1e-12));
+    // with two of the wheels gone, the other legs would be in the frame mesh: an error naming it
+    let text = std::fs::read_to_string(data("quirks/mesh_wheels.urdf")).unwrap();
+    let two: String = text
+        .lines()
+        .filter(|l| !l.contains("_rl") && !l.contains("_rr"))
+        .collect();
+    let e = import_str(&two, "two.urdf", &ImportOptions::default()).unwrap_err();
+    assert!(
+        matches!(&e, UrdfError::NoContact { mesh_links, .. } if mesh_links == &["frame"]),
+        "{e:?}"
+    );
+}

@@ -162,18 +162,15 @@ pub(crate) fn derive(robot: &Robot, tree: &Tree, file: &Path, opts: &ImportOptio
         merge(&mut legs, leg);
     }
 
-    // meshes that reach below every primitive, or meshes where no leg was found
+    // meshes that may hold legs: all of them when fewer than three legs were found (nothing stands
+    // on fewer), else those reaching below every primitive (the primitives then miss the floor)
     let mut mesh_links: Vec<String> = Vec::new();
-    let mut add_mesh = |m: &Mesh| {
+    for m in meshes.iter().filter(|m| !consumed.contains(&m.link)) {
+        let suspect = legs.len() < 3 || floor.is_some_and(|f| m.z < f - tol);
         let n = &robot.links[m.link].name;
-        if !mesh_links.contains(n) {
+        if suspect && !mesh_links.contains(n) {
             mesh_links.push(n.clone());
         }
-    };
-    let free_meshes = meshes.iter().filter(|m| !consumed.contains(&m.link));
-    match floor {
-        Some(f) if !legs.is_empty() => free_meshes.filter(|m| m.z < f - tol).for_each(&mut add_mesh),
-        _ => free_meshes.for_each(&mut add_mesh),
     }
     let name = if robot.name.trim().is_empty() {
         file.file_stem().and_then(|s| s.to_str()).unwrap_or("urdf").to_string()

@@ -84,8 +84,10 @@ pub struct UrdfObject {
 /// name says `caster`/`castor`). A mesh wheel's diameter is twice its axle height. A wheel leg's
 /// diameter is the width of the leg tube above it (the lowest primitive, at most [`LEG_MAX_WIDTH`]
 /// across, whose bottom slice holds the joint origin, within 0.3 m above the axle), else the
-/// width of the wheel's own slice (the tyre). Contacts closer
-/// than their radius merge (a visual and a collision of one leg). Mass is the sum of the positive
+/// width of the wheel's own slice (the tyre), or for a mesh wheel its diameter. Meshes have no
+/// size the importer can read: when fewer than three legs are found, or a mesh lies below every
+/// primitive, the import fails naming the mesh links (declare the legs in a YAML overlay).
+/// Contacts closer than their radius merge (a visual and a collision of one leg). Mass is the sum of the positive
 /// `<inertial>` masses (0 means unknown); the yaw inertia about the reference sums each tensor's
 /// world zz term and the parallel-axis term, and is `None` when no positive-mass link has a tensor.
 pub fn import_file(path: &Path, opts: &ImportOptions) -> Result<UrdfObject, UrdfError> {
