@@ -4,12 +4,13 @@
 use std::collections::BTreeSet;
 use std::path::Path;
 
-use nalgebra::{Matrix3, Vector3};
 use urdf_rs::{Geometry, JointType, Robot};
 
 use super::error::UrdfError;
+use super::inertial::inertial;
 use super::shape::{measure, origin, Placed, Shape};
 use super::tree::Tree;
+use super::wheels::{continuous_axis, Ctx, WheelInfo, COS45};
 use super::{ImportOptions, UrdfObject};
 use crate::describe::object::{Contact, Leg, Wheel};
 use crate::geometry::{Point, Polygon};
@@ -24,39 +25,21 @@ pub const LEG_MAX_WIDTH: f64 = 0.25;
 /// Legs are at least this wide (m): the slice of a thin shape may have almost no width.
 pub const LEG_MIN_DIAMETER: f64 = 0.005;
 
-/// Largest axle height (m) of a mesh wheel (a continuous joint higher up is not a wheel).
-const MESH_WHEEL_MAX_AXLE: f64 = 0.25;
-
-/// Largest gap (m) between a wheel's axle and the bottom of the leg tube above it.
-const TUBE_MAX_GAP: f64 = 0.3;
-
 /// Sides of the polygon standing for each contact disc in the footprint.
 const DISC_SIDES: usize = 32;
 
-/// cos(45 degrees): axes closer than this to vertical are swivels, the others roll.
-const COS45: f64 = std::f64::consts::FRAC_1_SQRT_2;
-
-struct Prim {
-    link: usize,
+pub(crate) struct Prim {
+    pub link: usize,
     /// The `name` of the `<visual>` or `<collision>`, if it has one.
-    name: Option<String>,
-    placed: Placed,
-    low: f64,
-    high: f64,
+    pub name: Option<String>,
+    pub placed: Placed,
+    pub low: f64,
+    pub high: f64,
 }
 
-struct Mesh {
-    link: usize,
-    z: f64,
-}
-
-struct WheelInfo {
-    /// The wheel's own link.
-    link: usize,
-    diameter: f64,
-    leg_diameter: f64,
-    axis_deg: f64,
-    caster: bool,
+pub(crate) struct Mesh {
+    pub link: usize,
+    pub z: f64,
 }
 
 struct Found {
@@ -223,134 +206,6 @@ pub(crate) fn derive(robot: &Robot, tree: &Tree, file: &Path, opts: &ImportOptio
     })
 }
 
-struct Ctx<'a> {
-    robot: &'a Robot,
-    tree: &'a Tree,
-    prims: &'a [Prim],
-    meshes: &'a [Mesh],
-    floor_z: f64,
-    tol: f64,
-}
-
-impl Ctx<'_> {
-    /// The wheel a joint carries, if it is a wheel joint: continuous with a horizontal axis, or
-    /// fixed with a round child at the floor.
-    fn wheel_of(&self, j: usize, file: &Path) -> Result<Option<WheelInfo>, UrdfError> {
-        let joint = &self.robot.joints[j];
-        let child = self.tree.joint_child[j];
-        let continuous = joint.joint_type == JointType::Continuous;
-        if !continuous && joint.joint_type != JointType::Fixed {
-            return Ok(None);
-        }
-        let axis = if continuous {
-            let a = continuous_axis(self.robot, self.tree, j, file)?;
-            if a.z.abs() >= COS45 {
-                return Ok(None);
-            }
-            Some(a)
-        } else {
-            None
-        };
-        let named_caster = [joint.name.as_str(), self.robot.links[child].name.as_str()]
-            .iter()
-            .any(|n| n.to_lowercase().contains("caster") || n.to_lowercase().contains("castor"));
-        let own: Vec<&Prim> = self.prims.iter().filter(|p| p.link == child).collect();
-        let round = own
-            .iter()
-            .filter(|p| matches!(p.placed.shape, Shape::Cylinder { .. } | Shape::Sphere { .. }))
-            .min_by(|a, b| a.low.total_cmp(&b.low));
-        if let Some(p) = round {
-            if p.low > self.floor_z + self.tol {
-                return Ok(None);
-            }
-            let (diameter, roll_axis, ball) = match p.placed.shape {
-                Shape::Cylinder { radius, .. } => {
-                    let a = p.placed.axis();
-                    if !continuous && a.z.abs() >= COS45 {
-                        return Ok(None); // an upright puck: a glide, not a wheel
-                    }
-                    (2.0 * radius, axis.unwrap_or(a), false)
-                }
-                Shape::Sphere { radius } => (2.0 * radius, axis.unwrap_or_else(Vector3::y), !continuous),
-                _ => return Ok(None),
-            };
-            let band = SLICE_BAND.min(p.high - p.low);
-            let width = measure(&p.placed.slice(band)).map(|o| o.min_width).unwrap_or(0.0);
-            return Ok(Some(WheelInfo {
-                link: child,
-                diameter,
-                leg_diameter: width.max(LEG_MIN_DIAMETER),
-                axis_deg: rolling_deg(roll_axis),
-                caster: ball || named_caster,
-            }));
-        }
-        let has_mesh = self.meshes.iter().any(|m| m.link == child);
-        if let (Some(a), true, true) = (axis, own.is_empty(), has_mesh) {
-            let axle = self.tree.joint_pose[j].translation.z - self.floor_z;
-            if axle > 0.5 * LEG_MIN_DIAMETER && axle <= MESH_WHEEL_MAX_AXLE {
-                return Ok(Some(WheelInfo {
-                    link: child,
-                    diameter: 2.0 * axle,
-                    leg_diameter: 2.0 * axle,
-                    axis_deg: rolling_deg(a),
-                    caster: named_caster,
-                }));
-            }
-        }
-        Ok(None)
-    }
-}
-
-impl Ctx<'_> {
-    /// Width of the leg tube above a wheel: the lowest primitive (not of the wheel's own link, at
-    /// most [`LEG_MAX_WIDTH`] across) whose bottom slice holds the joint origin, no lower than the
-    /// axle and at most [`TUBE_MAX_GAP`] above it.
-    fn tube_width(&self, j: usize, wheel_link: usize) -> Option<f64> {
-        let t = self.tree.joint_pose[j].translation;
-        self.prims
-            .iter()
-            .filter(|p| p.link != wheel_link && p.low >= t.z - 1e-9 && p.low <= t.z + TUBE_MAX_GAP)
-            .filter_map(|p| {
-                let hull = p.placed.slice(SLICE_BAND.min(p.high - p.low));
-                let o = measure(&hull)?;
-                let holds = Polygon::new(hull).contains([t.x, t.y], 1e-6);
-                (holds && o.max_width <= LEG_MAX_WIDTH).then_some((p.low, o.min_width))
-            })
-            .min_by(|a, b| a.0.total_cmp(&b.0))
-            .map(|(_, w)| w.max(LEG_MIN_DIAMETER))
-    }
-}
-
-fn continuous_axis(robot: &Robot, tree: &Tree, j: usize, file: &Path) -> Result<Vector3<f64>, UrdfError> {
-    tree.joint_axis(robot, j).ok_or_else(|| UrdfError::Invalid {
-        file: file.to_path_buf(),
-        element: format!("joint `{}` > <axis>", robot.joints[j].name),
-        message: format!(
-            "a continuous joint needs a nonzero, finite axis, got xyz=\"{} {} {}\"",
-            robot.joints[j].axis.xyz[0], robot.joints[j].axis.xyz[1], robot.joints[j].axis.xyz[2]
-        ),
-    })
-}
-
-/// Rolling direction of a wheel with this axis, degrees from +x in (-90, 90].
-fn rolling_deg(axis: Vector3<f64>) -> f64 {
-    let (rx, ry) = (-axis.y, axis.x);
-    if rx.hypot(ry) < 1e-9 {
-        return 0.0;
-    }
-    let mut d = ry.atan2(rx).to_degrees();
-    if d <= -90.0 {
-        d += 180.0;
-    } else if d > 90.0 {
-        d -= 180.0;
-    }
-    if d.abs() < 1e-9 {
-        0.0
-    } else {
-        d
-    }
-}
-
 fn wheel_leg(name: &str, tree: &Tree, j: usize, w: WheelInfo, caster: bool, tube: Option<f64>) -> Found {
     let t = tree.joint_pose[j].translation;
     Found {
@@ -433,39 +288,6 @@ fn footprint(legs: &[Leg]) -> Polygon {
     Polygon::new(hull.iter().map(|p| [snap(p.x), snap(p.y)]).collect::<Vec<Point>>()).ccw()
 }
 
-/// Total positive mass and the yaw inertia about `reference` (planar, URDF root frame).
-fn inertial(robot: &Robot, tree: &Tree, reference: Point) -> (Option<f64>, Option<f64>) {
-    let (mut mass, mut yaw, mut tensors) = (0.0, 0.0, false);
-    for (i, link) in robot.links.iter().enumerate() {
-        let inl = &link.inertial;
-        let m = inl.mass.value;
-        if !(m.is_finite() && m > 0.0) {
-            continue;
-        }
-        let pose = tree.link_pose[i] * origin(inl.origin.xyz.0, inl.origin.rpy.0);
-        let c = pose.translation.vector;
-        if !c.iter().all(|v| v.is_finite()) {
-            continue;
-        }
-        mass += m;
-        yaw += m * ((c.x - reference[0]).powi(2) + (c.y - reference[1]).powi(2));
-        let t = &inl.inertia;
-        let local = Matrix3::new(t.ixx, t.ixy, t.ixz, t.ixy, t.iyy, t.iyz, t.ixz, t.iyz, t.izz);
-        if local.iter().all(|v| v.is_finite()) && local.iter().any(|v| *v != 0.0) {
-            let r = pose.rotation.to_rotation_matrix();
-            let world = r.matrix() * local * r.matrix().transpose();
-            let zz = world[(2, 2)];
-            if zz > 0.0 {
-                yaw += zz;
-                tensors = true;
-            }
-        }
-    }
-    let mass = (mass > 0.0).then_some(mass);
-    let inertia = (tensors && yaw > 0.0 && yaw.is_finite()).then_some(yaw);
-    (mass, inertia)
-}
-
 /// Every primitive and mesh of the links, placed in the world; unusable values are errors.
 fn collect(robot: &Robot, tree: &Tree, file: &Path) -> Result<(Vec<Prim>, Vec<Mesh>), UrdfError> {
     let mut prims = Vec::new();
@@ -526,15 +348,6 @@ fn collect(robot: &Robot, tree: &Tree, file: &Path) -> Result<(Vec<Prim>, Vec<Me
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn rolling_direction_is_perpendicular_to_the_axis() {
-        assert_eq!(rolling_deg(Vector3::y()), 0.0);
-        assert_eq!(rolling_deg(-Vector3::y()), 0.0);
-        assert!((rolling_deg(Vector3::x()) - 90.0).abs() < 1e-12);
-        assert!((rolling_deg(Vector3::new(1.0, 1.0, 0.0)) + 45.0).abs() < 1e-12);
-        assert_eq!(rolling_deg(Vector3::z()), 0.0);
-    }
 
     #[test]
     fn duplicate_names_get_numbers() {

@@ -23,8 +23,10 @@
 
 mod contacts;
 mod error;
+mod inertial;
 mod shape;
 mod tree;
+mod wheels;
 mod xml;
 
 use std::path::{Path, PathBuf};
