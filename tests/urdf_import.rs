@@ -90,6 +90,7 @@ fn bullet3_table_legs_are_meshes() {
     }
     assert!(m.contains("`baseLink`") && m.contains("legs must be primitives"), "{m}");
     assert!(m.contains("YAML overlay"), "{m}");
+    assert!(!m.contains("too large"), "the table top is not on the floor: {m}");
 }
 
 #[test]
@@ -578,4 +579,33 @@ fn mesh_wheels_sit_at_their_joint_origins() {
         matches!(&e, UrdfError::NoContact { mesh_links, .. } if mesh_links == &["frame"]),
         "{e:?}"
     );
+}
+
+#[test]
+fn xacro_extension_alone_is_enough() {
+    let text = std::fs::read_to_string(data("quirks/walker.urdf")).unwrap();
+    let e = import_str(&text, "walker.urdf.xacro", &ImportOptions::default()).unwrap_err();
+    assert!(matches!(&e, UrdfError::Xacro { line: None, .. }), "{e:?}");
+    assert!(e.to_string().contains("`.xacro` extension"), "{e}");
+}
+
+#[test]
+fn inertia_tensor_rotates_with_its_origin() {
+    // three feet centred on (0.1, 0); a 2 kg body at (0.4, 0) whose tensor diag(1, 2, 3) is rolled a
+    // quarter turn, so its world zz term is the local iyy = 2
+    let text = r#"<robot name="r"><link name="b">
+        <inertial><origin xyz="0.4 0 0.3" rpy="1.5707963267948966 0 0"/><mass value="2"/>
+          <inertia ixx="1" ixy="0" ixz="0" iyy="2" iyz="0" izz="3"/></inertial>
+        <visual><origin xyz="0.3 0 0.2"/><geometry><box size="0.04 0.04 0.4"/></geometry></visual>
+        <visual><origin xyz="0 0.2 0.2"/><geometry><box size="0.04 0.04 0.4"/></geometry></visual>
+        <visual><origin xyz="0 -0.2 0.2"/><geometry><box size="0.04 0.04 0.4"/></geometry></visual>
+      </link></robot>"#;
+    let o = import_str(text, "r.urdf", &ImportOptions::default()).unwrap();
+    assert!(close(o.reference[0], 0.1, 1e-12) && close(o.reference[1], 0.0, 1e-12));
+    assert!(
+        close(o.inertia.unwrap(), 2.0 + 2.0 * 0.3f64.powi(2), 1e-9),
+        "{:?}",
+        o.inertia
+    );
+    assert_eq!(o.mass, Some(2.0));
 }

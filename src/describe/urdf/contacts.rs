@@ -148,12 +148,18 @@ pub(crate) fn derive(robot: &Robot, tree: &Tree, file: &Path, opts: &ImportOptio
     // meshes that may hold legs: all of them when fewer than three legs were found (nothing stands
     // on fewer), else those reaching below every primitive (the primitives then miss the floor)
     let mut mesh_links: Vec<String> = Vec::new();
+    let mut floor_is_wrong = false;
     for m in meshes.iter().filter(|m| !consumed.contains(&m.link)) {
-        let suspect = legs.len() < 3 || floor.is_some_and(|f| m.z < f - tol);
+        let below = floor.is_some_and(|f| m.z < f - tol);
+        floor_is_wrong |= below;
         let n = &robot.links[m.link].name;
-        if suspect && !mesh_links.contains(n) {
+        if (below || legs.len() < 3) && !mesh_links.contains(n) {
             mesh_links.push(n.clone());
         }
+    }
+    if floor_is_wrong {
+        // the "floor" of the primitives is above the meshes: its large contacts mean nothing
+        large.clear();
     }
     let name = if robot.name.trim().is_empty() {
         file.file_stem().and_then(|s| s.to_str()).unwrap_or("urdf").to_string()
