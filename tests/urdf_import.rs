@@ -390,6 +390,10 @@ fn object_yaml_completes_a_mesh_only_urdf() {
         e.contains("table_bedside.urdf") && e.contains("legs must be primitives"),
         "{e}"
     );
+    assert!(
+        e.contains("inline.yaml: line 2, key `urdf`"),
+        "the object file is named too: {e}"
+    );
 }
 
 #[test]

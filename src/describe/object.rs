@@ -198,7 +198,11 @@ impl ObjectDesc {
                         {
                             Some(*partial)
                         }
-                        Err(e) => return Err(e.into()),
+                        // reported at the `urdf` key, so the message names this file and the URDF
+                        Err(e) => {
+                            ck.fail("urdf", e.to_string());
+                            None
+                        }
                     }
                 }
             }
