@@ -207,6 +207,8 @@ impl ObjectDesc {
                 }
             }
         };
+        // a `urdf:` that failed is reported once, not again as missing legs and footprint
+        let urdf_failed = file.urdf.is_some() && urdf.is_none();
         ck.require(!file.name.trim().is_empty(), "name", "must not be empty");
         if let Some(h) = file.height {
             ck.positive("height", h);
@@ -215,6 +217,7 @@ impl ObjectDesc {
         let footprint = match (&file.footprint, &urdf) {
             (Some(fp), _) => check_footprint(fp, &mut ck),
             (None, Some(u)) => Some(u.footprint.clone()),
+            (None, None) if urdf_failed => None,
             (None, None) => {
                 ck.fail(
                     "footprint",
@@ -226,6 +229,7 @@ impl ObjectDesc {
         let legs = match (&file.legs, &urdf) {
             (Some(legs), _) => legs.clone(),
             (None, Some(u)) => u.legs.clone(),
+            (None, None) if urdf_failed => Vec::new(),
             (None, None) => {
                 ck.fail(
                     "legs",
@@ -234,7 +238,9 @@ impl ObjectDesc {
                 Vec::new()
             }
         };
-        check_legs(&legs, file.legs.is_some(), footprint.as_ref(), &mut ck);
+        if !(urdf_failed && file.legs.is_none()) {
+            check_legs(&legs, file.legs.is_some(), footprint.as_ref(), &mut ck);
+        }
 
         let fp_bounds = footprint
             .as_ref()
