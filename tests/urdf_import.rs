@@ -243,6 +243,10 @@ fn tilted_and_unnormalised_wheel_axes() {
     );
     let caster = leg_at(&o, at(0.4, 0.0), 1e-9);
     assert_eq!((caster.name.as_str(), caster.contact), ("swivel", Contact::Caster));
+    assert!(
+        close(caster.diameter, 0.03, 1e-9),
+        "the swivel stem's width: {caster:?}"
+    );
     let cw = caster.wheel.as_ref().unwrap();
     assert!(
         close(cw.diameter, 0.06, 1e-12) && close(cw.axis_deg, 90.0, 1e-9),

@@ -122,13 +122,14 @@ impl Ctx<'_> {
 
 impl Ctx<'_> {
     /// Width of the leg tube above a wheel: the lowest primitive (not of the wheel's own link, at
-    /// most [`LEG_MAX_WIDTH`] across) whose bottom slice holds the joint origin, no lower than the
-    /// axle and at most [`TUBE_MAX_GAP`] above it.
+    /// most [`LEG_MAX_WIDTH`] across) whose bottom slice holds the origin of joint `j` (the wheel's,
+    /// or a caster's swivel) in the plane, no lower than the axle and at most [`TUBE_MAX_GAP`] above it.
     pub fn tube_width(&self, j: usize, wheel_link: usize) -> Option<f64> {
         let t = self.tree.joint_pose[j].translation;
+        let axle = self.tree.link_pose[wheel_link].translation.z;
         self.prims
             .iter()
-            .filter(|p| p.link != wheel_link && p.low >= t.z - 1e-9 && p.low <= t.z + TUBE_MAX_GAP)
+            .filter(|p| p.link != wheel_link && p.low >= axle - 1e-9 && p.low <= axle + TUBE_MAX_GAP)
             .filter_map(|p| {
                 let hull = p.placed.slice(SLICE_BAND.min(p.high - p.low));
                 let o = measure(&hull)?;
