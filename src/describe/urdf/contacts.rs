@@ -28,20 +28,29 @@ pub const LEG_MIN_DIAMETER: f64 = 0.005;
 /// Sides of the polygon standing for each contact disc in the footprint.
 const DISC_SIDES: usize = 32;
 
+/// A primitive `<visual>` or `<collision>`, placed in the world.
 pub(crate) struct Prim {
+    /// Its link.
     pub link: usize,
     /// The `name` of the `<visual>` or `<collision>`, if it has one.
     pub name: Option<String>,
+    /// Shape and world pose.
     pub placed: Placed,
+    /// Height of its lowest point.
     pub low: f64,
+    /// Height of its highest point.
     pub high: f64,
 }
 
+/// A mesh `<visual>` or `<collision>` (its extent is unknown).
 pub(crate) struct Mesh {
+    /// Its link.
     pub link: usize,
+    /// Height of its origin.
     pub z: f64,
 }
 
+/// A leg found so far, with the number of contacts merged into it.
 struct Found {
     leg: Leg,
     count: usize,
