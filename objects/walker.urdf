@@ -8,10 +8,10 @@
     <visual><origin xyz="0 0.273 0.82"/><geometry><box size="0.40 0.03 0.03"/></geometry></visual>
     <visual><origin xyz="0 -0.273 0.82"/><geometry><box size="0.40 0.03 0.03"/></geometry></visual>
     <visual><origin xyz="0.178 0 0.45"/><geometry><box size="0.02 0.546 0.02"/></geometry></visual>
-    <visual><origin xyz="0.178 0.273 0.455"/><geometry><cylinder radius="0.015" length="0.76"/></geometry></visual>
-    <visual><origin xyz="0.178 -0.273 0.455"/><geometry><cylinder radius="0.015" length="0.76"/></geometry></visual>
-    <visual><origin xyz="-0.178 0.273 0.4175"/><geometry><cylinder radius="0.015" length="0.835"/></geometry></visual>
-    <visual><origin xyz="-0.178 -0.273 0.4175"/><geometry><cylinder radius="0.015" length="0.835"/></geometry></visual>
+    <visual><origin xyz="0.178 0.273 0.4575"/><geometry><cylinder radius="0.015" length="0.765"/></geometry></visual>
+    <visual><origin xyz="0.178 -0.273 0.4575"/><geometry><cylinder radius="0.015" length="0.765"/></geometry></visual>
+    <visual><origin xyz="-0.178 0.273 0.42"/><geometry><cylinder radius="0.015" length="0.84"/></geometry></visual>
+    <visual><origin xyz="-0.178 -0.273 0.42"/><geometry><cylinder radius="0.015" length="0.84"/></geometry></visual>
   </link>
   <link name="front_left_wheel">
     <inertial><mass value="0.1"/><inertia ixx="0.0001" ixy="0" ixz="0" iyy="0.0001" iyz="0" izz="0.0001"/></inertial>

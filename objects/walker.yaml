@@ -6,6 +6,7 @@ category: walker
 description: Two-wheel folding walker, wheels in front, glides at the back.
 footprint: {box: [0.40, 0.60]}
 height: 0.84
+urdf: walker.urdf              # the same walker as a URDF; the keys below override it
 legs:
   - {name: front_left,  at: [0.178, 0.273],  diameter: 0.03, contact: wheel, wheel: {diameter: 0.075, axis_deg: 0}}
   - {name: front_right, at: [0.178, -0.273], diameter: 0.03, contact: wheel, wheel: {diameter: 0.075, axis_deg: 0}}

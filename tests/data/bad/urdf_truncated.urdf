@@ -1,0 +1,3 @@
+<robot name="cut">
+  <link name="a">
+    <visual><geometry><box size="0.1 0.1 0.1"/>
