@@ -39,7 +39,11 @@ pub fn run(args: CheckArgs) -> anyhow::Result<ExitCode> {
     for (file, result) in results.drain(..) {
         match result {
             Ok(d) => {
-                print!("ok {}: {}", file.display(), describe::summarize(&d, robot.as_ref()));
+                crate::out::print(&format!(
+                    "ok {}: {}",
+                    file.display(),
+                    describe::summarize(&d, robot.as_ref())
+                ));
             }
             Err(e) => {
                 bad += 1;
@@ -51,7 +55,7 @@ pub fn run(args: CheckArgs) -> anyhow::Result<ExitCode> {
     }
     let total = args.files.len();
     if bad == 0 {
-        println!("{total} file(s) ok");
+        crate::out::println(&format!("{total} file(s) ok"));
         Ok(ExitCode::SUCCESS)
     } else {
         eprintln!("{bad} of {total} file(s) have errors");

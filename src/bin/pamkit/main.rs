@@ -5,6 +5,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 mod check;
+mod out;
 
 /// pamkit: learn how legged objects move when pushed, and plan pushes and pulls that deliver them.
 #[derive(Parser)]
