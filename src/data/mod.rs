@@ -4,6 +4,7 @@
 
 mod log;
 mod prepared;
+pub mod shim_write;
 
 pub use log::{LogRow, Trial, TrialLog, COLUMNS};
 pub use prepared::PreparedTrial;

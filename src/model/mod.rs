@@ -26,6 +26,7 @@
 // Index loops over small fixed-size matrices read like the equations they implement.
 #![allow(clippy::needless_range_loop)]
 
+pub mod bench;
 mod density;
 mod dual;
 mod family;
@@ -46,7 +47,7 @@ pub use linearize::{grasp_world, Linearization};
 pub use params::{prior_logpdf, Layout, ParamSlot, Transform};
 pub use point_mass_wheel::{friction_matrix, PointMassWheel};
 pub use quasi_static::QuasiStatic;
-pub use simulate::step_with;
+pub use simulate::{simulate_trials, step_with, SimOptions, SimulatedTrials, TrialPlan, Truth, TruthNoise};
 pub use stats::SuffStats;
 
 use crate::data::PreparedTrial;

@@ -4,6 +4,9 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+mod bench;
+mod simulate;
+
 /// pamkit: learn how legged objects move when pushed, and plan pushes and pulls that deliver them.
 #[derive(Parser)]
 #[command(name = "pamkit", version, about)]
@@ -13,9 +16,21 @@ struct Cli {
 }
 
 #[derive(Subcommand)]
-enum Command {}
+enum Command {
+    /// Simulate the paper's data collection (pushes and pulls at each graspable leg) into a trial log.
+    SimulateTrials(simulate::Args),
+    /// Benchmarks (`pamkit bench model`).
+    Bench(bench::Args),
+}
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    match cli.command {}
+    let result = match cli.command {
+        Command::SimulateTrials(a) => simulate::run(a),
+        Command::Bench(a) => bench::run(a),
+    };
+    result.unwrap_or_else(|e| {
+        eprintln!("error: {e:#}");
+        ExitCode::FAILURE
+    })
 }

@@ -1,0 +1,91 @@
+//! `pamkit bench model`: time the log-density paths on simulated data and print a Markdown table.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Args as ClapArgs, ValueEnum};
+use pamkit::describe::{ObjectDesc, RobotDesc};
+use pamkit::model::bench::bench_model;
+use pamkit::model::{compile, simulate_trials, CompileOptions, EvalPath, SimOptions, Truth};
+
+/// What to benchmark.
+#[derive(ValueEnum, Clone, Copy, Debug)]
+enum What {
+    /// The model compiler's log-density paths.
+    Model,
+}
+
+/// Arguments of `bench`.
+#[derive(ClapArgs, Debug)]
+pub struct Args {
+    /// What to benchmark.
+    what: What,
+    /// The object file.
+    #[arg(long, default_value = "objects/walker.yaml")]
+    object: PathBuf,
+    /// The robot file.
+    #[arg(long, default_value = "robots/pam.yaml")]
+    robot: PathBuf,
+    /// The truth file the data are simulated from (and where the density is evaluated).
+    #[arg(long, default_value = "objects/walker.truth.yaml")]
+    truth: PathBuf,
+    /// Sizes in transitions.
+    #[arg(long, value_delimiter = ',', default_value = "2800,28000,280000,2800000")]
+    sizes: Vec<usize>,
+    /// Runs per measurement (the median is reported).
+    #[arg(long, default_value_t = 7)]
+    runs: usize,
+    /// Seed of the simulated data.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+}
+
+/// Run the command.
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let What::Model = args.what;
+    let object = ObjectDesc::from_path(&args.object)?;
+    let robot = RobotDesc::from_path(&args.robot)?;
+    let truth = Truth::from_path(&args.truth)?;
+    let model = compile(&object, &CompileOptions::default())?;
+    let most = args.sizes.iter().copied().max().unwrap_or(0);
+    // trials of 5-7 s at 1.2 kHz have at least 6000 transitions
+    let opts = SimOptions {
+        trials: most.div_ceil(6000).max(1),
+        seed: args.seed,
+        ..SimOptions::default()
+    };
+    let sim = simulate_trials(&model, &object, &robot, &truth, &args.truth, &opts)?;
+    let theta = truth.theta(&model, &args.truth)?;
+    // evaluate at the truth, noise scales at plausible values (the truth has none)
+    let mut at = theta.clone();
+    let nd = model.family().n_dyn();
+    at[nd] = 0.05;
+    at[nd + 1] = 0.2;
+    let mut x = vec![0.0; model.layout().dim()];
+    model.layout().unconstrain(&at, &mut x)?;
+    let paths = [EvalPath::Stats, EvalPath::Direct, EvalPath::DirectDynamics];
+    let rows = bench_model(&model, &sim.prepared, &args.sizes, &paths, args.runs, &x)?;
+    println!(
+        "threads: {}, runs: {}, object: {}",
+        rayon::current_num_threads(),
+        args.runs,
+        args.object.display()
+    );
+    println!("| rows | path | precompute (ms) | logp+grad (us) | direct / stats |");
+    println!("|---:|---|---:|---:|---:|");
+    for r in &rows {
+        let stats = rows
+            .iter()
+            .find(|s| s.rows == r.rows && s.path == EvalPath::Stats)
+            .map(|s| s.eval_us);
+        let ratio = match (r.path, stats) {
+            (EvalPath::Stats, _) | (_, None) => String::from("1"),
+            (_, Some(s)) => format!("{:.0}", r.eval_us / s),
+        };
+        println!(
+            "| {} | {:?} | {:.2} | {:.2} | {} |",
+            r.rows, r.path, r.precompute_ms, r.eval_us, ratio
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
