@@ -16,8 +16,22 @@ pub struct BenchRow {
     pub path: EvalPath,
     /// Median precompute time (ms).
     pub precompute_ms: f64,
-    /// Median time of one log-density + gradient evaluation (microseconds).
+    /// Median wall time of one log-density + gradient evaluation (microseconds).
     pub eval_us: f64,
+    /// Process CPU time (all threads) per evaluation over all runs (microseconds), from
+    /// `/proc/self/stat` (10 ms ticks); `None` where unavailable. On a loaded machine this shows
+    /// the work done, which wall time hides behind waiting for a core.
+    pub eval_cpu_us: Option<f64>,
+}
+
+/// CPU time (user + system, all threads) of this process so far, in seconds (Linux only).
+pub fn process_cpu_seconds() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // fields after the command name in parentheses; utime and stime are fields 14 and 15
+    let rest = &stat[stat.rfind(')')? + 2..];
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let ticks = f.get(11)?.parse::<f64>().ok()? + f.get(12)?.parse::<f64>().ok()?;
+    Some(ticks / 100.0)
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -77,13 +91,14 @@ pub fn bench_model(
             }
             let Some(d) = density else { continue };
             let mut grad = vec![0.0; d.dim()];
-            // batch enough evaluations for the timer: ~20 ms per run
+            // batch enough evaluations for the timer: ~100 ms per run
             let t0 = Instant::now();
             d.logp(x, &mut grad)?;
             let one = t0.elapsed().as_secs_f64();
-            let reps = ((0.02 / one.max(1e-9)) as usize).clamp(1, 200_000);
+            let reps = ((0.1 / one.max(1e-9)) as usize).clamp(1, 1_000_000);
             let mut ev = Vec::with_capacity(runs);
             let mut sink = 0.0;
+            let cpu0 = process_cpu_seconds();
             for _ in 0..runs {
                 let t0 = Instant::now();
                 for _ in 0..reps {
@@ -91,12 +106,17 @@ pub fn bench_model(
                 }
                 ev.push(t0.elapsed().as_secs_f64() * 1e6 / reps as f64);
             }
+            let cpu = match (cpu0, process_cpu_seconds()) {
+                (Some(a), Some(b)) => Some((b - a) * 1e6 / (runs * reps) as f64),
+                _ => None,
+            };
             std::hint::black_box(sink);
             out.push(BenchRow {
                 rows,
                 path: d.path(),
                 precompute_ms: median(pre),
                 eval_us: median(ev),
+                eval_cpu_us: cpu,
             });
         }
     }

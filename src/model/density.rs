@@ -18,8 +18,8 @@
 
 use std::sync::Arc;
 
-use super::dual::{Dual8, Scalar};
-use super::family::{DesignRow, DynFamily, Monomials, Row, MAX_DYN, MAX_MONOMIALS};
+use super::dual::Dual8;
+use super::family::{DynFamily, Monomials, Row, RowSums, MAX_DYN, MAX_MONOMIALS};
 use super::params::Layout;
 use super::stats::{SuffStats, CHUNK};
 use super::{ModelError, Result};
@@ -82,13 +82,7 @@ pub fn rows_from_trials(trials: &[PreparedTrial]) -> Result<Vec<Row>> {
             if all.clone().any(|v| !v.is_finite()) {
                 return Err(bad("a state, force or grasp value is not finite".into()));
             }
-            rows.push(Row {
-                state: s,
-                force: t.force[i],
-                grasp: t.grasp[i],
-                dt,
-                next,
-            });
+            rows.push(Row::new(s, t.force[i], t.grasp[i], dt, next));
         }
     }
     Ok(rows)
@@ -105,35 +99,13 @@ pub struct Density {
     n: usize,
 }
 
-#[derive(Clone, Copy)]
-struct Acc {
-    ssr: [f64; 2],
-    g: [[f64; MAX_MONOMIALS]; 2],
-}
-
-impl Acc {
-    const ZERO: Acc = Acc {
-        ssr: [0.0; 2],
-        g: [[0.0; MAX_MONOMIALS]; 2],
-    };
-    fn add(mut self, o: &Acc) -> Acc {
-        for b in 0..2 {
-            self.ssr[b] += o.ssr[b];
-            for (a, x) in self.g[b].iter_mut().zip(&o.g[b]) {
-                *a += x;
-            }
-        }
-        self
-    }
-}
-
-fn par_sum<F: Fn(&[Row]) -> Acc + Sync>(rows: &[Row], f: &F) -> Acc {
+fn par_sum<F: Fn(&[Row]) -> RowSums + Sync>(rows: &[Row], f: &F) -> RowSums {
     if rows.len() <= CHUNK {
         return f(rows);
     }
     let mid = rows.len().div_ceil(CHUNK) / 2 * CHUNK;
     let (a, b) = rayon::join(|| par_sum(&rows[..mid], f), || par_sum(&rows[mid..], f));
-    a.add(&b)
+    a.plus(&b)
 }
 
 impl Density {
@@ -251,7 +223,7 @@ impl Density {
                 let ssr = match &self.stats {
                     Some(st) => st.ssr(&mono.psi, &mut dpsi),
                     None => {
-                        let acc = self.direct_design(&mono.psi, m);
+                        let acc = self.direct_design(&mono.psi);
                         for b in 0..2 {
                             for j in 0..m {
                                 dpsi[b][j] = -2.0 * acc.g[b][j];
@@ -294,33 +266,13 @@ impl Density {
     }
 
     /// `sum r^2` per block and `sum Phi^T r` per block (so `d SSR / d psi = -2 g`).
-    fn direct_design(&self, psi: &[f64; MAX_MONOMIALS], m: usize) -> Acc {
+    fn direct_design(&self, psi: &[f64; MAX_MONOMIALS]) -> RowSums {
         let fam = self.family.as_ref();
-        par_sum(&self.rows, &|rows: &[Row]| {
-            let mut acc = Acc::ZERO;
-            let mut d = DesignRow::default();
-            for row in rows {
-                for p in &mut d.phi {
-                    p[..m].fill(0.0);
-                }
-                fam.design_row(row, &mut d);
-                for r in 0..3 {
-                    let b = usize::from(r == 2);
-                    let phi = &d.phi[r][..m];
-                    let pred: f64 = phi.iter().zip(&psi[..m]).map(|(a, p)| a * p).sum();
-                    let e = d.z[r] - pred;
-                    acc.ssr[b] += e * e;
-                    for (g, a) in acc.g[b][..m].iter_mut().zip(phi) {
-                        *g += e * a;
-                    }
-                }
-            }
-            acc
-        })
+        par_sum(&self.rows, &|rows: &[Row]| fam.design_sums(rows, psi))
     }
 
     /// `sum r^2` per block and `sum r d pred / d theta` per block (so `d SSR / d theta = -2 g`).
-    fn direct_dynamics(&self, theta: &[f64]) -> Acc {
+    fn direct_dynamics(&self, theta: &[f64]) -> RowSums {
         let fam = self.family.as_ref();
         let nd = theta.len();
         let mut th = [Dual8::constant(0.0); MAX_DYN];
@@ -328,23 +280,6 @@ impl Density {
             *t = Dual8::var(theta[j], j);
         }
         let th = &th[..nd];
-        par_sum(&self.rows, &|rows: &[Row]| {
-            let mut acc = Acc::ZERO;
-            for row in rows {
-                let s = row.state.map(Dual8::cst);
-                let u = row.force.map(Dual8::cst);
-                let g = row.grasp.map(Dual8::cst);
-                let pred = fam.next_velocity_dual(th, &s, &u, &g, row.dt);
-                for r in 0..3 {
-                    let b = usize::from(r == 2);
-                    let e = row.next[r] - pred[r].re;
-                    acc.ssr[b] += e * e;
-                    for j in 0..nd {
-                        acc.g[b][j] += e * pred[r].eps[j];
-                    }
-                }
-            }
-            acc
-        })
+        par_sum(&self.rows, &|rows: &[Row]| fam.dynamics_sums(rows, th))
     }
 }

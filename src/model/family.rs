@@ -18,6 +18,7 @@ use std::sync::Arc;
 use super::dual::{Dual8, Scalar};
 use super::point_mass_wheel::PointMassWheel;
 use super::quasi_static::QuasiStatic;
+use super::stats::SuffStats;
 use crate::describe::{ModelFamily, ModelSpec, ParamInfo};
 
 /// Most dynamics parameters (noise scales excluded) a family may have.
@@ -38,6 +39,52 @@ pub struct Row {
     pub dt: f64,
     /// Measured `(xdot, ydot, thetadot)` at row `i + 1`, world frame.
     pub next: [f64; 3],
+    /// `(cos, sin)` of the heading `state[2]`, computed once by [`Row::new`].
+    pub heading: [f64; 2],
+}
+
+impl Row {
+    /// A transition; computes the heading's cosine and sine.
+    pub fn new(state: [f64; 6], force: [f64; 2], grasp: [f64; 2], dt: f64, next: [f64; 3]) -> Self {
+        let (s, c) = state[2].sin_cos();
+        Self {
+            state,
+            force,
+            grasp,
+            dt,
+            next,
+            heading: [c, s],
+        }
+    }
+}
+
+/// Per-block sums of a direct pass over rows: `ssr[b] = sum r^2` and `g[b] = sum r * d(pred)/d(.)`
+/// (with respect to the monomials on the design path, the dynamics parameters on the dynamics path).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RowSums {
+    /// Sums of squared residuals: block 0 linear velocity, block 1 angular.
+    pub ssr: [f64; 2],
+    /// Sums of residual times the derivative of the prediction.
+    pub g: [[f64; MAX_MONOMIALS]; 2],
+}
+
+impl RowSums {
+    /// All zero.
+    pub const ZERO: RowSums = RowSums {
+        ssr: [0.0; 2],
+        g: [[0.0; MAX_MONOMIALS]; 2],
+    };
+
+    /// Element-wise sum.
+    pub fn plus(mut self, o: &RowSums) -> RowSums {
+        for b in 0..2 {
+            self.ssr[b] += o.ssr[b];
+            for (a, x) in self.g[b].iter_mut().zip(&o.g[b]) {
+                *a += x;
+            }
+        }
+        self
+    }
 }
 
 /// The data of one row of a linear family: `residual = z - Phi psi`, rows `(x', y', theta)` of the
@@ -104,8 +151,9 @@ pub trait Family: Send + Sync + std::fmt::Debug + 'static {
     /// `psi(theta)` and its Jacobian (only called when [`Family::n_monomials`] is `Some`).
     fn monomials(&self, _theta: &[f64], _out: &mut Monomials) {}
 
-    /// The data of one row (only called when [`Family::n_monomials`] is `Some`). `out.phi` arrives
-    /// zeroed; write only the first `n_monomials` columns.
+    /// The data of one row (only called when [`Family::n_monomials`] is `Some`). `out.phi` is
+    /// zeroed once per pass over the rows, not per row: write the same entries (the family's
+    /// sparsity pattern, within the first `n_monomials` columns) on every call.
     fn design_row(&self, _row: &Row, _out: &mut DesignRow) {}
 }
 
@@ -139,6 +187,12 @@ pub trait DynFamily: Send + Sync + std::fmt::Debug {
         g: &[Dual8; 2],
         dt: f64,
     ) -> [Dual8; 3];
+    /// Direct sums over `rows` through the design rows at monomials `psi` (linear families).
+    fn design_sums(&self, rows: &[Row], psi: &[f64; MAX_MONOMIALS]) -> RowSums;
+    /// Direct sums over `rows` through the dynamics, `theta` seeded as dual variables.
+    fn dynamics_sums(&self, rows: &[Row], theta: &[Dual8]) -> RowSums;
+    /// Add `rows` to sufficient statistics (linear families).
+    fn add_to_stats(&self, rows: &[Row], stats: &mut SuffStats);
 }
 
 impl<F: Family> DynFamily for F {
@@ -173,6 +227,60 @@ impl<F: Family> DynFamily for F {
     ) -> [Dual8; 3] {
         self.next_velocity(theta, s, u, g, dt)
     }
+    fn design_sums(&self, rows: &[Row], psi: &[f64; MAX_MONOMIALS]) -> RowSums {
+        design_sums(self, rows, psi)
+    }
+    fn dynamics_sums(&self, rows: &[Row], theta: &[Dual8]) -> RowSums {
+        dynamics_sums(self, rows, theta)
+    }
+    fn add_to_stats(&self, rows: &[Row], stats: &mut SuffStats) {
+        let mut d = DesignRow::default();
+        for row in rows {
+            Family::design_row(self, row, &mut d);
+            stats.add_row(&d);
+        }
+    }
+}
+
+// The per-row loops are generic so each family's row code is inlined into them.
+fn design_sums<F: Family>(fam: &F, rows: &[Row], psi: &[f64; MAX_MONOMIALS]) -> RowSums {
+    let m = fam.n_monomials().unwrap_or(0);
+    let mut acc = RowSums::ZERO;
+    let mut d = DesignRow::default();
+    for row in rows {
+        fam.design_row(row, &mut d);
+        for r in 0..3 {
+            let b = usize::from(r == 2);
+            let phi = &d.phi[r][..m];
+            let pred: f64 = phi.iter().zip(&psi[..m]).map(|(a, p)| a * p).sum();
+            let e = d.z[r] - pred;
+            acc.ssr[b] += e * e;
+            for (g, a) in acc.g[b][..m].iter_mut().zip(phi) {
+                *g += e * a;
+            }
+        }
+    }
+    acc
+}
+
+fn dynamics_sums<F: Family>(fam: &F, rows: &[Row], th: &[Dual8]) -> RowSums {
+    let nd = th.len();
+    let mut acc = RowSums::ZERO;
+    for row in rows {
+        let s = row.state.map(Dual8::cst);
+        let u = row.force.map(Dual8::cst);
+        let g = row.grasp.map(Dual8::cst);
+        let pred = fam.next_velocity(th, &s, &u, &g, row.dt);
+        for r in 0..3 {
+            let b = usize::from(r == 2);
+            let e = row.next[r] - pred[r].re;
+            acc.ssr[b] += e * e;
+            for j in 0..nd {
+                acc.g[b][j] += e * pred[r].eps[j];
+            }
+        }
+    }
+    acc
 }
 
 /// The family an object file's `model:` names. Adding a family: a variant in

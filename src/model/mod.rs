@@ -42,7 +42,7 @@ use std::sync::Arc;
 
 pub use density::{rows_from_trials, Density, EvalPath, MAX_PARAMS};
 pub use dual::{Dual, Dual8, Scalar};
-pub use family::{family_for, DesignRow, DynFamily, Family, Monomials, Row, MAX_DYN, MAX_MONOMIALS};
+pub use family::{family_for, DesignRow, DynFamily, Family, Monomials, Row, RowSums, MAX_DYN, MAX_MONOMIALS};
 pub use linearize::{grasp_world, Linearization};
 pub use params::{prior_logpdf, Layout, ParamSlot, Transform};
 pub use point_mass_wheel::{friction_matrix, PointMassWheel};

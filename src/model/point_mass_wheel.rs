@@ -22,7 +22,7 @@
 //! rotated).
 
 use super::dual::Scalar;
-use super::family::{to_body, DesignRow, Family, Monomials, Row, MAX_DYN, MAX_MONOMIALS};
+use super::family::{to_body, DesignRow, Family, Monomials, Row, MAX_DYN};
 use crate::describe::{Kinematics, ModelFamily, ParamInfo};
 
 /// The `point_mass_on_wheel` family with its kinematics.
@@ -191,7 +191,7 @@ impl Family for PointMassWheel {
 
     fn design_row(&self, row: &Row, out: &mut DesignRow) {
         let s = &row.state;
-        let (st, ct) = (s[2].sin(), s[2].cos());
+        let [ct, st] = row.heading;
         let v = to_body(ct, st, [s[3], s[4]]);
         let u = to_body(ct, st, row.force);
         let d = [row.grasp[0] - s[0], row.grasp[1] - s[1]];
@@ -199,44 +199,46 @@ impl Family for PointMassWheel {
         let om = s[5];
         let dv = to_body(ct, st, [row.next[0] - s[3], row.next[1] - s[4]]);
         out.z = [dv[0], dv[1], row.next[2] - om];
-        let mut px = [0.0; MAX_MONOMIALS];
-        let mut py = [0.0; MAX_MONOMIALS];
-        let mut pw = [0.0; MAX_MONOMIALS];
-        px[0] = u[0];
-        px[1] = -v[0];
-        px[2] = -v[1];
-        px[4] = om;
-        px[5] = -om;
-        py[0] = u[1];
-        py[2] = -v[0];
-        py[3] = -v[1];
-        py[6] = om;
-        py[7] = -om;
-        let n = match self.kinematics {
+        // every entry scaled by dt; the same entries are written on every row
+        let dt = row.dt;
+        let (ux, uy, vx, vy, w, w2, t0) = (
+            u[0] * dt,
+            u[1] * dt,
+            v[0] * dt,
+            v[1] * dt,
+            om * dt,
+            om * om * dt,
+            tau0 * dt,
+        );
+        let [px, py, pw] = &mut out.phi;
+        px[0] = ux;
+        px[1] = -vx;
+        px[2] = -vy;
+        px[4] = w;
+        px[5] = -w;
+        py[0] = uy;
+        py[2] = -vx;
+        py[3] = -vy;
+        py[6] = w;
+        py[7] = -w;
+        match self.kinematics {
             Kinematics::Rigid => {
-                px[8] = om * om;
-                px[11] = tau0;
-                px[13] = -u[1];
-                px[14] = u[0];
-                py[9] = om * om;
-                py[10] = -tau0;
-                py[12] = u[1];
-                py[13] = -u[0];
-                pw[15] = tau0;
-                pw[10] = -u[1];
-                pw[11] = u[0];
-                16
+                px[8] = w2;
+                px[11] = t0;
+                px[13] = -uy;
+                px[14] = ux;
+                py[9] = w2;
+                py[10] = -t0;
+                py[12] = uy;
+                py[13] = -ux;
+                pw[15] = t0;
+                pw[10] = -uy;
+                pw[11] = ux;
             }
             Kinematics::Lumped => {
-                pw[8] = tau0;
-                pw[9] = -row.force[1];
-                pw[10] = row.force[0];
-                11
-            }
-        };
-        for (dst, src) in out.phi.iter_mut().zip([px, py, pw]) {
-            for (d, s) in dst[..n].iter_mut().zip(&src[..n]) {
-                *d = s * row.dt;
+                pw[8] = t0;
+                pw[9] = -row.force[1] * dt;
+                pw[10] = row.force[0] * dt;
             }
         }
     }

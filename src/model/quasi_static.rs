@@ -16,7 +16,7 @@
 //! 8 monomials `e, e c_x, e c_y, e c_x^2, e c_x c_y, e c_y^2, a_x, a_y`.
 
 use super::dual::Scalar;
-use super::family::{to_body, DesignRow, Family, Monomials, Row, MAX_DYN, MAX_MONOMIALS};
+use super::family::{to_body, DesignRow, Family, Monomials, Row, MAX_DYN};
 use crate::describe::{ModelFamily, ParamInfo};
 
 /// The `quasi_static` family.
@@ -79,15 +79,13 @@ impl Family for QuasiStatic {
 
     fn design_row(&self, row: &Row, out: &mut DesignRow) {
         let s = &row.state;
-        let (st, ct) = (s[2].sin(), s[2].cos());
+        let [ct, st] = row.heading;
         let u = to_body(ct, st, row.force);
         let d = [row.grasp[0] - s[0], row.grasp[1] - s[1]];
         let tau0 = d[0] * row.force[1] - d[1] * row.force[0];
         let vn = to_body(ct, st, [row.next[0], row.next[1]]);
         out.z = [vn[0], vn[1], row.next[2]];
-        let mut px = [0.0; MAX_MONOMIALS];
-        let mut py = [0.0; MAX_MONOMIALS];
-        let mut pw = [0.0; MAX_MONOMIALS];
+        let [px, py, pw] = &mut out.phi;
         // x': omega+ c_y - a_x u'_x
         px[2] = tau0;
         px[4] = -u[1];
@@ -102,6 +100,5 @@ impl Family for QuasiStatic {
         pw[0] = tau0;
         pw[1] = -u[1];
         pw[2] = u[0];
-        out.phi = [px, py, pw];
     }
 }

@@ -103,7 +103,8 @@ impl SuffStats {
         out
     }
 
-    fn add_row(&mut self, d: &DesignRow) {
+    /// Add one design row.
+    pub fn add_row(&mut self, d: &DesignRow) {
         let m = self.m;
         for (r, phi) in d.phi.iter().enumerate() {
             let b = usize::from(r == 2);
@@ -139,14 +140,7 @@ impl SuffStats {
 fn build_rec(family: &dyn DynFamily, m: usize, rows: &[Row]) -> SuffStats {
     if rows.len() <= CHUNK {
         let mut s = SuffStats::zeros(m);
-        let mut d = DesignRow::default();
-        for row in rows {
-            for p in &mut d.phi {
-                p[..m].fill(0.0);
-            }
-            family.design_row(row, &mut d);
-            s.add_row(&d);
-        }
+        family.add_to_stats(rows, &mut s);
         return s;
     }
     let mid = rows.len().div_ceil(CHUNK) / 2 * CHUNK;

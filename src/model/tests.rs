@@ -45,13 +45,13 @@ pub(crate) fn random_rows(rng: &mut StdRng, n: usize) -> Vec<Row> {
             let p = [rng.random_range(-2.0..2.0), rng.random_range(-2.0..2.0)];
             let leg = [rng.random_range(-0.2..0.2), rng.random_range(-0.3..0.3)];
             let (st, ct) = th.sin_cos();
-            Row {
-                state: [p[0], p[1], th, 0.3 * normal(rng), 0.3 * normal(rng), 0.5 * normal(rng)],
-                force: [20.0 * normal(rng), 20.0 * normal(rng)],
-                grasp: [p[0] + ct * leg[0] - st * leg[1], p[1] + st * leg[0] + ct * leg[1]],
-                dt: rng.random_range(0.05..0.15),
-                next: [0.3 * normal(rng), 0.3 * normal(rng), 0.5 * normal(rng)],
-            }
+            Row::new(
+                [p[0], p[1], th, 0.3 * normal(rng), 0.3 * normal(rng), 0.5 * normal(rng)],
+                [20.0 * normal(rng), 20.0 * normal(rng)],
+                [p[0] + ct * leg[0] - st * leg[1], p[1] + st * leg[0] + ct * leg[1]],
+                rng.random_range(0.05..0.15),
+                [0.3 * normal(rng), 0.3 * normal(rng), 0.5 * normal(rng)],
+            )
         })
         .collect()
 }

@@ -65,14 +65,16 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     model.layout().unconstrain(&at, &mut x)?;
     let paths = [EvalPath::Stats, EvalPath::Direct, EvalPath::DirectDynamics];
     let rows = bench_model(&model, &sim.prepared, &args.sizes, &paths, args.runs, &x)?;
+    let load = std::fs::read_to_string("/proc/loadavg").unwrap_or_default();
     println!(
-        "threads: {}, runs: {}, object: {}",
+        "threads: {}, runs: {}, object: {}, load average at start: {}",
         rayon::current_num_threads(),
         args.runs,
-        args.object.display()
+        args.object.display(),
+        load.split_whitespace().take(3).collect::<Vec<_>>().join(" ")
     );
-    println!("| rows | path | precompute (ms) | logp+grad (us) | direct / stats |");
-    println!("|---:|---|---:|---:|---:|");
+    println!("| rows | path | precompute (ms) | logp+grad wall (us) | logp+grad CPU (us) | wall ratio to stats |");
+    println!("|---:|---|---:|---:|---:|---:|");
     for r in &rows {
         let stats = rows
             .iter()
@@ -82,9 +84,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             (EvalPath::Stats, _) | (_, None) => String::from("1"),
             (_, Some(s)) => format!("{:.0}", r.eval_us / s),
         };
+        let cpu = r.eval_cpu_us.map_or("n/a".to_string(), |c| format!("{c:.2}"));
         println!(
-            "| {} | {:?} | {:.2} | {:.2} | {} |",
-            r.rows, r.path, r.precompute_ms, r.eval_us, ratio
+            "| {} | {:?} | {:.2} | {:.2} | {} | {} |",
+            r.rows, r.path, r.precompute_ms, r.eval_us, cpu, ratio
         );
     }
     Ok(ExitCode::SUCCESS)
