@@ -169,6 +169,16 @@ impl Density {
         self.stats.as_ref()
     }
 
+    /// Add transitions (the online update during manipulation): the `Stats` path folds them into
+    /// its statistics, the direct paths keep them.
+    pub fn append_rows(&mut self, rows: &[Row]) {
+        match &mut self.stats {
+            Some(st) => st.merge(&SuffStats::build(self.family.as_ref(), rows)),
+            None => Arc::make_mut(&mut self.rows).extend_from_slice(rows),
+        }
+        self.n += rows.len();
+    }
+
     /// Log-density at unconstrained `x`; writes its gradient into `grad`. Allocates nothing.
     pub fn logp(&self, x: &[f64], grad: &mut [f64]) -> Result<f64> {
         let d = self.layout.dim();

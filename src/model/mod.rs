@@ -1,27 +1,13 @@
 //! The model compiler: from an object description to a parameter layout, a log-density over trial
 //! data with its gradient, the exact one-step simulator and linearised dynamics.
 //!
-//! ```
-//! use pamkit::describe::ObjectDesc;
-//! use pamkit::data::PreparedTrial;
-//! use pamkit::model::{compile, CompileOptions};
-//! let yaml = "name: stool\nfootprint: {box: [0.4, 0.4]}\nmodel: {family: quasi_static}\nlegs:\n  - {name: a, at: [0.15, 0.0], diameter: 0.03, contact: foot}\n";
-//! let stool = ObjectDesc::from_yaml_str(yaml, "stool.yaml").unwrap();
-//! let model = compile(&stool, &CompileOptions::default()).unwrap();
-//! assert_eq!(model.layout().dim(), 7);
-//! let trial = PreparedTrial {
-//!     trial: 0,
-//!     time: vec![0.0, 0.1, 0.2],
-//!     state: vec![[0.0; 6], [0.0, 0.0, 0.0, 0.01, 0.0, 0.0], [0.001, 0.0, 0.0, 0.02, 0.0, 0.0]],
-//!     force: vec![[1.0, 0.0]; 3],
-//!     grasp: vec![[0.15, 0.0]; 3],
-//! };
-//! let density = model.density(&[trial]).unwrap();
-//! let x = vec![0.0; density.dim()];
-//! let mut grad = vec![0.0; density.dim()];
-//! let lp = density.logp(&x, &mut grad).unwrap();
-//! assert!(lp.is_finite() && grad.iter().all(|g| g.is_finite()));
-//! ```
+//! - [`Family`] (`family.rs`): the seam a new dynamics family implements, in one new file;
+//!   [`PointMassWheel`] (rigid and lumped kinematics) and [`QuasiStatic`] are the two shipped.
+//! - [`Layout`] (`params.rs`): names, free/fixed, bounds, transforms with log-Jacobians, log-prior.
+//! - [`SuffStats`] (`stats.rs`) and [`Density`] (`density.rs`): the log-density on the
+//!   sufficient-statistics path or a direct parallel sum over rows, gradient into a caller's buffer.
+//! - [`step_with`], [`CompiledModel::step`], [`simulate_trials`] (`simulate.rs`) and
+//!   [`CompiledModel::linearize`] (`linearize.rs`) for simulation and planning.
 
 // Index loops over small fixed-size matrices read like the equations they implement.
 #![allow(clippy::needless_range_loop)]
@@ -135,7 +121,29 @@ pub struct CompiledModel {
     options: CompileOptions,
 }
 
-/// Compile an object description into a model.
+/// Compile an object description into a model: its family, parameter layout and priors.
+///
+/// ```
+/// use pamkit::describe::ObjectDesc;
+/// use pamkit::data::PreparedTrial;
+/// use pamkit::model::{compile, CompileOptions};
+/// let yaml = "name: stool\nfootprint: {box: [0.4, 0.4]}\nmodel: {family: quasi_static}\nlegs:\n  - {name: a, at: [0.15, 0.0], diameter: 0.03, contact: foot}\n";
+/// let stool = ObjectDesc::from_yaml_str(yaml, "stool.yaml").unwrap();
+/// let model = compile(&stool, &CompileOptions::default()).unwrap();
+/// assert_eq!(model.layout().dim(), 7);
+/// let trial = PreparedTrial {
+///     trial: 0,
+///     time: vec![0.0, 0.1, 0.2],
+///     state: vec![[0.0; 6], [0.0, 0.0, 0.0, 0.01, 0.0, 0.0], [0.001, 0.0, 0.0, 0.02, 0.0, 0.0]],
+///     force: vec![[1.0, 0.0]; 3],
+///     grasp: vec![[0.15, 0.0]; 3],
+/// };
+/// let density = model.density(&[trial]).unwrap();
+/// let x = vec![0.0; density.dim()];
+/// let mut grad = vec![0.0; density.dim()];
+/// let lp = density.logp(&x, &mut grad).unwrap();
+/// assert!(lp.is_finite() && grad.iter().all(|g| g.is_finite()));
+/// ```
 pub fn compile(object: &ObjectDesc, options: &CompileOptions) -> Result<CompiledModel> {
     let spec = object.model();
     let family = family_for(spec);

@@ -354,3 +354,25 @@ fn a_new_object_file_compiles_and_evaluates() {
         .unwrap();
     assert!(l.is_finite() && (l - l2).abs() < 1e-9 * l.abs());
 }
+
+#[test]
+fn appending_rows_equals_building_on_all_rows() {
+    let mut rng = StdRng::seed_from_u64(17);
+    for (label, model) in models() {
+        let (a, b) = (random_rows(&mut rng, 5_000), random_rows(&mut rng, 3_000));
+        let all: Vec<Row> = a.iter().chain(&b).copied().collect();
+        for path in [EvalPath::Stats, EvalPath::Direct] {
+            let mut d = model.density_from_rows(a.clone(), path).unwrap();
+            d.append_rows(&b);
+            let whole = model.density_from_rows(all.clone(), path).unwrap();
+            assert_eq!(d.transitions(), whole.transitions());
+            let x: Vec<f64> = (0..d.dim()).map(|_| normal(&mut rng)).collect();
+            let (mut g1, mut g2) = (vec![0.0; d.dim()], vec![0.0; d.dim()]);
+            let (l1, l2) = (d.logp(&x, &mut g1).unwrap(), whole.logp(&x, &mut g2).unwrap());
+            assert!(close(l1, l2, 1e-10, 0.0), "{label} {path:?}: {l1} vs {l2}");
+            for k in 0..d.dim() {
+                assert!(close(g1[k], g2[k], 1e-9, 1e-9), "{label} {path:?}: grad[{k}]");
+            }
+        }
+    }
+}
