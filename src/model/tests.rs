@@ -376,3 +376,42 @@ fn appending_rows_equals_building_on_all_rows() {
         }
     }
 }
+
+/// Physics, independent of the design rows: a free body spinning about its centre of mass (no
+/// force, no friction) keeps the centre of mass in place under the rigid kinematics (to the Euler
+/// error), and the lumped variant, which drops the rotational terms, does not.
+#[test]
+fn a_free_spin_keeps_the_centre_of_mass_in_place_with_rigid_kinematics() {
+    let (c, om, dt) = ([0.1, -0.05], 2.0, 1e-5);
+    for (kin, expect_still) in [
+        (crate::describe::Kinematics::Rigid, true),
+        (crate::describe::Kinematics::Lumped, false),
+    ] {
+        let fam = PointMassWheel::new(kin);
+        let theta = [6.0, 0.8, c[0], c[1], 0.0, 0.0, 0.0];
+        // v = -omega J R c so that the centre of mass is at rest
+        let th0: f64 = 0.4;
+        let rc = [th0.cos() * c[0] - th0.sin() * c[1], th0.sin() * c[0] + th0.cos() * c[1]];
+        let mut s = [0.0, 0.0, th0, om * rc[1], -om * rc[0], om];
+        let com = |s: &[f64; 6]| {
+            let (st, ct) = s[2].sin_cos();
+            [s[0] + ct * c[0] - st * c[1], s[1] + st * c[0] + ct * c[1]]
+        };
+        let c0 = com(&s);
+        let mut drift: f64 = 0.0;
+        for _ in 0..100_000 {
+            s = step_with(&fam, &theta, &s, [0.0, 0.0], [s[0], s[1]], dt);
+            let ck = com(&s);
+            drift = drift.max((ck[0] - c0[0]).hypot(ck[1] - c0[1]));
+        }
+        assert!((s[5] - om).abs() < 1e-12, "{kin:?}: spin rate changed");
+        if expect_still {
+            assert!(drift < 1e-3, "{kin:?}: centre of mass drifted {drift} m");
+        } else {
+            assert!(
+                drift > 0.05,
+                "{kin:?}: expected the lumped body to drift, got {drift} m"
+            );
+        }
+    }
+}
