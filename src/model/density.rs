@@ -47,45 +47,86 @@ pub enum EvalPath {
 pub fn rows_from_trials(trials: &[PreparedTrial]) -> Result<Vec<Row>> {
     let mut rows = Vec::with_capacity(trials.iter().map(|t| t.transitions()).sum());
     for t in trials {
-        let n = t.len();
-        if t.state.len() != n || t.force.len() != n || t.grasp.len() != n {
-            return Err(ModelError::Data {
-                trial: t.trial,
-                row: 0,
-                message: format!(
-                    "columns differ in length: time {n}, state {}, force {}, grasp {}",
-                    t.state.len(),
-                    t.force.len(),
-                    t.grasp.len()
-                ),
-            });
-        }
-        for i in 0..n.saturating_sub(1) {
-            let dt = t.time[i + 1] - t.time[i];
-            let bad = |message: String| ModelError::Data {
-                trial: t.trial,
-                row: i,
-                message,
-            };
-            if !(dt > 0.0 && dt.is_finite()) {
-                return Err(bad(format!(
-                    "time must increase: t[{}] = {} then t[{}] = {}",
-                    i,
-                    t.time[i],
-                    i + 1,
-                    t.time[i + 1]
-                )));
-            }
-            let s = t.state[i];
-            let next = [t.state[i + 1][3], t.state[i + 1][4], t.state[i + 1][5]];
-            let all = s.iter().chain(&t.force[i]).chain(&t.grasp[i]).chain(&next);
-            if all.clone().any(|v| !v.is_finite()) {
-                return Err(bad("a state, force or grasp value is not finite".into()));
-            }
-            rows.push(Row::new(s, t.force[i], t.grasp[i], dt, next));
+        check_trial(t)?;
+        for i in 0..t.transitions() {
+            rows.push(trial_row(t, i)?);
         }
     }
     Ok(rows)
+}
+
+fn check_trial(t: &PreparedTrial) -> Result<()> {
+    let n = t.len();
+    if t.state.len() != n || t.force.len() != n || t.grasp.len() != n {
+        return Err(ModelError::Data {
+            trial: t.trial,
+            row: 0,
+            message: format!(
+                "columns differ in length: time {n}, state {}, force {}, grasp {}",
+                t.state.len(),
+                t.force.len(),
+                t.grasp.len()
+            ),
+        });
+    }
+    Ok(())
+}
+
+/// Transition `i` of a checked trial.
+fn trial_row(t: &PreparedTrial, i: usize) -> Result<Row> {
+    let dt = t.time[i + 1] - t.time[i];
+    let bad = |message: String| ModelError::Data {
+        trial: t.trial,
+        row: i,
+        message,
+    };
+    if !(dt > 0.0 && dt.is_finite()) {
+        return Err(bad(format!(
+            "time must increase: t[{}] = {} then t[{}] = {}",
+            i,
+            t.time[i],
+            i + 1,
+            t.time[i + 1]
+        )));
+    }
+    let s = t.state[i];
+    let next = [t.state[i + 1][3], t.state[i + 1][4], t.state[i + 1][5]];
+    let mut all = s.iter().chain(&t.force[i]).chain(&t.grasp[i]).chain(&next);
+    if all.any(|v| !v.is_finite()) {
+        return Err(bad("a state, force or grasp value is not finite".into()));
+    }
+    Ok(Row::new(s, t.force[i], t.grasp[i], dt, next))
+}
+
+/// Sufficient statistics straight from prepared trials, without materialising all rows: trials
+/// in parallel (a fixed reduction tree), each in chunks through one reused buffer.
+fn stats_from_trials(family: &dyn DynFamily, m: usize, trials: &[PreparedTrial]) -> Result<SuffStats> {
+    if trials.len() > 1 {
+        let mid = trials.len() / 2;
+        let (a, b) = rayon::join(
+            || stats_from_trials(family, m, &trials[..mid]),
+            || stats_from_trials(family, m, &trials[mid..]),
+        );
+        let mut a = a?;
+        a.merge(&b?);
+        return Ok(a);
+    }
+    let mut st = SuffStats::zeros(m);
+    let mut buf = Vec::with_capacity(CHUNK);
+    for t in trials {
+        check_trial(t)?;
+        let n = t.transitions();
+        let mut i = 0;
+        while i < n {
+            buf.clear();
+            for k in i..(i + CHUNK).min(n) {
+                buf.push(trial_row(t, k)?);
+            }
+            family.add_to_stats(&buf, &mut st);
+            i += CHUNK;
+        }
+    }
+    Ok(st)
 }
 
 /// The log-density of a model over a fixed data set.
@@ -108,21 +149,25 @@ fn par_sum<F: Fn(&[Row]) -> RowSums + Sync>(rows: &[Row], f: &F) -> RowSums {
     a.plus(&b)
 }
 
+fn resolve_path(family: &dyn DynFamily, path: EvalPath) -> Result<EvalPath> {
+    let linear = family.n_monomials().is_some();
+    Ok(match path {
+        EvalPath::Auto if linear => EvalPath::Stats,
+        EvalPath::Auto => EvalPath::Direct,
+        EvalPath::Stats if !linear => {
+            return Err(ModelError::Path(format!(
+                "family `{}` has no linear structure: the sufficient-statistics path does not apply",
+                family.name()
+            )))
+        }
+        p => p,
+    })
+}
+
 impl Density {
     /// Build over these rows. `EvalPath::Stats` builds the statistics and keeps no rows.
     pub fn from_rows(family: Arc<dyn DynFamily>, layout: Layout, rows: Vec<Row>, path: EvalPath) -> Result<Self> {
-        let linear = family.n_monomials().is_some();
-        let path = match path {
-            EvalPath::Auto if linear => EvalPath::Stats,
-            EvalPath::Auto => EvalPath::Direct,
-            EvalPath::Stats if !linear => {
-                return Err(ModelError::Path(format!(
-                    "family `{}` has no linear structure: the sufficient-statistics path does not apply",
-                    family.name()
-                )))
-            }
-            p => p,
-        };
+        let path = resolve_path(family.as_ref(), path)?;
         let n = rows.len();
         let (stats, rows) = if path == EvalPath::Stats {
             (Some(SuffStats::build(family.as_ref(), &rows)), Vec::new())
@@ -139,8 +184,21 @@ impl Density {
         })
     }
 
-    /// Build over prepared trials.
+    /// Build over prepared trials. On the `Stats` path the rows are never materialised.
     pub fn new(family: Arc<dyn DynFamily>, layout: Layout, trials: &[PreparedTrial], path: EvalPath) -> Result<Self> {
+        if resolve_path(family.as_ref(), path)? == EvalPath::Stats {
+            let m = family.n_monomials().unwrap_or(0);
+            let mut stats = stats_from_trials(family.as_ref(), m, trials)?;
+            stats.symmetrize();
+            return Ok(Self {
+                n: stats.transitions(),
+                family,
+                layout,
+                path: EvalPath::Stats,
+                rows: Arc::new(Vec::new()),
+                stats: Some(stats),
+            });
+        }
         Self::from_rows(family, layout, rows_from_trials(trials)?, path)
     }
 

@@ -146,6 +146,18 @@ pub struct CompiledModel {
 /// ```
 pub fn compile(object: &ObjectDesc, options: &CompileOptions) -> Result<CompiledModel> {
     let spec = object.model();
+    if spec.family != crate::describe::ModelFamily::PointMassOnWheel && spec.kinematics != Default::default() {
+        return Err(ModelError::Family {
+            family: spec.family.name().to_string(),
+            message: format!(
+                "`model.kinematics` applies to point_mass_on_wheel only; remove it from {}",
+                object
+                    .source
+                    .as_ref()
+                    .map_or("the object file".to_string(), |p| p.display().to_string())
+            ),
+        });
+    }
     let family = family_for(spec);
     check_family(family.as_ref())?;
     let layout = Layout::new(family.parameters(), &object.params)?;

@@ -125,7 +125,8 @@ impl SuffStats {
         self.n += 1;
     }
 
-    fn symmetrize(&mut self) {
+    /// Fill the lower triangles of `G` from the upper ones (accumulation writes the upper only).
+    pub(crate) fn symmetrize(&mut self) {
         let m = self.m;
         for g in &mut self.g {
             for j in 0..m {

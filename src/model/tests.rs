@@ -318,6 +318,14 @@ fn bad_input_is_an_error_not_a_panic() {
     };
     let e = model.density(&[t]).unwrap_err().to_string();
     assert!(e.contains("trial 7, row 1") && e.contains("time must increase"), "{e}");
+    let qs_lumped = QS.replace("{family: quasi_static}", "{family: quasi_static, kinematics: lumped}");
+    let e = compile(
+        &ObjectDesc::from_yaml_str(&qs_lumped, "stool.yaml").unwrap(),
+        &CompileOptions::default(),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("kinematics") && e.contains("stool.yaml"), "{e}");
     let mut theta = vec![1.0; model.layout().len()];
     theta[0] = 50.0; // mass above its bound of 20
     let mut x = vec![0.0; model.layout().dim()];

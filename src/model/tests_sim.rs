@@ -198,3 +198,56 @@ fn truth_files_with_mistakes_are_errors_naming_the_key() {
     let e = t.theta(&model, Path::new("t.yaml")).unwrap_err().to_string();
     assert!(e.contains("`params.mass` = -6"), "{e}");
 }
+
+/// The paths agree on simulated data too, where residuals are small next to the velocity changes
+/// (the statistics' `S0 - 2 h psi + psi G psi` cancels most), at the truth and around it.
+#[test]
+fn paths_agree_on_simulated_trials() {
+    let (object, robot, model, truth) = walker();
+    let opts = SimOptions {
+        trials: 12,
+        rate_hz: 300.0,
+        seed: 21,
+        ..SimOptions::default()
+    };
+    let sim = simulate_trials(&model, &object, &robot, &truth, Path::new("truth"), &opts).unwrap();
+    let ds: Vec<Density> = [EvalPath::Stats, EvalPath::Direct, EvalPath::DirectDynamics]
+        .iter()
+        .map(|&p| model.density_with(&sim.prepared, p).unwrap())
+        .collect();
+    let mut theta = truth.theta(&model, Path::new("truth")).unwrap();
+    let nd = model.family().n_dyn();
+    theta[nd] = 0.02;
+    theta[nd + 1] = 0.1;
+    let mut x0 = vec![0.0; model.layout().dim()];
+    model.layout().unconstrain(&theta, &mut x0).unwrap();
+    let mut worst: f64 = 0.0;
+    for k in 0..10 {
+        let x: Vec<f64> = x0
+            .iter()
+            .enumerate()
+            .map(|(j, v)| v + 0.05 * ((k * 7 + j) as f64).sin())
+            .collect();
+        let mut g0 = vec![0.0; x.len()];
+        let l0 = ds[0].logp(&x, &mut g0).unwrap();
+        let gmax = g0.iter().fold(0.0f64, |a, g| a.max(g.abs()));
+        for d in &ds[1..] {
+            let mut g = vec![0.0; x.len()];
+            let l = d.logp(&x, &mut g).unwrap();
+            worst = worst.max((l - l0).abs() / l0.abs());
+            assert!((l - l0).abs() <= 1e-9 * l0.abs(), "{:?}: {l} vs {l0}", d.path());
+            for j in 0..x.len() {
+                let tol = 1e-9 * g0[j].abs().max(1e-6 * gmax);
+                worst = worst.max((g[j] - g0[j]).abs() / g0[j].abs().max(1e-6 * gmax));
+                assert!(
+                    (g[j] - g0[j]).abs() <= tol,
+                    "{:?}: grad[{j}] {} vs {}",
+                    d.path(),
+                    g[j],
+                    g0[j]
+                );
+            }
+        }
+    }
+    eprintln!("simulated data: worst relative disagreement {worst:.2e}");
+}
