@@ -30,7 +30,15 @@ fn main() -> ExitCode {
         Command::Bench(a) => bench::run(a),
     };
     result.unwrap_or_else(|e| {
-        eprintln!("error: {e:#}");
+        // the error and its causes, skipping a cause its parent's message already spells out
+        let mut msg = e.to_string();
+        for cause in e.chain().skip(1) {
+            let c = cause.to_string();
+            if !msg.contains(&c) {
+                msg = format!("{msg}: {c}");
+            }
+        }
+        eprintln!("error: {msg}");
         ExitCode::FAILURE
     })
 }
