@@ -423,3 +423,105 @@ fn a_free_spin_keeps_the_centre_of_mass_in_place_with_rigid_kinematics() {
         }
     }
 }
+
+/// A family written outside the crate's list, non-linear in a parameter (a friction that saturates
+/// at speed `v0`): the seam takes it with no other change, `Auto` picks the direct path, the
+/// statistics path refuses it, and the gradient (dual numbers) matches finite differences.
+#[test]
+fn a_nonlinear_family_plugs_into_the_seam_and_gets_the_direct_path() {
+    use crate::describe::{ParamInfo, ParamPrior, ParamRole, Prior};
+    use std::sync::Arc;
+
+    #[derive(Debug)]
+    struct SaturatingSlider;
+    static PARAMS: [ParamInfo; 5] = [
+        ParamInfo {
+            name: "mass",
+            role: ParamRole::Mass,
+            unit: "kg",
+        },
+        ParamInfo {
+            name: "mu",
+            role: ParamRole::Friction,
+            unit: "N s/m",
+        },
+        ParamInfo {
+            name: "v0",
+            role: ParamRole::Friction,
+            unit: "m/s",
+        },
+        ParamInfo {
+            name: "noise_v",
+            role: ParamRole::NoiseV,
+            unit: "m/s",
+        },
+        ParamInfo {
+            name: "noise_w",
+            role: ParamRole::NoiseW,
+            unit: "rad/s",
+        },
+    ];
+    impl Family for SaturatingSlider {
+        fn name(&self) -> &'static str {
+            "saturating_slider"
+        }
+        fn parameters(&self) -> &'static [ParamInfo] {
+            &PARAMS
+        }
+        fn next_velocity<T: Scalar>(&self, th: &[T], s: &[T; 6], u: &[T; 2], _g: &[T; 2], dt: f64) -> [T; 3] {
+            let (m, mu, v0) = (th[0], th[1], th[2]);
+            let k = mu * v0 * v0 / (v0 * v0 + s[3] * s[3] + s[4] * s[4]);
+            [
+                s[3] + (u[0] - k * s[3]) / m * dt,
+                s[4] + (u[1] - k * s[4]) / m * dt,
+                s[5],
+            ]
+        }
+    }
+
+    let fam: Arc<dyn DynFamily> = Arc::new(SaturatingSlider);
+    check_family(fam.as_ref()).unwrap();
+    let priors: Vec<ParamPrior> = [
+        Prior::TruncatedNormal {
+            mean: 5.0,
+            sd: 2.0,
+            lower: 0.1,
+            upper: 50.0,
+        },
+        Prior::Uniform {
+            lower: 0.0,
+            upper: 100.0,
+        },
+        Prior::HalfNormal { scale: 1.0 },
+        Prior::HalfNormal { scale: 0.1 },
+        Prior::HalfNormal { scale: 0.1 },
+    ]
+    .into_iter()
+    .zip(&PARAMS)
+    .map(|(prior, info)| ParamPrior {
+        info: *info,
+        prior,
+        from_file: true,
+    })
+    .collect();
+    let layout = Layout::new(&PARAMS, &priors).unwrap();
+    let rows = random_rows(&mut StdRng::seed_from_u64(18), 3_000);
+    assert!(Density::from_rows(fam.clone(), layout.clone(), rows.clone(), EvalPath::Stats).is_err());
+    let d = Density::from_rows(fam, layout, rows, EvalPath::Auto).unwrap();
+    assert_eq!(d.path(), EvalPath::Direct);
+    let mut rng = StdRng::seed_from_u64(19);
+    for _ in 0..5 {
+        let x: Vec<f64> = (0..d.dim()).map(|_| normal(&mut rng)).collect();
+        let mut g = vec![0.0; d.dim()];
+        d.logp(&x, &mut g).unwrap();
+        let mut scratch = vec![0.0; d.dim()];
+        for k in 0..d.dim() {
+            let h = 1e-5;
+            let (mut xp, mut xm) = (x.clone(), x.clone());
+            xp[k] += h;
+            xm[k] -= h;
+            let fd = (d.logp(&xp, &mut scratch).unwrap() - d.logp(&xm, &mut scratch).unwrap()) / (2.0 * h);
+            assert!(close(g[k], fd, 1e-5, 1e-3), "grad[{k}] {} vs fd {fd}", g[k]);
+        }
+    }
+}
