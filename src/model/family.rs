@@ -151,6 +151,12 @@ pub trait Family: Send + Sync + std::fmt::Debug + 'static {
     /// `psi(theta)` and its Jacobian (only called when [`Family::n_monomials`] is `Some`).
     fn monomials(&self, _theta: &[f64], _out: &mut Monomials) {}
 
+    /// The columns each of the three residual rows of [`Family::design_row`] writes (its sparsity
+    /// pattern), so the direct path skips the others; `None`: all `n_monomials` columns.
+    fn design_pattern(&self) -> Option<[&'static [usize]; 3]> {
+        None
+    }
+
     /// The data of one row (only called when [`Family::n_monomials`] is `Some`). `out.phi` is
     /// zeroed once per pass over the rows, not per row: write the same entries (the family's
     /// sparsity pattern, within the first `n_monomials` columns) on every call.
@@ -174,6 +180,8 @@ pub trait DynFamily: Send + Sync + std::fmt::Debug {
     fn monomial_names(&self) -> &'static [&'static str];
     /// See [`Family::monomials`].
     fn monomials(&self, theta: &[f64], out: &mut Monomials);
+    /// See [`Family::design_pattern`].
+    fn design_pattern(&self) -> Option<[&'static [usize]; 3]>;
     /// See [`Family::design_row`].
     fn design_row(&self, row: &Row, out: &mut DesignRow);
     /// [`Family::next_velocity`] in `f64`.
@@ -211,6 +219,9 @@ impl<F: Family> DynFamily for F {
     fn monomials(&self, theta: &[f64], out: &mut Monomials) {
         Family::monomials(self, theta, out)
     }
+    fn design_pattern(&self) -> Option<[&'static [usize]; 3]> {
+        Family::design_pattern(self)
+    }
     fn design_row(&self, row: &Row, out: &mut DesignRow) {
         Family::design_row(self, row, out)
     }
@@ -245,6 +256,13 @@ impl<F: Family> DynFamily for F {
 // The per-row loops are generic so each family's row code is inlined into them.
 fn design_sums<F: Family>(fam: &F, rows: &[Row], psi: &[f64; MAX_MONOMIALS]) -> RowSums {
     let m = fam.n_monomials().unwrap_or(0);
+    match fam.design_pattern() {
+        Some(pattern) => design_sums_sparse(fam, rows, psi, pattern),
+        None => design_sums_dense(fam, rows, psi, m),
+    }
+}
+
+fn design_sums_dense<F: Family>(fam: &F, rows: &[Row], psi: &[f64; MAX_MONOMIALS], m: usize) -> RowSums {
     let mut acc = RowSums::ZERO;
     let mut d = DesignRow::default();
     for row in rows {
@@ -257,6 +275,33 @@ fn design_sums<F: Family>(fam: &F, rows: &[Row], psi: &[f64; MAX_MONOMIALS]) -> 
             acc.ssr[b] += e * e;
             for (g, a) in acc.g[b][..m].iter_mut().zip(phi) {
                 *g += e * a;
+            }
+        }
+    }
+    acc
+}
+
+fn design_sums_sparse<F: Family>(
+    fam: &F,
+    rows: &[Row],
+    psi: &[f64; MAX_MONOMIALS],
+    pattern: [&'static [usize]; 3],
+) -> RowSums {
+    let mut acc = RowSums::ZERO;
+    let mut d = DesignRow::default();
+    for row in rows {
+        fam.design_row(row, &mut d);
+        for (r, cols) in pattern.iter().enumerate() {
+            let b = usize::from(r == 2);
+            let phi = &d.phi[r];
+            let mut pred = 0.0;
+            for &j in cols.iter() {
+                pred += phi[j] * psi[j];
+            }
+            let e = d.z[r] - pred;
+            acc.ssr[b] += e * e;
+            for &j in cols.iter() {
+                acc.g[b][j] += e * phi[j];
             }
         }
     }

@@ -189,6 +189,17 @@ impl Family for PointMassWheel {
         }
     }
 
+    fn design_pattern(&self) -> Option<[&'static [usize]; 3]> {
+        Some(match self.kinematics {
+            Kinematics::Rigid => [
+                &[0, 1, 2, 4, 5, 8, 11, 13, 14],
+                &[0, 2, 3, 6, 7, 9, 10, 12, 13],
+                &[10, 11, 15],
+            ],
+            Kinematics::Lumped => [&[0, 1, 2, 4, 5], &[0, 2, 3, 6, 7], &[8, 9, 10]],
+        })
+    }
+
     fn design_row(&self, row: &Row, out: &mut DesignRow) {
         let s = &row.state;
         let [ct, st] = row.heading;

@@ -77,6 +77,10 @@ impl Family for QuasiStatic {
         }
     }
 
+    fn design_pattern(&self) -> Option<[&'static [usize]; 3]> {
+        Some([&[2, 4, 5, 6], &[1, 3, 4, 7], &[0, 1, 2]])
+    }
+
     fn design_row(&self, row: &Row, out: &mut DesignRow) {
         let s = &row.state;
         let [ct, st] = row.heading;

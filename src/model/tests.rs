@@ -76,6 +76,15 @@ fn design_rows_reproduce_the_dynamics_residual() {
             for row in random_rows(&mut rng, 5) {
                 let mut d = DesignRow::default();
                 fam.design_row(&row, &mut d);
+                // nothing is written outside the declared sparsity pattern
+                let pattern = fam.design_pattern().unwrap();
+                for r in 0..3 {
+                    for k in 0..MAX_MONOMIALS {
+                        if !pattern[r].contains(&k) {
+                            assert_eq!(d.phi[r][k], 0.0, "{label}: phi[{r}][{k}] outside the pattern");
+                        }
+                    }
+                }
                 let e: Vec<f64> = (0..3)
                     .map(|r| d.z[r] - (0..m).map(|k| d.phi[r][k] * mono.psi[k]).sum::<f64>())
                     .collect();
