@@ -52,6 +52,9 @@ pub fn prefix(trials: &[PreparedTrial], n: usize) -> Vec<PreparedTrial> {
         if left == 0 {
             break;
         }
+        if t.transitions() == 0 {
+            continue;
+        }
         let take = t.transitions().min(left);
         let k = take + 1;
         out.push(PreparedTrial {

@@ -268,7 +268,7 @@ impl CompiledModel {
     /// parameters `theta` (all parameters; the noise scales are not used).
     pub fn step(&self, theta: &[f64], state: &[f64; 6], force: [f64; 2], grasp: [f64; 2], dt: f64) -> Result<[f64; 6]> {
         self.check_theta(theta)?;
-        Ok(step_with(self.family.as_ref(), theta, state, force, grasp, dt))
+        step_with(self.family.as_ref(), theta, state, force, grasp, dt)
     }
 
     /// Linearised dynamics `s_{k+1} ~ A_k s_k + B_k u_k + d_k` along a nominal sequence, for a grasp

@@ -17,7 +17,8 @@ use crate::data::{LogRow, PreparedTrial, Trial, TrialLog};
 use crate::describe::{ObjectDesc, ParamRole, RobotDesc};
 
 /// One explicit-Euler step of `family`: `p+ = p + dt v`, `theta+ = theta + dt thetadot`, velocity
-/// from [`super::Family::next_velocity`]. `theta` holds at least the dynamics parameters.
+/// from [`super::Family::next_velocity`]. `theta` holds at least the dynamics parameters (extra
+/// entries, such as the noise scales, are ignored).
 pub fn step_with(
     family: &dyn DynFamily,
     theta: &[f64],
@@ -25,8 +26,27 @@ pub fn step_with(
     force: [f64; 2],
     grasp: [f64; 2],
     dt: f64,
+) -> Result<[f64; 6]> {
+    let nd = family.n_dyn();
+    if theta.len() < nd {
+        return Err(ModelError::Dimension {
+            what: format!("parameter vector of `{}`", family.name()),
+            expected: nd,
+            got: theta.len(),
+        });
+    }
+    Ok(step_unchecked(family, &theta[..nd], s, force, grasp, dt))
+}
+
+pub(crate) fn step_unchecked(
+    family: &dyn DynFamily,
+    theta: &[f64],
+    s: &[f64; 6],
+    force: [f64; 2],
+    grasp: [f64; 2],
+    dt: f64,
 ) -> [f64; 6] {
-    let v = family.next_velocity_f64(&theta[..family.n_dyn()], s, &force, &grasp, dt);
+    let v = family.next_velocity_f64(theta, s, &force, &grasp, dt);
     [s[0] + dt * s[3], s[1] + dt * s[4], s[2] + dt * s[5], v[0], v[1], v[2]]
 }
 
@@ -249,8 +269,17 @@ pub fn simulate_trials(
     if opts.trials == 0 {
         return Err(ModelError::Sim("at least one trial is needed".into()));
     }
-    if !(opts.duration.0 > opts.rest && opts.duration.0 <= opts.duration.1) {
-        return Err(ModelError::Sim(format!("bad duration range {:?}", opts.duration)));
+    if !(opts.rest >= 0.0 && opts.duration.0 > opts.rest && opts.duration.0 <= opts.duration.1) {
+        return Err(ModelError::Sim(format!(
+            "duration range {:?} s must be ordered and longer than the rest time {} s",
+            opts.duration, opts.rest
+        )));
+    }
+    let (lo, hi) = opts.peak_fraction;
+    if !(lo >= 0.0 && lo <= hi && hi <= 1.0) {
+        return Err(ModelError::Sim(format!(
+            "peak force fractions ({lo}, {hi}) must satisfy 0 <= low <= high <= 1 (of limits.max_force)"
+        )));
     }
     let legs: Vec<_> = object.legs.iter().filter(|l| robot.can_grasp(l)).collect();
     if legs.is_empty() {
@@ -314,7 +343,14 @@ pub fn simulate_trials(
             states.push(s);
             mags.push(f);
             let g = grasp_world(&s, leg.at);
-            s = step_with(model.family().as_ref(), &theta, &s, [f * dir[0], f * dir[1]], g, dt);
+            s = step_unchecked(
+                model.family().as_ref(),
+                &theta[..nd],
+                &s,
+                [f * dir[0], f * dir[1]],
+                g,
+                dt,
+            );
             s[3] += gauss(&mut rng, nv);
             s[4] += gauss(&mut rng, nv);
             s[5] += gauss(&mut rng, nw);

@@ -318,6 +318,7 @@ fn bad_input_is_an_error_not_a_panic() {
     let e = d.logp(&[0.0; 3], &mut g).unwrap_err().to_string();
     assert!(e.contains("position has length 3"), "{e}");
     assert!(model.step(&[1.0; 3], &[0.0; 6], [0.0; 2], [0.0; 2], 0.1).is_err());
+    assert!(step_with(model.family().as_ref(), &[1.0; 3], &[0.0; 6], [0.0; 2], [0.0; 2], 0.1).is_err());
     let t = crate::data::PreparedTrial {
         trial: 7,
         time: vec![0.0, 0.1, 0.1],
@@ -417,7 +418,7 @@ fn a_free_spin_keeps_the_centre_of_mass_in_place_with_rigid_kinematics() {
         let c0 = com(&s);
         let mut drift: f64 = 0.0;
         for _ in 0..100_000 {
-            s = step_with(&fam, &theta, &s, [0.0, 0.0], [s[0], s[1]], dt);
+            s = step_with(&fam, &theta, &s, [0.0, 0.0], [s[0], s[1]], dt).unwrap();
             let ck = com(&s);
             drift = drift.max((ck[0] - c0[0]).hypot(ck[1] - c0[1]));
         }

@@ -197,6 +197,28 @@ fn truth_files_with_mistakes_are_errors_naming_the_key() {
     .unwrap();
     let e = t.theta(&model, Path::new("t.yaml")).unwrap_err().to_string();
     assert!(e.contains("`params.mass` = -6"), "{e}");
+    let (_, _, _, good) = walker();
+    for bad in [
+        SimOptions {
+            peak_fraction: (0.5, 0.2),
+            ..SimOptions::default()
+        },
+        SimOptions {
+            duration: (7.0, 5.0),
+            ..SimOptions::default()
+        },
+        SimOptions {
+            rate_hz: 0.0,
+            ..SimOptions::default()
+        },
+        SimOptions {
+            trials: 0,
+            ..SimOptions::default()
+        },
+    ] {
+        let e = simulate_trials(&model, &object, &robot, &good, Path::new("t.yaml"), &bad).unwrap_err();
+        assert!(matches!(e, ModelError::Sim(_)), "{e}");
+    }
 }
 
 /// The paths agree on simulated data too, where residuals are small next to the velocity changes
