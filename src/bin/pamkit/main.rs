@@ -4,8 +4,10 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+mod bench;
 mod check;
 mod out;
+mod simulate;
 
 /// pamkit: learn how legged objects move when pushed, and plan pushes and pulls that deliver them.
 #[derive(Parser)]
@@ -19,18 +21,29 @@ struct Cli {
 enum Command {
     /// Validate object, robot, scene and URDF files and summarise them.
     Check(check::CheckArgs),
+    /// Simulate the paper's data collection (pushes and pulls at each graspable leg) into a trial log.
+    SimulateTrials(simulate::Args),
+    /// Benchmarks (`pamkit bench model`).
+    Bench(bench::Args),
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Check(args) => check::run(args),
+        Command::SimulateTrials(a) => simulate::run(a),
+        Command::Bench(a) => bench::run(a),
     };
-    match result {
-        Ok(code) => code,
-        Err(e) => {
-            eprintln!("error: {e:#}");
-            ExitCode::from(2)
+    result.unwrap_or_else(|e| {
+        // the error and its causes, skipping a cause its parent's message already spells out
+        let mut msg = e.to_string();
+        for cause in e.chain().skip(1) {
+            let c = cause.to_string();
+            if !msg.contains(&c) {
+                msg = format!("{msg}: {c}");
+            }
         }
-    }
+        eprintln!("error: {msg}");
+        ExitCode::FAILURE
+    })
 }
