@@ -8,5 +8,6 @@ pub mod data;
 pub mod describe;
 pub mod geometry;
 pub mod learn;
+pub mod model;
 pub mod plan;
 pub mod plot;

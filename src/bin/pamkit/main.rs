@@ -4,7 +4,9 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+mod bench;
 mod check;
+mod simulate;
 
 /// pamkit: learn how legged objects move when pushed, and plan pushes and pulls that deliver them.
 #[derive(Parser)]
@@ -18,12 +20,18 @@ struct Cli {
 enum Command {
     /// Validate object, robot, scene and URDF files and summarise them.
     Check(check::CheckArgs),
+    /// Simulate the paper's data collection (pushes and pulls at each graspable leg) into a trial log.
+    SimulateTrials(simulate::Args),
+    /// Benchmarks (`pamkit bench model`).
+    Bench(bench::Args),
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Check(args) => check::run(args),
+        Command::SimulateTrials(a) => simulate::run(a),
+        Command::Bench(a) => bench::run(a),
     };
     match result {
         Ok(code) => code,
