@@ -11,7 +11,7 @@ use serde::{Deserialize, Serialize};
 use super::error::{DescribeError, Result};
 use super::family::{Kinematics, ModelFamily, ParamInfo};
 use super::prior::{Prior, PriorSpec};
-use super::urdf::{self, ImportOptions, UrdfObject};
+use super::urdf::{self, ImportOptions, UrdfError, UrdfObject};
 use super::yaml::{self, Checker};
 use crate::geometry::Polygon;
 
@@ -168,9 +168,17 @@ impl ObjectDesc {
 
     /// Validate a parsed object file. `text` (may be empty) is used to find lines for errors.
     pub fn from_file(file: ObjectFile, text: &str, path: &Path) -> Result<Self> {
+        Self::from_parts(file, text, path, None)
+    }
+
+    /// [`from_file`](Self::from_file) with an already imported URDF (which then gives the
+    /// inertial prior means) instead of the file's `urdf:` key.
+    fn from_parts(file: ObjectFile, text: &str, path: &Path, imported: Option<UrdfObject>) -> Result<Self> {
         let mut ck = Checker::new(text);
-        let urdf = match &file.urdf {
-            Some(rel) => {
+        let urdf = match (imported, &file.urdf) {
+            (Some(u), _) => Some(u),
+            (None, None) => None,
+            (None, Some(rel)) => {
                 let p = path.parent().unwrap_or(Path::new(".")).join(rel);
                 if !p.is_file() {
                     ck.fail(
@@ -182,11 +190,25 @@ impl ObjectDesc {
                     );
                     None
                 } else {
-                    Some(urdf::import_file(&p, &ImportOptions::default())?)
+                    match urdf::import_file(&p, &ImportOptions::default()) {
+                        Ok(u) => Some(u),
+                        // a mesh-only URDF: the YAML overlay declares the legs and footprint itself
+                        Err(UrdfError::NoContact { partial, .. })
+                            if file.legs.is_some() && file.footprint.is_some() =>
+                        {
+                            Some(*partial)
+                        }
+                        // reported at the `urdf` key, so the message names this file and the URDF
+                        Err(e) => {
+                            ck.fail("urdf", e.to_string());
+                            None
+                        }
+                    }
                 }
             }
-            None => None,
         };
+        // a `urdf:` that failed is reported once, not again as missing legs and footprint
+        let urdf_failed = file.urdf.is_some() && urdf.is_none();
         ck.require(!file.name.trim().is_empty(), "name", "must not be empty");
         if let Some(h) = file.height {
             ck.positive("height", h);
@@ -195,6 +217,7 @@ impl ObjectDesc {
         let footprint = match (&file.footprint, &urdf) {
             (Some(fp), _) => check_footprint(fp, &mut ck),
             (None, Some(u)) => Some(u.footprint.clone()),
+            (None, None) if urdf_failed => None,
             (None, None) => {
                 ck.fail(
                     "footprint",
@@ -206,6 +229,7 @@ impl ObjectDesc {
         let legs = match (&file.legs, &urdf) {
             (Some(legs), _) => legs.clone(),
             (None, Some(u)) => u.legs.clone(),
+            (None, None) if urdf_failed => Vec::new(),
             (None, None) => {
                 ck.fail(
                     "legs",
@@ -214,7 +238,9 @@ impl ObjectDesc {
                 Vec::new()
             }
         };
-        check_legs(&legs, file.legs.is_some(), footprint.as_ref(), &mut ck);
+        if !(urdf_failed && file.legs.is_none()) {
+            check_legs(&legs, file.legs.is_some(), footprint.as_ref(), &mut ck);
+        }
 
         let fp_bounds = footprint
             .as_ref()
@@ -250,9 +276,7 @@ impl ObjectDesc {
             model: ModelSpec::default(),
             priors: BTreeMap::new(),
         };
-        let mut o = Self::from_file(file, "", path)?;
-        o.urdf = Some(u);
-        Ok(o)
+        Self::from_parts(file, "", path, Some(u))
     }
 
     /// The object's name.

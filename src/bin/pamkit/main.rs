@@ -6,6 +6,7 @@ use clap::{Parser, Subcommand};
 
 mod bench;
 mod check;
+mod out;
 mod simulate;
 
 /// pamkit: learn how legged objects move when pushed, and plan pushes and pulls that deliver them.
