@@ -318,6 +318,14 @@ fn bad_input_is_an_error_not_a_panic() {
     };
     let e = model.density(&[t]).unwrap_err().to_string();
     assert!(e.contains("trial 7, row 1") && e.contains("time must increase"), "{e}");
+    let qs_lumped = QS.replace("{family: quasi_static}", "{family: quasi_static, kinematics: lumped}");
+    let e = compile(
+        &ObjectDesc::from_yaml_str(&qs_lumped, "stool.yaml").unwrap(),
+        &CompileOptions::default(),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("kinematics") && e.contains("stool.yaml"), "{e}");
     let mut theta = vec![1.0; model.layout().len()];
     theta[0] = 50.0; // mass above its bound of 20
     let mut x = vec![0.0; model.layout().dim()];
@@ -353,4 +361,167 @@ fn a_new_object_file_compiles_and_evaluates() {
         .logp(&x, &mut g2)
         .unwrap();
     assert!(l.is_finite() && (l - l2).abs() < 1e-9 * l.abs());
+}
+
+#[test]
+fn appending_rows_equals_building_on_all_rows() {
+    let mut rng = StdRng::seed_from_u64(17);
+    for (label, model) in models() {
+        let (a, b) = (random_rows(&mut rng, 5_000), random_rows(&mut rng, 3_000));
+        let all: Vec<Row> = a.iter().chain(&b).copied().collect();
+        for path in [EvalPath::Stats, EvalPath::Direct] {
+            let mut d = model.density_from_rows(a.clone(), path).unwrap();
+            d.append_rows(&b);
+            let whole = model.density_from_rows(all.clone(), path).unwrap();
+            assert_eq!(d.transitions(), whole.transitions());
+            let x: Vec<f64> = (0..d.dim()).map(|_| normal(&mut rng)).collect();
+            let (mut g1, mut g2) = (vec![0.0; d.dim()], vec![0.0; d.dim()]);
+            let (l1, l2) = (d.logp(&x, &mut g1).unwrap(), whole.logp(&x, &mut g2).unwrap());
+            assert!(close(l1, l2, 1e-10, 0.0), "{label} {path:?}: {l1} vs {l2}");
+            for k in 0..d.dim() {
+                assert!(close(g1[k], g2[k], 1e-9, 1e-9), "{label} {path:?}: grad[{k}]");
+            }
+        }
+    }
+}
+
+/// Physics, independent of the design rows: a free body spinning about its centre of mass (no
+/// force, no friction) keeps the centre of mass in place under the rigid kinematics (to the Euler
+/// error), and the lumped variant, which drops the rotational terms, does not.
+#[test]
+fn a_free_spin_keeps_the_centre_of_mass_in_place_with_rigid_kinematics() {
+    let (c, om, dt) = ([0.1, -0.05], 2.0, 1e-5);
+    for (kin, expect_still) in [
+        (crate::describe::Kinematics::Rigid, true),
+        (crate::describe::Kinematics::Lumped, false),
+    ] {
+        let fam = PointMassWheel::new(kin);
+        let theta = [6.0, 0.8, c[0], c[1], 0.0, 0.0, 0.0];
+        // v = -omega J R c so that the centre of mass is at rest
+        let th0: f64 = 0.4;
+        let rc = [th0.cos() * c[0] - th0.sin() * c[1], th0.sin() * c[0] + th0.cos() * c[1]];
+        let mut s = [0.0, 0.0, th0, om * rc[1], -om * rc[0], om];
+        let com = |s: &[f64; 6]| {
+            let (st, ct) = s[2].sin_cos();
+            [s[0] + ct * c[0] - st * c[1], s[1] + st * c[0] + ct * c[1]]
+        };
+        let c0 = com(&s);
+        let mut drift: f64 = 0.0;
+        for _ in 0..100_000 {
+            s = step_with(&fam, &theta, &s, [0.0, 0.0], [s[0], s[1]], dt);
+            let ck = com(&s);
+            drift = drift.max((ck[0] - c0[0]).hypot(ck[1] - c0[1]));
+        }
+        assert!((s[5] - om).abs() < 1e-12, "{kin:?}: spin rate changed");
+        if expect_still {
+            assert!(drift < 1e-3, "{kin:?}: centre of mass drifted {drift} m");
+        } else {
+            assert!(
+                drift > 0.05,
+                "{kin:?}: expected the lumped body to drift, got {drift} m"
+            );
+        }
+    }
+}
+
+/// A family written outside the crate's list, non-linear in a parameter (a friction that saturates
+/// at speed `v0`): the seam takes it with no other change, `Auto` picks the direct path, the
+/// statistics path refuses it, and the gradient (dual numbers) matches finite differences.
+#[test]
+fn a_nonlinear_family_plugs_into_the_seam_and_gets_the_direct_path() {
+    use crate::describe::{ParamInfo, ParamPrior, ParamRole, Prior};
+    use std::sync::Arc;
+
+    #[derive(Debug)]
+    struct SaturatingSlider;
+    static PARAMS: [ParamInfo; 5] = [
+        ParamInfo {
+            name: "mass",
+            role: ParamRole::Mass,
+            unit: "kg",
+        },
+        ParamInfo {
+            name: "mu",
+            role: ParamRole::Friction,
+            unit: "N s/m",
+        },
+        ParamInfo {
+            name: "v0",
+            role: ParamRole::Friction,
+            unit: "m/s",
+        },
+        ParamInfo {
+            name: "noise_v",
+            role: ParamRole::NoiseV,
+            unit: "m/s",
+        },
+        ParamInfo {
+            name: "noise_w",
+            role: ParamRole::NoiseW,
+            unit: "rad/s",
+        },
+    ];
+    impl Family for SaturatingSlider {
+        fn name(&self) -> &'static str {
+            "saturating_slider"
+        }
+        fn parameters(&self) -> &'static [ParamInfo] {
+            &PARAMS
+        }
+        fn next_velocity<T: Scalar>(&self, th: &[T], s: &[T; 6], u: &[T; 2], _g: &[T; 2], dt: f64) -> [T; 3] {
+            let (m, mu, v0) = (th[0], th[1], th[2]);
+            let k = mu * v0 * v0 / (v0 * v0 + s[3] * s[3] + s[4] * s[4]);
+            [
+                s[3] + (u[0] - k * s[3]) / m * dt,
+                s[4] + (u[1] - k * s[4]) / m * dt,
+                s[5],
+            ]
+        }
+    }
+
+    let fam: Arc<dyn DynFamily> = Arc::new(SaturatingSlider);
+    check_family(fam.as_ref()).unwrap();
+    let priors: Vec<ParamPrior> = [
+        Prior::TruncatedNormal {
+            mean: 5.0,
+            sd: 2.0,
+            lower: 0.1,
+            upper: 50.0,
+        },
+        Prior::Uniform {
+            lower: 0.0,
+            upper: 100.0,
+        },
+        Prior::HalfNormal { scale: 1.0 },
+        Prior::HalfNormal { scale: 0.1 },
+        Prior::HalfNormal { scale: 0.1 },
+    ]
+    .into_iter()
+    .zip(&PARAMS)
+    .map(|(prior, info)| ParamPrior {
+        info: *info,
+        prior,
+        from_file: true,
+    })
+    .collect();
+    let layout = Layout::new(&PARAMS, &priors).unwrap();
+    let rows = random_rows(&mut StdRng::seed_from_u64(18), 3_000);
+    assert!(Density::from_rows(fam.clone(), layout.clone(), rows.clone(), EvalPath::Stats).is_err());
+    let d = Density::from_rows(fam, layout, rows, EvalPath::Auto).unwrap();
+    assert_eq!(d.path(), EvalPath::Direct);
+    let mut rng = StdRng::seed_from_u64(19);
+    for _ in 0..5 {
+        let x: Vec<f64> = (0..d.dim()).map(|_| normal(&mut rng)).collect();
+        let mut g = vec![0.0; d.dim()];
+        d.logp(&x, &mut g).unwrap();
+        let mut scratch = vec![0.0; d.dim()];
+        for k in 0..d.dim() {
+            let h = 1e-5;
+            let (mut xp, mut xm) = (x.clone(), x.clone());
+            xp[k] += h;
+            xm[k] -= h;
+            let fd = (d.logp(&xp, &mut scratch).unwrap() - d.logp(&xm, &mut scratch).unwrap()) / (2.0 * h);
+            assert!(close(g[k], fd, 1e-5, 1e-3), "grad[{k}] {} vs fd {fd}", g[k]);
+        }
+    }
 }

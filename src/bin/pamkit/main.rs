@@ -34,11 +34,16 @@ fn main() -> ExitCode {
         Command::SimulateTrials(a) => simulate::run(a),
         Command::Bench(a) => bench::run(a),
     };
-    match result {
-        Ok(code) => code,
-        Err(e) => {
-            eprintln!("error: {e:#}");
-            ExitCode::from(2)
+    result.unwrap_or_else(|e| {
+        // the error and its causes, skipping a cause its parent's message already spells out
+        let mut msg = e.to_string();
+        for cause in e.chain().skip(1) {
+            let c = cause.to_string();
+            if !msg.contains(&c) {
+                msg = format!("{msg}: {c}");
+            }
         }
-    }
+        eprintln!("error: {msg}");
+        ExitCode::FAILURE
+    })
 }
