@@ -22,6 +22,6 @@ priors:
   com_y:       {mean: 0.0, sd: 0.1}
   mu_x:        {mean: 30.0, sd: 40.0, bounds: [0.0, 300.0]}
   mu_y:        {mean: 40.0, sd: 40.0, bounds: [0.0, 300.0]}
-  wheel_angle: {mean: 0.0, sd: 0.5, bounds: [-1.5708, 1.5708]}
+  wheel_angle: {fixed: 0.0}                      # the fixed wheels roll along x
   noise_v:     {half_normal: 0.05}
   noise_w:     {half_normal: 0.2}

@@ -2,5 +2,8 @@
 //! diagnostics and posterior summaries.
 
 pub mod diagnostics;
+mod fit;
 pub mod nuts;
 pub mod posterior;
+
+pub use fit::{fit, fit_density, Fit, LearnError, LearnSettings, OnlineLearner, Result};

@@ -6,6 +6,8 @@
 //! gradient into a caller's buffer. Adaptation state ([`Adaptation`]) can be handed to a later run so
 //! that re-learning with new data starts from the previous step size and mass matrix.
 
+use std::sync::atomic::{AtomicUsize, Ordering};
+
 use rand::{Rng, SeedableRng};
 use rand_distr::StandardNormal;
 
@@ -400,13 +402,21 @@ impl DualAverage {
 
 /// Run one chain: warm-up, then `settings.draws` kept draws. `warm` starts adaptation from an earlier
 /// run's step size and mass matrix; `init` overrides the random initial point.
+///
+/// `progress`, when given, is incremented once per iteration (warm-up and draws), for progress bars.
 pub fn sample_chain<D: LogDensity>(
     density: &mut D,
     settings: &NutsSettings,
     chain: usize,
     init: Option<&[f64]>,
     warm: Option<&Adaptation>,
+    progress: Option<&AtomicUsize>,
 ) -> Result<ChainDraws, NutsError> {
+    let tick = || {
+        if let Some(p) = progress {
+            p.fetch_add(1, Ordering::Relaxed);
+        }
+    };
     validate(settings)?;
     let dim = density.dim();
     let seed = settings
@@ -457,6 +467,7 @@ pub fn sample_chain<D: LogDensity>(
     let (mut w_n, mut w_mean, mut w_m2) = (0usize, vec![0.0; dim], vec![0.0; dim]);
     let mut tune_divergences = 0;
     for it in 0..settings.tune {
+        tick();
         let (_, accept, div) = sampler.transition(&mut cur, settings.max_depth);
         tune_divergences += div as usize;
         sampler.eps = da.update(accept);
@@ -506,6 +517,7 @@ pub fn sample_chain<D: LogDensity>(
         },
     };
     for _ in 0..settings.draws {
+        tick();
         let (depth, accept, div) = sampler.transition(&mut cur, settings.max_depth);
         out.positions.extend_from_slice(&cur.q);
         out.lp.push(cur.lp);
@@ -517,19 +529,21 @@ pub fn sample_chain<D: LogDensity>(
     Ok(out)
 }
 
-/// Run `chains` chains in parallel threads, each on its own clone of `density`.
+/// Run `chains` chains in parallel threads, each on its own clone of `density`; `progress` counts
+/// the iterations of all chains together.
 pub fn sample_chains<D: LogDensity + Clone + Send>(
     density: &D,
     settings: &NutsSettings,
     chains: usize,
     warm: Option<&Adaptation>,
+    progress: Option<&AtomicUsize>,
 ) -> Result<Vec<ChainDraws>, NutsError> {
     validate(settings)?;
     std::thread::scope(|scope| {
         let handles: Vec<_> = (0..chains)
             .map(|c| {
                 let mut d = density.clone();
-                scope.spawn(move || sample_chain(&mut d, settings, c, None, warm))
+                scope.spawn(move || sample_chain(&mut d, settings, c, None, warm, progress))
             })
             .collect();
         handles
@@ -605,7 +619,7 @@ mod tests {
             seed: 7,
             ..Default::default()
         };
-        let chains = sample_chains(&g, &settings, 4, None).unwrap();
+        let chains = sample_chains(&g, &settings, 4, None, None).unwrap();
         for k in 0..4 {
             let per_chain: Vec<Vec<f64>> = chains
                 .iter()
@@ -645,12 +659,12 @@ mod tests {
             seed: 3,
             ..Default::default()
         };
-        let a = sample_chains(&g, &s, 2, None).unwrap();
-        let b = sample_chains(&g, &s, 2, None).unwrap();
+        let a = sample_chains(&g, &s, 2, None, None).unwrap();
+        let b = sample_chains(&g, &s, 2, None, None).unwrap();
         assert_eq!(a, b);
         let warm = a[0].adaptation.clone();
         assert!((warm.inv_mass[1] / 9.0 - 1.0).abs() < 0.5, "{warm:?}");
-        let c = sample_chains(&g, &NutsSettings { tune: 50, ..s }, 2, Some(&warm)).unwrap();
+        let c = sample_chains(&g, &NutsSettings { tune: 50, ..s }, 2, Some(&warm), None).unwrap();
         assert_eq!(c[0].positions.len(), 200);
     }
 
@@ -666,14 +680,14 @@ mod tests {
                 f64::NEG_INFINITY
             }
         }
-        let r = sample_chains(&Nothing, &NutsSettings::default(), 1, None);
+        let r = sample_chains(&Nothing, &NutsSettings::default(), 1, None, None);
         assert_eq!(r.unwrap_err(), NutsError::NoInitialPoint { tries: 100 });
         let bad = NutsSettings {
             target_accept: 1.5,
             ..Default::default()
         };
         assert!(matches!(
-            sample_chains(&Nothing, &bad, 1, None),
+            sample_chains(&Nothing, &bad, 1, None, None),
             Err(NutsError::Settings {
                 name: "target_accept",
                 ..

@@ -1,0 +1,250 @@
+//! Fitting a compiled model to prepared trials: NUTS over the model's log-density in the
+//! unconstrained space, chains in parallel, draws returned in physical units with their summary,
+//! diagnostics and warnings. [`OnlineLearner`] keeps the sufficient statistics so new rows can be
+//! added and the posterior re-sampled, warm-started from the previous adaptation.
+
+use std::sync::atomic::AtomicUsize;
+use std::time::Instant;
+
+use super::nuts::{sample_chains, Adaptation, ChainDraws, LogDensity, NutsError, NutsSettings};
+use super::posterior::{summarize, warnings, Draws, ParamSummary, WarningLimits};
+use crate::data::PreparedTrial;
+use crate::model::{rows_from_trials, CompiledModel, Density, EvalPath, ModelError};
+
+/// Errors of learning.
+#[derive(Debug, thiserror::Error)]
+pub enum LearnError {
+    /// The model or the data are unusable.
+    #[error(transparent)]
+    Model(#[from] ModelError),
+    /// The sampler could not run.
+    #[error(transparent)]
+    Nuts(#[from] NutsError),
+    /// Nothing to learn from.
+    #[error("no transitions to learn from: give at least one trial with two rows")]
+    NoData,
+}
+
+/// Result of learning.
+pub type Result<T> = std::result::Result<T, LearnError>;
+
+/// Settings of a learning run. Defaults: 4 chains x (1000 warm-up + 5000 draws), seed 0, tree depth
+/// 10, target acceptance 0.8, the evaluation path chosen automatically.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LearnSettings {
+    /// Chains, run in parallel.
+    pub chains: usize,
+    /// Warm-up iterations per chain.
+    pub tune: usize,
+    /// Kept draws per chain.
+    pub draws: usize,
+    /// Seed: the same seed gives the same draws.
+    pub seed: u64,
+    /// Maximum NUTS tree depth.
+    pub max_depth: u32,
+    /// Target acceptance statistic.
+    pub target_accept: f64,
+    /// Log-likelihood evaluation path.
+    pub path: EvalPath,
+    /// Thresholds of the warnings.
+    pub limits: WarningLimits,
+}
+
+impl Default for LearnSettings {
+    fn default() -> Self {
+        Self {
+            chains: 4,
+            tune: 1000,
+            draws: 5000,
+            seed: 0,
+            max_depth: 10,
+            target_accept: 0.8,
+            path: EvalPath::Auto,
+            limits: WarningLimits::default(),
+        }
+    }
+}
+
+impl LearnSettings {
+    fn nuts(&self) -> NutsSettings {
+        NutsSettings {
+            tune: self.tune,
+            draws: self.draws,
+            max_depth: self.max_depth,
+            target_accept: self.target_accept,
+            seed: self.seed,
+            ..NutsSettings::default()
+        }
+    }
+}
+
+/// A fitted posterior.
+#[derive(Debug, Clone)]
+pub struct Fit {
+    /// Every parameter of the model, in layout order.
+    pub names: Vec<String>,
+    /// Which of them are free (learned), as indices into `names`.
+    pub free: Vec<usize>,
+    /// Draws of every parameter in physical units (fixed ones constant).
+    pub draws: Draws,
+    /// Summaries of the free parameters.
+    pub summary: Vec<ParamSummary>,
+    /// Each free parameter's prior support.
+    pub bounds: Vec<(f64, f64)>,
+    /// Convergence and bound warnings.
+    pub warnings: Vec<String>,
+    /// The raw chains (unconstrained draws, lp, tree depth, divergences, adaptation).
+    pub chains: Vec<ChainDraws>,
+    /// Seconds spent building the density (the pass over the data).
+    pub precompute_s: f64,
+    /// Seconds spent sampling.
+    pub sampling_s: f64,
+    /// Number of transitions in the data.
+    pub transitions: usize,
+}
+
+impl Fit {
+    /// Divergent transitions among the kept draws.
+    pub fn divergences(&self) -> usize {
+        self.chains.iter().map(|c| c.diverging.iter().filter(|&&d| d).count()).sum()
+    }
+
+    /// Gradient evaluations, warm-up included.
+    pub fn gradient_evals(&self) -> u64 {
+        self.chains.iter().map(|c| c.gradient_evals).sum()
+    }
+
+    /// The smallest bulk ESS over the free parameters.
+    pub fn min_ess_bulk(&self) -> f64 {
+        self.summary.iter().map(|p| p.ess_bulk).fold(f64::INFINITY, f64::min)
+    }
+
+    /// The largest R-hat over the free parameters.
+    pub fn max_rhat(&self) -> f64 {
+        self.summary.iter().map(|p| p.rhat).fold(f64::NEG_INFINITY, f64::max)
+    }
+
+    /// Posterior means of every parameter in physical units (fixed ones at their value).
+    pub fn mean_theta(&self) -> Vec<f64> {
+        let n = self.draws.len().max(1) as f64;
+        (0..self.names.len()).map(|k| self.draws.param(k).concat().iter().sum::<f64>() / n).collect()
+    }
+
+    /// The adaptation of the first chain, to warm-start a later run.
+    pub fn adaptation(&self) -> Option<&Adaptation> {
+        self.chains.first().map(|c| &c.adaptation)
+    }
+}
+
+/// Adapter from a model density to the sampler's interface.
+#[derive(Clone)]
+struct Target<'a>(&'a Density);
+
+impl LogDensity for Target<'_> {
+    fn dim(&self) -> usize {
+        self.0.dim()
+    }
+    fn logp(&mut self, x: &[f64], grad: &mut [f64]) -> f64 {
+        self.0.logp(x, grad).unwrap_or(f64::NEG_INFINITY)
+    }
+}
+
+/// Learn the posterior of `model` from `trials`.
+pub fn fit(model: &CompiledModel, trials: &[PreparedTrial], settings: &LearnSettings) -> Result<Fit> {
+    let t0 = Instant::now();
+    let density = model.density_with(trials, settings.path)?;
+    let precompute_s = t0.elapsed().as_secs_f64();
+    let mut f = fit_density(&density, settings, None, None)?;
+    f.precompute_s = precompute_s;
+    Ok(f)
+}
+
+/// Sample a ready density; `warm` starts from an earlier adaptation, `progress` counts iterations.
+pub fn fit_density(
+    density: &Density,
+    settings: &LearnSettings,
+    warm: Option<&Adaptation>,
+    progress: Option<&AtomicUsize>,
+) -> Result<Fit> {
+    if density.transitions() == 0 {
+        return Err(LearnError::NoData);
+    }
+    let layout = density.layout();
+    let t0 = Instant::now();
+    let chains = sample_chains(&Target(density), &settings.nuts(), settings.chains.max(1), warm, progress)?;
+    let sampling_s = t0.elapsed().as_secs_f64();
+    let names: Vec<String> = layout.names().iter().map(|s| s.to_string()).collect();
+    let free: Vec<usize> = layout.free().to_vec();
+    let mut theta = vec![0.0; layout.len()];
+    let mut draws = Draws { names: names.clone(), chains: Vec::with_capacity(chains.len()) };
+    for c in &chains {
+        let mut per = Vec::with_capacity(c.lp.len());
+        for x in c.positions.chunks(c.dim) {
+            layout.constrain(x, &mut theta)?;
+            per.push(theta.clone());
+        }
+        draws.chains.push(per);
+    }
+    let free_draws = Draws {
+        names: free.iter().map(|&k| names[k].clone()).collect(),
+        chains: draws.chains.iter().map(|c| c.iter().map(|d| free.iter().map(|&k| d[k]).collect()).collect()).collect(),
+    };
+    let bounds: Vec<(f64, f64)> = free.iter().map(|&k| layout.slots()[k].prior.bounds()).collect();
+    let summary = summarize(&free_draws, &bounds);
+    let divergences = chains.iter().map(|c| c.diverging.iter().filter(|&&d| d).count()).sum();
+    let warnings = warnings(&summary, &free_draws, &bounds, divergences, &settings.limits);
+    Ok(Fit {
+        names,
+        free,
+        draws,
+        summary,
+        bounds,
+        warnings,
+        chains,
+        precompute_s: 0.0,
+        sampling_s,
+        transitions: density.transitions(),
+    })
+}
+
+/// A learned model that keeps its sufficient statistics: add rows while the robot works, then
+/// re-sample starting from the previous step size and mass matrix.
+#[derive(Debug, Clone)]
+pub struct OnlineLearner {
+    density: Density,
+    settings: LearnSettings,
+    adaptation: Option<Adaptation>,
+}
+
+impl OnlineLearner {
+    /// Start from `trials` (on the sufficient-statistics path when the family allows it).
+    pub fn new(model: &CompiledModel, trials: &[PreparedTrial], settings: LearnSettings) -> Result<Self> {
+        Ok(Self { density: model.density_with(trials, settings.path)?, settings, adaptation: None })
+    }
+
+    /// Add the transitions of newly recorded trials.
+    pub fn add_trials(&mut self, trials: &[PreparedTrial]) -> Result<()> {
+        let rows = rows_from_trials(trials)?;
+        self.density.append_rows(&rows);
+        Ok(())
+    }
+
+    /// Transitions learned from so far.
+    pub fn transitions(&self) -> usize {
+        self.density.transitions()
+    }
+
+    /// Sample the posterior of all data so far; after the first run, warm-started with `tune`
+    /// warm-up iterations (a short re-adaptation).
+    pub fn resample(&mut self, tune_after_first: usize) -> Result<Fit> {
+        let mut s = self.settings.clone();
+        if self.adaptation.is_some() {
+            s.tune = tune_after_first;
+            s.seed = s.seed.wrapping_add(1);
+            self.settings.seed = s.seed;
+        }
+        let f = fit_density(&self.density, &s, self.adaptation.as_ref(), None)?;
+        self.adaptation = f.adaptation().cloned();
+        Ok(f)
+    }
+}
