@@ -4,6 +4,7 @@
 //! The data flows one way: **files -> descriptions -> compiled model -> posterior -> plan -> robot**.
 #![warn(missing_docs)]
 
+pub mod atomic;
 pub mod data;
 pub mod describe;
 pub mod geometry;

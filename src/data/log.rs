@@ -167,7 +167,7 @@ impl TrialLog {
     /// [`TrialLog::read`] gives back bit-identical values.
     pub fn write(&self, path: impl AsRef<Path>) -> Result<()> {
         let path = path.as_ref();
-        atomic_write(path, |w| self.serialize(w, path))
+        atomic_write(path, |mut w| self.serialize(&mut w, path))
     }
 
     /// Write the log as CSV to any writer (not atomic); `name` names the destination in errors.
@@ -343,48 +343,13 @@ fn row_values(row: &LogRow) -> [f64; 14] {
     v
 }
 
-/// Write through `fill` into a temporary file beside `path`, fsync it, rename it over `path`, then fsync the
-/// directory (best effort). The temporary file is removed on any error.
-fn atomic_write(path: &Path, fill: impl FnOnce(&mut BufWriter<&std::fs::File>) -> Result<()>) -> Result<()> {
-    let io = |action: &'static str| {
-        move |source| LogError::Io {
-            file: path.to_path_buf(),
-            action,
-            source,
-        }
-    };
-    let dir = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let tmp = tempfile::Builder::new()
-        .prefix(&format!(".{name}."))
-        .suffix(".tmp")
-        .tempfile_in(dir)
-        .map_err(io("cannot create a temporary file beside it"))?;
-    {
-        let mut w = BufWriter::with_capacity(1 << 16, tmp.as_file());
-        fill(&mut w)?;
-        w.flush().map_err(io("cannot write a temporary file"))?;
-    }
-    tmp.as_file()
-        .sync_all()
-        .map_err(io("cannot flush a temporary file to disk"))?;
-    tmp.persist(path).map_err(|e| LogError::Io {
+/// Write through `fill` atomically (see [`crate::atomic`]).
+fn atomic_write(path: &Path, fill: impl FnOnce(&mut dyn Write) -> Result<()>) -> Result<()> {
+    crate::atomic::write_with(path, fill, |action, source| LogError::Io {
         file: path.to_path_buf(),
-        action: "cannot rename the temporary file over it",
-        source: e.error,
-    })?;
-    #[cfg(unix)]
-    if let Ok(d) = std::fs::File::open(dir) {
-        // Makes the rename durable; failure here cannot lose data already renamed, so it is ignored.
-        let _ = d.sync_all();
-    }
-    Ok(())
+        action,
+        source,
+    })
 }
 
 /// Text of a bad value for an error message: at most 40 characters.

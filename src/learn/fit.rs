@@ -106,7 +106,10 @@ pub struct Fit {
 impl Fit {
     /// Divergent transitions among the kept draws.
     pub fn divergences(&self) -> usize {
-        self.chains.iter().map(|c| c.diverging.iter().filter(|&&d| d).count()).sum()
+        self.chains
+            .iter()
+            .map(|c| c.diverging.iter().filter(|&&d| d).count())
+            .sum()
     }
 
     /// Gradient evaluations, warm-up included.
@@ -127,7 +130,9 @@ impl Fit {
     /// Posterior means of every parameter in physical units (fixed ones at their value).
     pub fn mean_theta(&self) -> Vec<f64> {
         let n = self.draws.len().max(1) as f64;
-        (0..self.names.len()).map(|k| self.draws.param(k).concat().iter().sum::<f64>() / n).collect()
+        (0..self.names.len())
+            .map(|k| self.draws.param(k).concat().iter().sum::<f64>() / n)
+            .collect()
     }
 
     /// The adaptation of the first chain, to warm-start a later run.
@@ -171,12 +176,21 @@ pub fn fit_density(
     }
     let layout = density.layout();
     let t0 = Instant::now();
-    let chains = sample_chains(&Target(density), &settings.nuts(), settings.chains.max(1), warm, progress)?;
+    let chains = sample_chains(
+        &Target(density),
+        &settings.nuts(),
+        settings.chains.max(1),
+        warm,
+        progress,
+    )?;
     let sampling_s = t0.elapsed().as_secs_f64();
     let names: Vec<String> = layout.names().iter().map(|s| s.to_string()).collect();
     let free: Vec<usize> = layout.free().to_vec();
     let mut theta = vec![0.0; layout.len()];
-    let mut draws = Draws { names: names.clone(), chains: Vec::with_capacity(chains.len()) };
+    let mut draws = Draws {
+        names: names.clone(),
+        chains: Vec::with_capacity(chains.len()),
+    };
     for c in &chains {
         let mut per = Vec::with_capacity(c.lp.len());
         for x in c.positions.chunks(c.dim) {
@@ -187,7 +201,11 @@ pub fn fit_density(
     }
     let free_draws = Draws {
         names: free.iter().map(|&k| names[k].clone()).collect(),
-        chains: draws.chains.iter().map(|c| c.iter().map(|d| free.iter().map(|&k| d[k]).collect()).collect()).collect(),
+        chains: draws
+            .chains
+            .iter()
+            .map(|c| c.iter().map(|d| free.iter().map(|&k| d[k]).collect()).collect())
+            .collect(),
     };
     let bounds: Vec<(f64, f64)> = free.iter().map(|&k| layout.slots()[k].prior.bounds()).collect();
     let summary = summarize(&free_draws, &bounds);
@@ -219,7 +237,11 @@ pub struct OnlineLearner {
 impl OnlineLearner {
     /// Start from `trials` (on the sufficient-statistics path when the family allows it).
     pub fn new(model: &CompiledModel, trials: &[PreparedTrial], settings: LearnSettings) -> Result<Self> {
-        Ok(Self { density: model.density_with(trials, settings.path)?, settings, adaptation: None })
+        Ok(Self {
+            density: model.density_with(trials, settings.path)?,
+            settings,
+            adaptation: None,
+        })
     }
 
     /// Add the transitions of newly recorded trials.

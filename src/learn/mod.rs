@@ -4,6 +4,7 @@
 pub mod diagnostics;
 mod fit;
 pub mod nuts;
+pub mod output;
 pub mod posterior;
 
 pub use fit::{fit, fit_density, Fit, LearnError, LearnSettings, OnlineLearner, Result};

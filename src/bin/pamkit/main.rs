@@ -6,6 +6,7 @@ use clap::{Parser, Subcommand};
 
 mod bench;
 mod check;
+mod learn;
 mod out;
 mod simulate;
 
@@ -23,6 +24,8 @@ enum Command {
     Check(check::CheckArgs),
     /// Simulate the paper's data collection (pushes and pulls at each graspable leg) into a trial log.
     SimulateTrials(simulate::Args),
+    /// Learn an object's dynamic parameters from a trial log (NUTS) and write the posterior.
+    Learn(learn::Args),
     /// Benchmarks (`pamkit bench model`).
     Bench(bench::Args),
 }
@@ -32,6 +35,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Check(args) => check::run(args),
         Command::SimulateTrials(a) => simulate::run(a),
+        Command::Learn(a) => learn::run(a),
         Command::Bench(a) => bench::run(a),
     };
     result.unwrap_or_else(|e| {

@@ -1,0 +1,164 @@
+//! `pamkit learn`: fit an object's model to a trial log with NUTS and write the posterior.
+
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::time::{Duration, Instant};
+
+use anyhow::Context;
+use clap::{Args as ClapArgs, ValueEnum};
+use pamkit::data::{LowPass, PrepareOptions, TrialLog};
+use pamkit::describe::{ObjectDesc, RobotDesc};
+use pamkit::learn::output::{sha256_file, write_outputs, DataInfo, PosteriorFile};
+use pamkit::learn::{fit_density, LearnSettings};
+use pamkit::model::{compile, CompileOptions, EvalPath};
+
+/// Which log-likelihood evaluation path to use.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum PathArg {
+    /// Sufficient statistics when the family allows, else a direct sum.
+    Auto,
+    /// Sufficient statistics.
+    Stats,
+    /// Direct sum over rows.
+    Direct,
+}
+
+/// Arguments of `learn`.
+#[derive(ClapArgs, Debug)]
+pub struct Args {
+    /// The object file.
+    #[arg(long)]
+    object: PathBuf,
+    /// The trial log (CSV).
+    #[arg(long)]
+    data: PathBuf,
+    /// The robot file (grasp offset and load-cell scale).
+    #[arg(long, default_value = "robots/pam.yaml")]
+    robot: PathBuf,
+    /// Chains, run in parallel.
+    #[arg(long, default_value_t = 4)]
+    chains: usize,
+    /// Warm-up iterations per chain.
+    #[arg(long, default_value_t = 1000)]
+    tune: usize,
+    /// Kept draws per chain.
+    #[arg(long, default_value_t = 5000)]
+    draws: usize,
+    /// Random seed.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Zero-phase low-pass cut-off for the force (Hz); 0 turns it off. The authors used 1 Hz.
+    #[arg(long, default_value_t = 1.0)]
+    lowpass_hz: f64,
+    /// Order of the Butterworth low-pass.
+    #[arg(long, default_value_t = 6)]
+    lowpass_order: usize,
+    /// Log-likelihood evaluation path.
+    #[arg(long, value_enum, default_value_t = PathArg::Auto)]
+    path: PathArg,
+    /// Output folder.
+    #[arg(long)]
+    out: PathBuf,
+}
+
+/// Run the command.
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let start = Instant::now();
+    let object = ObjectDesc::from_path(&args.object)?;
+    let robot = RobotDesc::from_path(&args.robot)?;
+    let log = TrialLog::read(&args.data)?;
+    let lowpass = (args.lowpass_hz > 0.0).then_some(LowPass {
+        order: args.lowpass_order,
+        cutoff_hz: args.lowpass_hz,
+    });
+    let prepare = PrepareOptions::from_robot(&robot).lowpass(lowpass);
+    let trials = log.prepare(&prepare)?;
+    let model = compile(&object, &CompileOptions::default())?;
+    let settings = LearnSettings {
+        chains: args.chains,
+        tune: args.tune,
+        draws: args.draws,
+        seed: args.seed,
+        path: match args.path {
+            PathArg::Auto => EvalPath::Auto,
+            PathArg::Stats => EvalPath::Stats,
+            PathArg::Direct => EvalPath::Direct,
+        },
+        ..LearnSettings::default()
+    };
+    let t0 = Instant::now();
+    let density = model.density_with(&trials, settings.path)?;
+    let precompute_s = t0.elapsed().as_secs_f64();
+    let counter = AtomicUsize::new(0);
+    let done = AtomicBool::new(false);
+    let total = settings.chains.max(1) * (settings.tune + settings.draws);
+    let mut fit = std::thread::scope(|s| {
+        if std::io::stderr().is_terminal() {
+            s.spawn(|| progress_bar(&counter, &done, total));
+        }
+        let r = fit_density(&density, &settings, None, Some(&counter));
+        done.store(true, Ordering::Relaxed);
+        r
+    })?;
+    fit.precompute_s = precompute_s;
+    let wall_s = start.elapsed().as_secs_f64();
+    let data = DataInfo {
+        file: args.data.display().to_string(),
+        sha256: sha256_file(&args.data)?,
+        trials: trials.len(),
+        transitions: fit.transitions,
+    };
+    let posterior = PosteriorFile::new(&model, &fit, data, &settings, &prepare);
+    write_outputs(&args.out, &model, &fit, &posterior, wall_s)
+        .with_context(|| format!("writing {}", args.out.display()))?;
+    let mut table = format!(
+        "{} from {} ({} transitions): {} chains x ({} + {}) in {:.2} s ({:.3} s precompute, {:.2} s sampling), {} divergences\n",
+        model.name(),
+        args.data.display(),
+        fit.transitions,
+        settings.chains,
+        settings.tune,
+        settings.draws,
+        wall_s,
+        fit.precompute_s,
+        fit.sampling_s,
+        fit.divergences()
+    );
+    table.push_str(&format!(
+        "{:<12} {:>11} {:>10} {:>11} {:>11} {:>7} {:>8}\n",
+        "parameter", "mean", "sd", "5%", "95%", "R-hat", "ESS"
+    ));
+    for p in &fit.summary {
+        table.push_str(&format!(
+            "{:<12} {:>11.4} {:>10.4} {:>11.4} {:>11.4} {:>7.4} {:>8.0}\n",
+            p.name, p.mean, p.sd, p.q05, p.q95, p.rhat, p.ess_bulk
+        ));
+    }
+    table.push_str(&format!(
+        "min bulk ESS {:.0}, {:.0} ESS/s; wrote {}\n",
+        fit.min_ess_bulk(),
+        fit.min_ess_bulk() / wall_s,
+        args.out.display()
+    ));
+    crate::out::print(&table);
+    for w in &fit.warnings {
+        eprintln!("warning: {w}");
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn progress_bar(counter: &AtomicUsize, done: &AtomicBool, total: usize) {
+    while !done.load(Ordering::Relaxed) {
+        let n = counter.load(Ordering::Relaxed).min(total);
+        let filled = 30 * n / total.max(1);
+        eprint!(
+            "\rsampling [{}{}] {n}/{total}",
+            "#".repeat(filled),
+            " ".repeat(30 - filled)
+        );
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    eprintln!("\rsampling [{}] {total}/{total}", "#".repeat(30));
+}
