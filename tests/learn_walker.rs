@@ -1,0 +1,135 @@
+//! Learning from the real PAM walker trials (`data/walker_train.csv`) with the settings:
+//! 4 chains x (1000 warm-up + 5000 draws), fixed seed. Convergence thresholds are the issue's:
+//! max R-hat <= 1.01, min bulk ESS >= 1000, divergences <= 0.1 % of draws.
+
+use std::path::Path;
+use std::process::Command;
+
+use pamkit::data::{PrepareOptions, TrialLog};
+use pamkit::describe::{ObjectDesc, RobotDesc};
+use pamkit::learn::{fit, LearnSettings};
+use pamkit::model::{compile, CompileOptions};
+
+fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+#[test]
+fn real_walker_log_converges() {
+    let object = ObjectDesc::from_path(root().join("objects/walker.yaml")).unwrap();
+    let robot = RobotDesc::from_path(root().join("robots/pam.yaml")).unwrap();
+    let log = TrialLog::read(root().join("data/walker_train.csv")).unwrap();
+    let trials = log
+        .prepare(&PrepareOptions::from_robot(&robot).lowpass(PrepareOptions::authors().lowpass))
+        .unwrap();
+    let model = compile(&object, &CompileOptions::default()).unwrap();
+    let f = fit(
+        &model,
+        &trials,
+        &LearnSettings {
+            seed: 1,
+            ..LearnSettings::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(f.draws.len(), 20_000);
+    assert!(f.max_rhat() <= 1.01, "max R-hat {}", f.max_rhat());
+    assert!(f.min_ess_bulk() >= 1000.0, "min bulk ESS {}", f.min_ess_bulk());
+    assert!(f.divergences() <= 20, "{} divergences", f.divergences());
+    assert!(f.warnings.is_empty(), "{:?}", f.warnings);
+    // same seed, same posterior
+    let g = fit(
+        &model,
+        &trials,
+        &LearnSettings {
+            seed: 1,
+            draws: 200,
+            tune: 200,
+            ..LearnSettings::default()
+        },
+    )
+    .unwrap();
+    let h = fit(
+        &model,
+        &trials,
+        &LearnSettings {
+            seed: 1,
+            draws: 200,
+            tune: 200,
+            ..LearnSettings::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(g.draws, h.draws);
+}
+
+#[test]
+fn learn_command_writes_every_output() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_pamkit"))
+        .args([
+            "learn",
+            "--object",
+            "objects/walker.yaml",
+            "--data",
+            "data/walker_train.csv",
+            "--draws",
+            "500",
+            "--tune",
+            "300",
+        ])
+        .arg("--out")
+        .arg(dir.path())
+        .current_dir(root())
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(stdout.contains("mu_y") && stdout.contains("ESS/s"), "{stdout}");
+    for f in [
+        "posterior.yaml",
+        "draws.csv",
+        "report.json",
+        "posterior.svg",
+        "trace.svg",
+    ] {
+        assert!(dir.path().join(f).is_file(), "{f} missing");
+    }
+    let post = pamkit::learn::output::PosteriorFile::from_path(dir.path().join("posterior.yaml")).unwrap();
+    assert_eq!(post.data.trials, 33);
+    assert_eq!(post.data.sha256.len(), 64);
+    assert_eq!(post.parameters.len(), 8);
+    assert_eq!(post.fixed.get("wheel_angle"), Some(&0.0));
+    // the posterior, written as priors, is a valid object file's `priors:` section
+    let mut object = ObjectDesc::from_path(root().join("objects/walker.yaml")).unwrap();
+    object.file.priors = post.priors.clone();
+    ObjectDesc::from_file(object.file.clone(), "", &root().join("objects/walker.yaml")).unwrap();
+    let draws = std::fs::read_to_string(dir.path().join("draws.csv")).unwrap();
+    assert_eq!(draws.lines().count(), 1 + 4 * 500);
+    assert!(draws.starts_with(
+        "chain,draw,mass,inertia,com_x,com_y,mu_x,mu_y,wheel_angle,noise_v,noise_w,lp,diverging,tree_depth"
+    ));
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("report.json")).unwrap()).unwrap();
+    assert!(report["gradient_evals"].as_u64().unwrap() > 0 && report["sampling_s"].as_f64().unwrap() > 0.0);
+}
+
+#[test]
+fn learn_command_reports_bad_input() {
+    let out = Command::new(env!("CARGO_BIN_EXE_pamkit"))
+        .args([
+            "learn",
+            "--object",
+            "objects/walker.yaml",
+            "--data",
+            "tests/data/bad_logs/nan.csv",
+            "--out",
+            "/tmp/never",
+        ])
+        .current_dir(root())
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("nan.csv") && !stderr.contains("panicked"), "{stderr}");
+}
