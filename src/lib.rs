@@ -7,3 +7,4 @@
 pub mod data;
 pub mod describe;
 pub mod geometry;
+pub mod robot;
