@@ -2,8 +2,9 @@
 //! simulated implementation, [`SimBase`]).
 //!
 //! [`Create2Driver::open`] opens the port and baud the robot file names, then sends:
-//! [`FLUSH_LEN`] zero bytes (they complete any partial command a previous client left behind with
-//! zero data, so a half-sent Drive becomes a stop, and are otherwise ignored as an unknown opcode),
+//! [`FLUSH_LEN`] zero bytes (they complete any partial command a previous client left behind, and are
+//! otherwise ignored as an unknown opcode), a wheel stop `145 0 0 0 0` (a completed partial Drive may
+//! carry the half that was sent: it lasts only until this stop, under a millisecond at 115200 baud),
 //! `Start`, `Safe` (default) or `Full`, and `Stream` of the packets it needs, checked against the
 //! byte budget of one 15 ms period at the baud rate. [`Create2Driver::poll`] reads what arrived,
 //! parses stream frames, tracks the mode and the encoders, and detects:
@@ -285,6 +286,7 @@ impl Create2Driver {
         self.state.last_frame = None;
         self.opened_at = Instant::now();
         self.write_bytes(&[0u8; FLUSH_LEN], "flush")?;
+        self.send_now(&Command::stop_wheels())?;
         self.send_now(&Command::Start)?;
         std::thread::sleep(self.cfg.settle);
         self.send_now(&self.cfg.mode_command())?;
@@ -538,7 +540,10 @@ impl BaseDriver for Create2Driver {
     }
 
     fn shutdown(&mut self) -> Result<()> {
-        self.trip(StopReason::StopRequested);
+        if self.state.fault.is_none() {
+            self.state.fault = Some(StopReason::StopRequested);
+        }
+        self.state.commanded = [0.0; 2];
         self.send_now(&Command::stop_wheels())?;
         self.send_now(&Command::Start)
     }
