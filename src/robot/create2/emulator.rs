@@ -497,12 +497,14 @@ fn step(s: &mut EmulatorState, m: &Model, dt: f64) {
     };
     // moving into an obstacle is blocked (the encoders still count)
     let toward = (o.pose[0] - s.pose[0]) * s.pose[2].cos() + (o.pose[1] - s.pose[1]) * s.pose[2].sin() > 0.0;
-    if !(blocked(o.pose) && toward) {
-        s.pose = o.pose;
-    } else {
+    if blocked(o.pose) && toward {
+        // the bumper is pressed by the attempt; the robot stays where it was
         s.pose[2] = o.pose[2];
+        s.contact = m.contact(o.pose);
+    } else {
+        s.pose = o.pose;
+        s.contact = m.contact(s.pose);
     }
-    s.contact = m.contact(s.pose);
 }
 
 fn corrupt(frame: &mut Vec<u8>, s: &mut EmulatorState, rng: &mut StdRng) {
