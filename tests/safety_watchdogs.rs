@@ -1,0 +1,311 @@
+//! Safety watchdogs on the emulators, end to end: a stale pose feed, a stale command, the load cell
+//! over its limit and a stop request each stop the base on the wire, measured from the moment the
+//! fault became due to the moment the emulated robot received `145 0 0 0 0`; after each, no motion
+//! until re-armed.
+
+use std::io::Read;
+use std::sync::atomic::Ordering;
+use std::sync::mpsc;
+use std::time::{Duration, Instant};
+
+use pamkit::describe::RobotDesc;
+use pamkit::robot::{
+    Command, Create2Config, Create2Driver, Create2Emulator, EmulatorConfig, GripperDriver, GripperEmulator,
+    GripperEmulatorConfig, Mode, PoseFeed, SafeBase, SafetyConfig, StopReason,
+};
+
+const WAIT: Duration = Duration::from_secs(10);
+const MAX_LATENCY: Duration = Duration::from_millis(100);
+
+/// A byte source fed from the test: the pose feed reads it like stdin.
+struct ChannelReader {
+    rx: mpsc::Receiver<Vec<u8>>,
+    pending: Vec<u8>,
+}
+
+impl Read for ChannelReader {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        if self.pending.is_empty() {
+            match self.rx.recv() {
+                Ok(v) => self.pending = v,
+                Err(_) => return Ok(0),
+            }
+        }
+        let n = buf.len().min(self.pending.len());
+        buf[..n].copy_from_slice(&self.pending[..n]);
+        self.pending.drain(..n);
+        Ok(n)
+    }
+}
+
+fn robot() -> RobotDesc {
+    RobotDesc::from_path("robots/pam.yaml").unwrap()
+}
+
+fn setup() -> (Create2Emulator, SafeBase<Create2Driver>) {
+    let emu = Create2Emulator::spawn(EmulatorConfig::default()).unwrap();
+    let r = robot();
+    let mut cfg = Create2Config::from_robot(&r.file).unwrap();
+    cfg.port = emu.path().to_string();
+    cfg.settle = Duration::from_millis(2);
+    let mut d = Create2Driver::open(cfg).unwrap();
+    let end = Instant::now() + WAIT;
+    while !d.ready() {
+        assert!(Instant::now() < end, "driver not ready");
+        std::thread::sleep(Duration::from_millis(2));
+        pamkit::robot::BaseDriver::poll(&mut d).unwrap();
+    }
+    let sb = SafeBase::new(d, SafetyConfig::from_robot(&r.file));
+    (emu, sb)
+}
+
+/// Arrival time at the emulator of the first stop at or after `since`.
+fn stop_on_wire(emu: &Create2Emulator, since: Instant) -> Instant {
+    emu.wait_for(since, WAIT, |c| *c == Command::stop_wheels())
+        .expect("a stop reached the emulator")
+        .0
+}
+
+fn no_motion_after(emu: &Create2Emulator, since: Instant) {
+    // commands that arrived in one read share a time stamp: go by order after the stop
+    let rx = emu.received();
+    let stop = rx
+        .iter()
+        .position(|(t, c)| *t >= since && *c == Command::stop_wheels())
+        .expect("a stop");
+    let moving: Vec<_> = rx[stop..].iter().filter(|(_, c)| c.is_motion()).collect();
+    assert!(moving.is_empty(), "motion after the stop: {moving:?}");
+}
+
+#[test]
+fn stale_pose_feed_stops_within_100_ms() {
+    let (emu, mut sb) = setup();
+    let (tx, rx) = mpsc::channel();
+    let mut feed = PoseFeed::from_reader(ChannelReader {
+        rx,
+        pending: Vec::new(),
+    });
+    let start = Instant::now();
+    let mut last_pose_at = None;
+    let mut next_pose = start;
+    let mut event = None;
+    let mut i = 0;
+    while event.is_none() {
+        let now = Instant::now();
+        assert!(now - start < WAIT, "no stop");
+        // poses at 50 Hz for 0.5 s, then the tracker goes quiet
+        if now - start < Duration::from_millis(500) && now >= next_pose {
+            next_pose += Duration::from_millis(20);
+            i += 1;
+            tx.send(format!("{:.3} 1 {:.3} 0.0 0.0\n", i as f64 * 0.02, i as f64 * 0.002).into_bytes())
+                .unwrap();
+        }
+        for _ in feed.poll() {
+            let t = Instant::now();
+            sb.pose_received(t);
+            last_pose_at = Some(t);
+        }
+        if let (Some(at), None) = (last_pose_at, sb.latched()) {
+            if let Err(e) = sb.command(0.1, 0.1, Instant::now()) {
+                // refused only once the pose is stale
+                assert!(at.elapsed() > Duration::from_millis(200), "{e}");
+            }
+        }
+        event = sb.tick(Instant::now()).unwrap();
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    let ev = event.unwrap();
+    assert!(
+        matches!(ev.reason, StopReason::StalePose { limit_ms: 200, .. }),
+        "{:?}",
+        ev.reason
+    );
+    let due = last_pose_at.unwrap() + Duration::from_millis(200);
+    assert_eq!(ev.fault_at, due);
+    let wire = stop_on_wire(&emu, due);
+    let latency = wire.saturating_duration_since(due);
+    println!(
+        "stale pose: stop written {:.1} ms and on the wire {:.1} ms after the feed went stale",
+        ev.latency().as_secs_f64() * 1e3,
+        latency.as_secs_f64() * 1e3
+    );
+    assert!(latency < MAX_LATENCY, "fault -> stop on the wire took {latency:?}");
+    assert!(emu.wait_until(WAIT, |s| s.wheels == [0.0, 0.0]));
+    // latched: a fresh pose does not allow motion until re-armed
+    tx.send(b"9.0 1 0 0 0\n".to_vec()).unwrap();
+    let end = Instant::now() + Duration::from_millis(300);
+    while Instant::now() < end {
+        for _ in feed.poll() {
+            sb.pose_received(Instant::now());
+        }
+        assert!(sb.command(0.1, 0.1, Instant::now()).is_err());
+        sb.tick(Instant::now()).unwrap();
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    no_motion_after(&emu, wire);
+    sb.rearm().unwrap();
+    assert!(
+        sb.command(0.1, 0.1, Instant::now()).is_err(),
+        "needs a fresh pose after re-arming"
+    );
+    sb.pose_received(Instant::now());
+    sb.command(0.1, 0.1, Instant::now()).unwrap();
+    assert!(emu.wait_until(WAIT, |s| s.wheels == [0.1, 0.1]));
+}
+
+#[test]
+fn stale_command_stops_within_100_ms() {
+    let (emu, mut sb) = setup();
+    let start = Instant::now();
+    sb.pose_received(start);
+    sb.command(0.1, 0.1, start).unwrap();
+    let last_cmd = Instant::now();
+    let mut event = None;
+    while event.is_none() {
+        assert!(start.elapsed() < WAIT, "no stop");
+        sb.pose_received(Instant::now());
+        event = sb.tick(Instant::now()).unwrap();
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    let ev = event.unwrap();
+    assert!(
+        matches!(ev.reason, StopReason::StaleCommand { limit_ms: 300, .. }),
+        "{:?}",
+        ev.reason
+    );
+    let due = ev.fault_at;
+    assert!(due >= last_cmd - Duration::from_millis(1) && due <= last_cmd + Duration::from_millis(301));
+    let wire = stop_on_wire(&emu, due);
+    let latency = wire.saturating_duration_since(due);
+    println!(
+        "stale command: stop on the wire {:.1} ms after it was due",
+        latency.as_secs_f64() * 1e3
+    );
+    assert!(latency < MAX_LATENCY);
+    assert!(sb.command(0.1, 0.1, Instant::now()).is_err());
+    no_motion_after(&emu, wire);
+}
+
+#[test]
+fn force_over_the_limit_stops_within_100_ms() {
+    let (emu, mut sb) = setup();
+    let r = robot();
+    let gem = GripperEmulator::spawn(GripperEmulatorConfig::default()).unwrap();
+    let mut g = GripperDriver::open(gem.path(), 115_200, r.file.force_sensor.scale).unwrap();
+    let start = Instant::now();
+    sb.pose_received(start);
+    sb.command(0.1, 0.1, start).unwrap();
+    gem.set_load(30.0);
+    let mut loaded_at = None;
+    let mut event = None;
+    while event.is_none() {
+        let now = Instant::now();
+        assert!(now - start < WAIT, "no stop");
+        sb.pose_received(now);
+        sb.command(0.1, 0.1, now).unwrap();
+        if loaded_at.is_none() && now - start > Duration::from_millis(300) {
+            gem.set_load(75.0); // above limits.max_force = 60 N
+            loaded_at = Some(Instant::now());
+        }
+        g.poll().unwrap();
+        if let Some((f, at)) = g.force {
+            event = sb.force_reading(f, at).unwrap();
+        }
+        if event.is_none() {
+            event = sb.tick(Instant::now()).unwrap();
+        }
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    let ev = event.unwrap();
+    assert!(
+        matches!(ev.reason, StopReason::ForceOverLimit { limit, .. } if limit == 60.0),
+        "{:?}",
+        ev.reason
+    );
+    let loaded = loaded_at.unwrap();
+    let wire = stop_on_wire(&emu, loaded);
+    let latency = wire.saturating_duration_since(loaded);
+    println!(
+        "force over limit: stop on the wire {:.1} ms after the load rose (force lines at 100 Hz)",
+        latency.as_secs_f64() * 1e3
+    );
+    assert!(latency < MAX_LATENCY);
+    assert!(sb.command(0.1, 0.1, Instant::now()).is_err());
+    no_motion_after(&emu, wire);
+}
+
+#[test]
+fn stop_request_stops_and_leaves_the_robot_passive() {
+    let (emu, mut sb) = setup();
+    let t = Instant::now();
+    sb.pose_received(t);
+    sb.command(0.2, 0.2, t).unwrap();
+    assert!(emu.wait_until(WAIT, |s| s.wheels == [0.2, 0.2]));
+    let flag = sb.stop_flag();
+    // what a Ctrl-C handler does, from another thread
+    let raised = std::thread::spawn(move || {
+        std::thread::sleep(Duration::from_millis(50));
+        flag.store(true, Ordering::SeqCst);
+        Instant::now()
+    });
+    let mut event = None;
+    while event.is_none() {
+        assert!(t.elapsed() < WAIT);
+        sb.pose_received(Instant::now());
+        event = sb.tick(Instant::now()).unwrap();
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    let raised_at = raised.join().unwrap();
+    assert_eq!(event.unwrap().reason, StopReason::StopRequested);
+    let wire = stop_on_wire(&emu, raised_at);
+    println!(
+        "stop request: on the wire {:.1} ms later",
+        wire.saturating_duration_since(raised_at).as_secs_f64() * 1e3
+    );
+    assert!(wire.saturating_duration_since(raised_at) < MAX_LATENCY);
+    assert!(emu.wait_until(WAIT, |s| s.mode == Mode::Passive && s.wheels == [0.0, 0.0]));
+    assert!(sb.command(0.1, 0.1, Instant::now()).is_err());
+    no_motion_after(&emu, wire);
+}
+
+#[test]
+fn bump_from_the_robot_latches_the_safe_base() {
+    let (emu, mut sb) = setup();
+    let t = Instant::now();
+    sb.pose_received(t);
+    sb.command(0.1, 0.1, t).unwrap();
+    let hit = Instant::now();
+    emu.inject(pamkit::robot::Fault::Bump {
+        left: false,
+        right: true,
+        duration: Duration::from_millis(200),
+    });
+    let mut event = None;
+    while event.is_none() {
+        assert!(t.elapsed() < WAIT);
+        sb.pose_received(Instant::now());
+        event = sb.tick(Instant::now()).unwrap();
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    assert_eq!(
+        event.unwrap().reason,
+        StopReason::Bump {
+            left: false,
+            right: true
+        }
+    );
+    let wire = stop_on_wire(&emu, hit);
+    println!(
+        "bump: stop on the wire {:.1} ms after the bumper was pressed",
+        (wire - hit).as_secs_f64() * 1e3
+    );
+    assert!(wire - hit < MAX_LATENCY);
+    assert!(sb.rearm().is_err(), "bumper still pressed");
+    std::thread::sleep(Duration::from_millis(250));
+    for _ in 0..20 {
+        sb.tick(Instant::now()).unwrap();
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    no_motion_after(&emu, wire);
+    sb.rearm().unwrap();
+}
