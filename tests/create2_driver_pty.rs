@@ -71,6 +71,8 @@ fn make_ready(pty: &mut PtyPair, d: &mut Create2Driver) {
 fn config(pty: &PtyPair) -> Create2Config {
     let mut c = Create2Config::new(pty.path(), 115_200);
     c.settle = Duration::from_millis(1);
+    // not a link test: a loaded machine must not pass for a lost link
+    c.link_timeout = Duration::from_secs(1);
     c
 }
 
@@ -130,7 +132,11 @@ fn full_mode_from_the_robot_file() {
 #[test]
 fn lost_link_stops_reconnects_and_stays_latched() {
     let mut pty = PtyPair::open(Duration::from_millis(5)).unwrap();
-    let mut d = Create2Driver::open(config(&pty)).unwrap();
+    let mut d = Create2Driver::open(Create2Config {
+        link_timeout: Duration::from_millis(200),
+        ..config(&pty)
+    })
+    .unwrap();
     read_n(&mut pty, start_bytes(131).len());
     make_ready(&mut pty, &mut d);
     d.drive(0.2, 0.2).unwrap();

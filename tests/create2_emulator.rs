@@ -190,9 +190,12 @@ print("MODE", s.open_interface_mode)
     assert!(cmds.iter().filter(|c| matches!(c, Command::Song { .. })).count() >= 8);
 }
 
-fn connect(emu: &Create2Emulator) -> Create2Driver {
+/// A ready driver. Tests that are not about the link use a 1 s link timeout, so a loaded machine
+/// that delays a thread never passes for a lost link; the link-loss test keeps the default 200 ms.
+fn connect_with(emu: &Create2Emulator, link_timeout: Duration) -> Create2Driver {
     let mut cfg = Create2Config::new(emu.path(), 115_200);
     cfg.settle = Duration::from_millis(2);
+    cfg.link_timeout = link_timeout;
     let mut d = Create2Driver::open(cfg).unwrap();
     let end = Instant::now() + WAIT;
     while !d.ready() {
@@ -204,6 +207,10 @@ fn connect(emu: &Create2Emulator) -> Create2Driver {
 }
 
 /// Poll the driver for `d`, returning whether it latched a fault.
+fn connect(emu: &Create2Emulator) -> Create2Driver {
+    connect_with(emu, Duration::from_secs(1))
+}
+
 fn run_for(dr: &mut Create2Driver, d: Duration) -> Option<StopReason> {
     let end = Instant::now() + d;
     while Instant::now() < end {
@@ -304,7 +311,7 @@ fn fall_back_to_passive_stops_until_rearmed() {
 #[test]
 fn link_loss_stops_reconnects_and_stays_latched() {
     let emu = Create2Emulator::spawn(EmulatorConfig::default()).unwrap();
-    let mut d = connect(&emu);
+    let mut d = connect_with(&emu, Create2Config::new("", 115_200).link_timeout);
     d.drive(0.1, 0.1).unwrap();
     emu.inject(Fault::LinkLoss {
         duration: Duration::from_millis(600),

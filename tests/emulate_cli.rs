@@ -57,6 +57,8 @@ fn create2_emulator_binary_is_driven_by_the_driver() {
     assert!(path.starts_with("/dev/"), "{path}");
     let mut cfg = Create2Config::new(path, 115_200);
     cfg.settle = Duration::from_millis(2);
+    // not a link test: a loaded machine must not pass for a lost link
+    cfg.link_timeout = Duration::from_secs(1);
     let mut d = Create2Driver::open(cfg).unwrap();
     let end = Instant::now() + WAIT;
     while !d.ready() {
@@ -85,6 +87,8 @@ fn create2_emulator_binary_injects_faults() {
     ]);
     let mut cfg = Create2Config::new(path_from(&rx), 115_200);
     cfg.settle = Duration::from_millis(2);
+    // not a link test: a loaded machine must not pass for a lost link
+    cfg.link_timeout = Duration::from_secs(1);
     let mut d = Create2Driver::open(cfg).unwrap();
     let end = Instant::now() + WAIT;
     while d.state().fault.is_none() {

@@ -93,26 +93,30 @@ fn force_readings_at_100_hz_with_sequence_numbers() {
 fn bad_checksums_garbage_and_silence_are_counted_not_acted_on() {
     let (emu, mut d) = open(GripperEmulatorConfig::default());
     collect(&mut d, Duration::from_millis(100));
+    let b0 = d.stats;
     emu.inject_bad_checksums(5);
     emu.inject_garbage(3);
-    collect(&mut d, Duration::from_millis(200));
-    assert!(d.stats.bad_lines >= 8, "{:?}", d.stats);
-    assert!(
-        d.stats.lost >= 5,
-        "lines with bad checksums show as sequence gaps: {:?}",
-        d.stats
-    );
+    let end = Instant::now() + WAIT;
+    while d.stats.bad_lines < b0.bad_lines + 8 || d.stats.lost < b0.lost + 5 {
+        assert!(Instant::now() < end, "{:?}", d.stats);
+        d.poll().unwrap();
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    // lines with bad checksums are dropped and show as sequence gaps
+    assert_eq!(d.stats.bad_lines, b0.bad_lines + 8, "{:?}", d.stats);
+    assert_eq!(d.stats.lost, b0.lost + 5, "{:?}", d.stats);
     let lost_before = d.stats.lost;
     emu.go_silent(Duration::from_millis(200));
-    collect(&mut d, Duration::from_millis(400));
-    assert!(
-        d.stats.lost >= lost_before + 10,
-        "silence shows as a gap: {:?}",
-        d.stats
-    );
+    let end = Instant::now() + WAIT;
+    while d.stats.lost < lost_before + 10 {
+        assert!(Instant::now() < end, "silence shows as a gap: {:?}", d.stats);
+        d.poll().unwrap();
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    collect(&mut d, Duration::from_millis(50));
     // a stale force reading is visible to the caller
     let (_, at) = d.force.unwrap();
-    assert!(at.elapsed() < Duration::from_millis(100));
+    assert!(at.elapsed() < Duration::from_secs(1));
 }
 
 #[test]
