@@ -326,3 +326,38 @@ fn bump_from_the_robot_latches_the_safe_base() {
     no_motion_after(&emu, wire);
     sb.rearm().unwrap();
 }
+
+#[test]
+fn ctrl_c_stops_and_leaves_the_robot_passive() {
+    let _serial = serial();
+    let (emu, mut sb) = setup();
+    sb.watch_ctrl_c().unwrap();
+    let t = Instant::now();
+    sb.pose_received(t);
+    sb.command(0.2, 0.2, t).unwrap();
+    assert!(emu.wait_until(WAIT, |s| s.wheels == [0.2, 0.2]));
+    // a real SIGINT to this process: the handler only raises the flag
+    let raised = Instant::now();
+    // SAFETY: raise() on the current process with a handler installed above.
+    assert_eq!(unsafe { libc::raise(libc::SIGINT) }, 0);
+    assert!(pamkit::robot::safety::ctrl_c_pressed());
+    let mut event = None;
+    while event.is_none() {
+        assert!(t.elapsed() < WAIT);
+        sb.pose_received(Instant::now());
+        event = sb.tick(Instant::now()).unwrap();
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    assert_eq!(event.unwrap().reason, StopReason::StopRequested);
+    let wire = stop_on_wire(&emu, raised);
+    println!(
+        "Ctrl-C: stop on the wire {:.1} ms later",
+        (wire - raised).as_secs_f64() * 1e3
+    );
+    assert!(wire - raised < MAX_LATENCY);
+    assert!(emu.wait_until(WAIT, |s| s.mode == Mode::Passive && s.wheels == [0.0, 0.0]));
+    assert!(sb.command(0.1, 0.1, Instant::now()).is_err());
+    no_motion_after(&emu, wire);
+    sb.rearm().unwrap();
+    assert!(!pamkit::robot::safety::ctrl_c_pressed(), "re-arming clears the flag");
+}

@@ -7,7 +7,9 @@
 //! | stale command | the base is moving and no command came within `safety.command_timeout_ms` |
 //! | bump, cliff, wheel drop, fall back to Passive, lost link | the base driver reports it |
 //! | force | the load cell reads more than `limits.max_force` (either sign) |
-//! | stop request | [`Supervisor::stop_flag`] is raised (a Ctrl-C handler sets it): stop and leave the base Passive |
+//! | stop request | [`Supervisor::stop_flag`] is raised, or Ctrl-C pressed ([`SafeBase::watch_ctrl_c`]): stop and leave the base Passive |
+//!
+//! Wheel commands are also scaled down to `limits.max_speed` ([`limit_speed`]).
 //!
 //! [`SafeBase::tick`] must run often (every few ms): it polls the base, checks the watchdogs and on a
 //! fault writes the stop at once, returning a [`StopEvent`] with the time the fault became due and the
@@ -114,6 +116,9 @@ pub struct SafetyConfig {
     pub command_timeout: Duration,
     /// Force limit (N).
     pub max_force: f64,
+    /// Fastest a wheel may be commanded (m/s, `limits.max_speed`); faster commands are scaled down,
+    /// keeping their curvature.
+    pub max_speed: f64,
 }
 
 impl SafetyConfig {
@@ -123,6 +128,7 @@ impl SafetyConfig {
             feed_timeout: Duration::from_millis(robot.safety.feed_timeout_ms),
             command_timeout: Duration::from_millis(robot.safety.command_timeout_ms),
             max_force: robot.limits.max_force,
+            max_speed: robot.limits.max_speed,
         }
     }
 }
@@ -137,6 +143,7 @@ pub struct Supervisor {
     force_fault: Option<(StopReason, Instant)>,
     stop: Arc<AtomicBool>,
     latched: Option<StopReason>,
+    ctrl_c: bool,
 }
 
 impl Supervisor {
@@ -150,7 +157,13 @@ impl Supervisor {
             force_fault: None,
             stop: Arc::new(AtomicBool::new(false)),
             latched: None,
+            ctrl_c: false,
         }
+    }
+
+    /// Also stop when Ctrl-C is pressed (see [`install_ctrl_c_handler`]).
+    pub fn watch_ctrl_c(&mut self) {
+        self.ctrl_c = true;
     }
 
     /// The limits.
@@ -206,7 +219,7 @@ impl Supervisor {
         if self.latched.is_some() {
             return None;
         }
-        let due = if self.stop.load(Ordering::SeqCst) {
+        let due = if self.stop.load(Ordering::SeqCst) || (self.ctrl_c && ctrl_c_pressed()) {
             Some((StopReason::StopRequested, now))
         } else if let Some(f) = self.force_fault.take() {
             Some(f)
@@ -258,7 +271,49 @@ impl Supervisor {
         self.moving = false;
         self.force_fault = None;
         self.stop.store(false, Ordering::SeqCst);
+        if self.ctrl_c {
+            CTRL_C.store(false, Ordering::SeqCst);
+        }
     }
+}
+
+/// Scale wheel speeds down so neither exceeds `max` (same curvature); non-finite speeds stop.
+pub fn limit_speed(left: f64, right: f64, max: f64) -> (f64, f64) {
+    if !left.is_finite() || !right.is_finite() || !max.is_finite() || max <= 0.0 {
+        return (0.0, 0.0);
+    }
+    let top = left.abs().max(right.abs());
+    if top <= max {
+        (left, right)
+    } else {
+        (left * max / top, right * max / top)
+    }
+}
+
+static CTRL_C: AtomicBool = AtomicBool::new(false);
+
+extern "C" fn on_sigint(_: libc::c_int) {
+    CTRL_C.store(true, Ordering::SeqCst);
+}
+
+/// Install a SIGINT (Ctrl-C) handler that only raises a flag; every [`Supervisor`] that
+/// [`Supervisor::watch_ctrl_c`] then stops its base and leaves it Passive on the next tick.
+pub fn install_ctrl_c_handler() -> Result<()> {
+    let handler = on_sigint as extern "C" fn(libc::c_int);
+    // SAFETY: the handler only stores to an atomic, which is async-signal-safe.
+    let prev = unsafe { libc::signal(libc::SIGINT, handler as libc::sighandler_t) };
+    if prev == libc::SIG_ERR {
+        return Err(RobotError::Config {
+            key: "SIGINT".into(),
+            reason: format!("cannot install the Ctrl-C handler: {}", std::io::Error::last_os_error()),
+        });
+    }
+    Ok(())
+}
+
+/// Whether Ctrl-C was pressed since the handler was installed (or last re-armed).
+pub fn ctrl_c_pressed() -> bool {
+    CTRL_C.load(Ordering::SeqCst)
 }
 
 /// A stop the watchdogs or the base caused.
@@ -314,6 +369,13 @@ impl<D: BaseDriver> SafeBase<D> {
         &self.sup
     }
 
+    /// Stop and leave the base Passive when Ctrl-C is pressed (installs the handler).
+    pub fn watch_ctrl_c(&mut self) -> Result<()> {
+        install_ctrl_c_handler()?;
+        self.sup.watch_ctrl_c();
+        Ok(())
+    }
+
     /// The flag that requests a stop (hand it to a Ctrl-C handler).
     pub fn stop_flag(&self) -> Arc<AtomicBool> {
         self.sup.stop_flag()
@@ -351,6 +413,7 @@ impl<D: BaseDriver> SafeBase<D> {
                 fault: "no fresh pose yet".into(),
             });
         }
+        let (left, right) = limit_speed(left, right, self.sup.cfg.max_speed);
         let moving = left != 0.0 || right != 0.0;
         self.base.drive(left, right)?;
         self.sup.command(now, moving);
@@ -421,7 +484,21 @@ mod tests {
             feed_timeout: Duration::from_millis(200),
             command_timeout: Duration::from_millis(300),
             max_force: 60.0,
+            max_speed: 0.3,
         }
+    }
+
+    #[test]
+    fn speed_limit_keeps_curvature() {
+        assert_eq!(limit_speed(0.1, 0.2, 0.3), (0.1, 0.2));
+        let (l, r) = limit_speed(0.3, 0.6, 0.3);
+        assert!((l - 0.15).abs() < 1e-12 && (r - 0.3).abs() < 1e-12);
+        assert_eq!(limit_speed(-0.6, 0.6, 0.3), (-0.3, 0.3));
+        assert_eq!(limit_speed(f64::NAN, 0.1, 0.3), (0.0, 0.0));
+        let mut s = SafeBase::new(SimBase::new([0.0; 3], 0.235, 0.5), cfg());
+        s.pose_received(Instant::now());
+        s.command(0.5, 0.5, Instant::now()).unwrap();
+        assert_eq!(s.base().state().commanded, [0.3, 0.3]);
     }
 
     #[test]
