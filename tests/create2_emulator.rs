@@ -366,6 +366,12 @@ fn bump_cliff_and_wheel_drop_stop_the_robot() {
             },
             "wheel drop",
         ),
+        (
+            Fault::Charger {
+                duration: Duration::from_millis(300),
+            },
+            "charger",
+        ),
     ] {
         let emu = Create2Emulator::spawn(EmulatorConfig::default()).unwrap();
         let mut d = connect(&emu);
@@ -387,6 +393,7 @@ fn bump_cliff_and_wheel_drop_stop_the_robot() {
                 matches!(r, StopReason::Cliff { .. } | StopReason::FellBack { .. }),
                 "{r}"
             ),
+            "charger" => assert_eq!(r, StopReason::FellBack { mode: Mode::Passive }),
             _ => assert!(
                 matches!(r, StopReason::WheelDrop { .. } | StopReason::FellBack { .. }),
                 "{r}"

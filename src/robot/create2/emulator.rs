@@ -76,6 +76,11 @@ pub enum Fault {
         /// How long.
         duration: Duration,
     },
+    /// The charger connected (home base) for `duration` (Safe mode falls back; ASCII status lines).
+    Charger {
+        /// How long.
+        duration: Duration,
+    },
 }
 
 impl Fault {
@@ -99,12 +104,13 @@ impl Fault {
             },
             "cliff" => Fault::Cliff { duration: short },
             "wheel-drop" => Fault::WheelDrop { duration: short },
+            "charger" => Fault::Charger { duration: short },
             _ => return None,
         })
     }
 
     /// The CLI names [`Fault::from_name`] knows.
-    pub const NAMES: [&'static str; 9] = [
+    pub const NAMES: [&'static str; 10] = [
         "bit-flips",
         "drop-bytes",
         "ascii-noise",
@@ -114,6 +120,7 @@ impl Fault {
         "bump",
         "cliff",
         "wheel-drop",
+        "charger",
     ];
 }
 
@@ -196,6 +203,7 @@ pub struct EmulatorState {
     bump_until: Option<(Instant, bool, bool)>,
     cliff_until: Option<Instant>,
     drop_until: Option<Instant>,
+    charger_until: Option<Instant>,
     requested: [i16; 2],
 }
 
@@ -236,6 +244,7 @@ impl Create2Emulator {
             bump_until: None,
             cliff_until: None,
             drop_until: None,
+            charger_until: None,
             requested: [0; 2],
         }));
         let stop = Arc::new(AtomicBool::new(false));
@@ -297,6 +306,10 @@ impl Create2Emulator {
             Fault::Bump { left, right, duration } => s.bump_until = Some((now + duration, left, right)),
             Fault::Cliff { duration } => s.cliff_until = Some(now + duration),
             Fault::WheelDrop { duration } => s.drop_until = Some(now + duration),
+            Fault::Charger { duration } => {
+                s.charger_until = Some(now + duration);
+                s.ascii_lines += 3;
+            }
         }
     }
 
@@ -459,6 +472,10 @@ fn sensors_of(s: &EmulatorState, m: &Model) -> Sensors {
     if s.cliff_until.is_some_and(|t| now < t) {
         x.set(10, 1);
     }
+    if s.charger_until.is_some_and(|t| now < t) {
+        x.set(34, 2);
+        x.set(21, 2);
+    }
     x.set(35, (s.mode.code() + u8::from(s.mode_one_high)) as u16);
     x.set(41, s.requested[1] as u16);
     x.set(42, s.requested[0] as u16);
@@ -478,7 +495,8 @@ fn step(s: &mut EmulatorState, m: &Model, dt: f64) {
     let dropped = s.drop_until.is_some_and(|t| now < t);
     let cliff = s.cliff_until.is_some_and(|t| now < t);
     let forward = s.wheels[0] + s.wheels[1] > 0.0;
-    let next = s.mode.after_event(cliff && forward, dropped, false);
+    let charger = s.charger_until.is_some_and(|t| now < t);
+    let next = s.mode.after_event(cliff && forward, dropped, charger);
     if next != s.mode {
         fall_back(s);
     }
