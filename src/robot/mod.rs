@@ -5,6 +5,32 @@
 //!
 //! Every device talks over a serial port named by the robot file; the emulators open real
 //! pseudo-terminal pairs, so the drivers under test use exactly the code that talks to hardware.
+//!
+//! ```
+//! use std::time::{Duration, Instant};
+//! use pamkit::robot::{BaseDriver, Create2Config, Create2Driver, Create2Emulator, EmulatorConfig, Mode};
+//! use pamkit::robot::{SafeBase, SafetyConfig};
+//!
+//! let emu = Create2Emulator::spawn(EmulatorConfig::default()).unwrap();
+//! let mut driver = Create2Driver::open(Create2Config::new(emu.path(), 115_200)).unwrap();
+//! let end = Instant::now() + Duration::from_secs(10);
+//! while !driver.ready() && Instant::now() < end {
+//!     driver.poll().unwrap();
+//!     std::thread::sleep(Duration::from_millis(2));
+//! }
+//! let limits = SafetyConfig {
+//!     feed_timeout: Duration::from_millis(200),
+//!     command_timeout: Duration::from_millis(300),
+//!     max_force: 60.0,
+//!     max_speed: 0.3,
+//! };
+//! let mut base = SafeBase::new(driver, limits);
+//! base.pose_received(Instant::now()); // from the tracker
+//! base.command(0.1, 0.1, Instant::now()).unwrap(); // left, right wheel (m/s)
+//! assert!(emu.wait_until(Duration::from_secs(10), |s| s.wheels == [0.1, 0.1] && s.mode == Mode::Safe));
+//! base.shutdown().unwrap(); // stop, and leave the robot Passive
+//! assert!(emu.wait_until(Duration::from_secs(10), |s| s.mode == Mode::Passive));
+//! ```
 
 pub mod create2;
 mod error;

@@ -15,7 +15,12 @@
 //! Each of these sends a stop (`145 0 0 0 0`) at once and latches: motion commands are refused until
 //! [`BaseDriver::rearm`] succeeds, which it does only on a live link, with no bump, cliff or wheel
 //! drop present (and puts the robot back in its mode if it fell back). Before the first frame in the
-//! commanded mode motion is refused as well.
+//! commanded mode motion is refused as well. A robot that stays pressed against an obstacle cannot be
+//! re-armed: it has to be moved clear by hand (in Passive the wheels turn freely) first.
+//!
+//! During a lost link nothing reaches the robot: a real Create 2 keeps executing its last drive
+//! command. The driver writes a stop the moment it notices, and the reconnect sequence starts with
+//! one.
 //!
 //! Wake-up pulses on RTS/DTR are optional ([`Create2Config::wake_pulse`]): they fail on a
 //! pseudo-terminal, and their failure is ignored.
