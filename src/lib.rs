@@ -12,3 +12,4 @@ pub mod learn;
 pub mod model;
 pub mod plan;
 pub mod plot;
+pub mod robot;

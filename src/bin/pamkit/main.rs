@@ -6,6 +6,7 @@ use clap::{Parser, Subcommand};
 
 mod bench;
 mod check;
+mod emulate;
 mod learn;
 mod out;
 mod simulate;
@@ -28,6 +29,9 @@ enum Command {
     Learn(learn::Args),
     /// Benchmarks (`pamkit bench model`).
     Bench(bench::Args),
+    /// Run a device emulator on a pseudo-terminal and print the path to connect to.
+    #[command(subcommand)]
+    Emulate(emulate::EmulateCommand),
 }
 
 fn main() -> ExitCode {
@@ -37,6 +41,7 @@ fn main() -> ExitCode {
         Command::SimulateTrials(a) => simulate::run(a),
         Command::Learn(a) => learn::run(a),
         Command::Bench(a) => bench::run(a),
+        Command::Emulate(cmd) => emulate::run(cmd),
     };
     result.unwrap_or_else(|e| {
         // the error and its causes, skipping a cause its parent's message already spells out
