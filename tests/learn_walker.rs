@@ -133,3 +133,42 @@ fn learn_command_reports_bad_input() {
     assert_eq!(out.status.code(), Some(1), "{stderr}");
     assert!(stderr.contains("nan.csv") && !stderr.contains("panicked"), "{stderr}");
 }
+
+#[test]
+fn online_learner_adds_trials_and_resamples_warm() {
+    use pamkit::learn::OnlineLearner;
+    let object = ObjectDesc::from_path(root().join("objects/walker.yaml")).unwrap();
+    let robot = RobotDesc::from_path(root().join("robots/pam.yaml")).unwrap();
+    let log = TrialLog::read(root().join("data/walker_train.csv")).unwrap();
+    let trials = log.prepare(&PrepareOptions::from_robot(&robot)).unwrap();
+    let model = compile(&object, &CompileOptions::default()).unwrap();
+    let settings = LearnSettings {
+        draws: 1000,
+        ..LearnSettings::default()
+    };
+    let mut online = OnlineLearner::new(&model, &trials[..16], settings.clone()).unwrap();
+    let first = online.resample(200).unwrap();
+    online.add_trials(&trials[16..]).unwrap();
+    let all_rows: usize = trials.iter().map(|t| t.transitions()).sum();
+    assert_eq!(online.transitions(), all_rows);
+    let second = online.resample(200).unwrap();
+    assert_eq!(second.chains[0].lp.len(), 1000);
+    assert!(
+        second.max_rhat() <= 1.01 && second.divergences() == 0,
+        "{:?}",
+        second.warnings
+    );
+    // the warm-started posterior of all data agrees with a fresh fit of all data
+    let full = fit(&model, &trials, &settings).unwrap();
+    for (a, b) in second.summary.iter().zip(&full.summary) {
+        assert!(
+            (a.mean - b.mean).abs() < 5.0 * b.sd / 10.0f64.sqrt() + 1e-12 || (a.mean - b.mean).abs() < 0.5 * b.sd,
+            "{}: {} vs {}",
+            a.name,
+            a.mean,
+            b.mean
+        );
+    }
+    // more data narrows the posterior of the mass
+    assert!(second.summary[0].sd < first.summary[0].sd);
+}
