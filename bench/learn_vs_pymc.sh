@@ -15,8 +15,9 @@ for run in 1 2 3; do
   echo "--- run $run"
   ./target/release/pamkit learn --object objects/walker.yaml --data "$csv" --out "$tmp/fixed" > /dev/null
   echo "pamkit walker.yaml (alpha fixed, 1 Hz low-pass): $(cat "$tmp/fixed/report.json" | tr -d '\n ')"
-  ./target/release/pamkit learn --object "$tmp/walker_alpha_free.yaml" --data "$csv" --lowpass-hz 0 --out "$tmp/free" > /dev/null 2>&1
-  echo "pamkit peer model (alpha free, no filter): $(cat "$tmp/free/report.json" | tr -d '\n ')"
+  ./target/release/pamkit learn --object "$tmp/walker_alpha_free.yaml" --data "$csv" --lowpass-hz 0 --raw-headings --out "$tmp/free" > /dev/null 2>&1
+  echo "pamkit, the peer's model and preparation (alpha free, no filter, raw headings): $(cat "$tmp/free/report.json" | tr -d '\n ')"
+  grep -A2 -E "^- name: (mass|mu_y|wheel_angle|noise_w)" "$tmp/free/posterior.yaml" | grep -E "name|mean" | paste - - | tr -s ' ' 
 done
 echo "--- PyMC (same file, 4 chains x (1000 + 5000), 2 cores)"
 "$py" bench/peers/pymc_walker.py "$csv" --draws 5000 --tune 1000 --chains 4 --cores 2

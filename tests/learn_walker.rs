@@ -172,3 +172,53 @@ fn online_learner_adds_trials_and_resamples_warm() {
     // more data narrows the posterior of the mass
     assert!(second.summary[0].sd < first.summary[0].sd);
 }
+
+/// With the wheel angle free, `K = R(a) diag(mu_x, mu_y) R(a)^T` is unchanged by swapping mu_x and
+/// mu_y and turning `a` by 90 degrees: the posterior has a second, small mode near `a = pi/2`.
+/// Stan-style wide initial points find it, and R-hat and the warnings say so.
+#[test]
+fn a_free_wheel_angle_is_bimodal_and_wide_inits_say_so() {
+    let mut object = ObjectDesc::from_path(root().join("objects/walker.yaml")).unwrap();
+    object.file.priors.insert(
+        "wheel_angle".into(),
+        pamkit::describe::PriorSpec {
+            mean: Some(0.0),
+            sd: Some(0.5),
+            bounds: Some([-1.5707963, 1.5707963]),
+            ..Default::default()
+        },
+    );
+    let object = ObjectDesc::from_file(object.file, "", &root().join("objects/walker.yaml")).unwrap();
+    let robot = RobotDesc::from_path(root().join("robots/pam.yaml")).unwrap();
+    let log = TrialLog::read(root().join("data/walker_train.csv")).unwrap();
+    let trials = log.prepare(&PrepareOptions::from_robot(&robot)).unwrap();
+    let model = compile(&object, &CompileOptions::default()).unwrap();
+    let wide = fit(
+        &model,
+        &trials,
+        &LearnSettings {
+            draws: 2000,
+            ..LearnSettings::default()
+        },
+    )
+    .unwrap();
+    assert!(wide.max_rhat() > 1.01, "max R-hat {}", wide.max_rhat());
+    assert!(
+        wide.warnings
+            .iter()
+            .any(|w| w.contains("wheel_angle") && w.contains("R-hat")),
+        "{:?}",
+        wide.warnings
+    );
+    let prior = fit(
+        &model,
+        &trials,
+        &LearnSettings {
+            draws: 2000,
+            init: Init::Prior,
+            ..LearnSettings::default()
+        },
+    )
+    .unwrap();
+    assert!(prior.max_rhat() <= 1.01, "max R-hat {}", prior.max_rhat());
+}

@@ -48,6 +48,20 @@ pub struct LearnSettings {
     pub path: EvalPath,
     /// Thresholds of the warnings.
     pub limits: WarningLimits,
+    /// Where chains start: `Init::Wide` (Stan's default: uniform on (-2, 2) in the unconstrained
+    /// space, which exposes multimodal posteriors) or `Init::Prior` (PyMC's default: the prior's
+    /// centre with a jitter of 1).
+    pub init: Init,
+}
+
+/// Where chains start.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Init {
+    /// Uniform on (-2, 2) in every unconstrained coordinate (Stan).
+    #[default]
+    Wide,
+    /// The prior's centre plus a uniform jitter of 1 in every unconstrained coordinate (PyMC).
+    Prior,
 }
 
 impl Default for LearnSettings {
@@ -61,13 +75,25 @@ impl Default for LearnSettings {
             target_accept: 0.8,
             path: EvalPath::Auto,
             limits: WarningLimits::default(),
+            init: Init::Wide,
         }
     }
 }
 
 impl LearnSettings {
-    fn nuts(&self) -> NutsSettings {
+    fn nuts(&self, density: &Density) -> NutsSettings {
+        let init_center = match self.init {
+            Init::Wide => None,
+            Init::Prior => {
+                let layout = density.layout();
+                let centre: Vec<f64> = layout.slots().iter().map(|s| s.prior.center()).collect();
+                let mut x = vec![0.0; layout.dim()];
+                layout.unconstrain(&centre, &mut x).ok().map(|_| x)
+            }
+        };
         NutsSettings {
+            init_radius: if self.init == Init::Prior { 1.0 } else { 2.0 },
+            init_center,
             tune: self.tune,
             draws: self.draws,
             max_depth: self.max_depth,
@@ -178,7 +204,7 @@ pub fn fit_density(
     let t0 = Instant::now();
     let chains = sample_chains(
         &Target(density),
-        &settings.nuts(),
+        &settings.nuts(density),
         settings.chains.max(1),
         warm,
         progress,

@@ -7,4 +7,4 @@ pub mod nuts;
 pub mod output;
 pub mod posterior;
 
-pub use fit::{fit, fit_density, Fit, LearnError, LearnSettings, OnlineLearner, Result};
+pub use fit::{fit, fit_density, Fit, Init, LearnError, LearnSettings, OnlineLearner, Result};

@@ -33,8 +33,12 @@ pub struct NutsSettings {
     pub target_accept: f64,
     /// An energy error above this is a divergence; default 1000.
     pub max_energy_error: f64,
-    /// Initial points are drawn uniformly in `(-init_radius, init_radius)^dim`; default 2 (as Stan).
+    /// Initial points are drawn uniformly within `init_radius` of `init_center` in every coordinate;
+    /// default 2 (as Stan).
     pub init_radius: f64,
+    /// Centre of the initial points; default `None`, the origin (as Stan). PyMC's default starts at
+    /// the prior's centre with a jitter of 1.
+    pub init_center: Option<Vec<f64>>,
     /// Random seed; chain `c` uses a stream derived from `(seed, c)`.
     pub seed: u64,
 }
@@ -48,6 +52,7 @@ impl Default for NutsSettings {
             target_accept: 0.8,
             max_energy_error: 1000.0,
             init_radius: 2.0,
+            init_center: None,
             seed: 0,
         }
     }
@@ -443,8 +448,14 @@ pub fn sample_chain<D: LogDensity>(
         match (init, t) {
             (Some(x), 0) if x.len() == dim => cur.q.copy_from_slice(x),
             _ => {
-                for q in cur.q.iter_mut() {
-                    *q = sampler.rng.random_range(-settings.init_radius..=settings.init_radius);
+                for (k, q) in cur.q.iter_mut().enumerate() {
+                    let c = settings
+                        .init_center
+                        .as_ref()
+                        .and_then(|c| c.get(k))
+                        .copied()
+                        .unwrap_or(0.0);
+                    *q = c + sampler.rng.random_range(-settings.init_radius..=settings.init_radius);
                 }
             }
         }
@@ -664,7 +675,7 @@ mod tests {
         assert_eq!(a, b);
         let warm = a[0].adaptation.clone();
         assert!((warm.inv_mass[1] / 9.0 - 1.0).abs() < 0.5, "{warm:?}");
-        let c = sample_chains(&g, &NutsSettings { tune: 50, ..s }, 2, Some(&warm), None).unwrap();
+        let c = sample_chains(&g, &NutsSettings { tune: 50, ..s.clone() }, 2, Some(&warm), None).unwrap();
         assert_eq!(c[0].positions.len(), 200);
     }
 

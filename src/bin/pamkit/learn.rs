@@ -11,7 +11,7 @@ use clap::{Args as ClapArgs, ValueEnum};
 use pamkit::data::{LowPass, PrepareOptions, TrialLog};
 use pamkit::describe::{ObjectDesc, RobotDesc};
 use pamkit::learn::output::{sha256_file, write_outputs, DataInfo, PosteriorFile};
-use pamkit::learn::{fit_density, LearnSettings};
+use pamkit::learn::{fit_density, Init, LearnSettings};
 use pamkit::model::{compile, CompileOptions, EvalPath};
 
 /// Which log-likelihood evaluation path to use.
@@ -23,6 +23,15 @@ pub enum PathArg {
     Stats,
     /// Direct sum over rows.
     Direct,
+}
+
+/// Where chains start.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum InitArg {
+    /// Uniform on (-2, 2) in the unconstrained space.
+    Wide,
+    /// The prior's centre with a jitter of 1.
+    Prior,
 }
 
 /// Arguments of `learn`.
@@ -55,6 +64,14 @@ pub struct Args {
     /// Order of the Butterworth low-pass.
     #[arg(long, default_value_t = 6)]
     lowpass_order: usize,
+    /// Use headings and heading rates as logged: no unwrapping, no repair of the rates next to a wrap
+    /// (the PyMC baseline's preparation).
+    #[arg(long)]
+    raw_headings: bool,
+    /// Where chains start: `wide` (Stan: uniform on (-2, 2) unconstrained, exposes several modes)
+    /// or `prior` (PyMC: the prior's centre with a jitter of 1).
+    #[arg(long, value_enum, default_value_t = InitArg::Wide)]
+    init: InitArg,
     /// Log-likelihood evaluation path.
     #[arg(long, value_enum, default_value_t = PathArg::Auto)]
     path: PathArg,
@@ -73,7 +90,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         order: args.lowpass_order,
         cutoff_hz: args.lowpass_hz,
     });
-    let prepare = PrepareOptions::from_robot(&robot).lowpass(lowpass);
+    let prepare = PrepareOptions::from_robot(&robot)
+        .lowpass(lowpass)
+        .unwrap_heading(!args.raw_headings)
+        .recompute_phidot_at_wraps(!args.raw_headings);
     let trials = log.prepare(&prepare)?;
     let model = compile(&object, &CompileOptions::default())?;
     let settings = LearnSettings {
@@ -85,6 +105,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             PathArg::Auto => EvalPath::Auto,
             PathArg::Stats => EvalPath::Stats,
             PathArg::Direct => EvalPath::Direct,
+        },
+        init: match args.init {
+            InitArg::Wide => Init::Wide,
+            InitArg::Prior => Init::Prior,
         },
         ..LearnSettings::default()
     };
