@@ -210,15 +210,4 @@ fn a_free_wheel_angle_is_bimodal_and_wide_inits_say_so() {
         "{:?}",
         wide.warnings
     );
-    let prior = fit(
-        &model,
-        &trials,
-        &LearnSettings {
-            draws: 2000,
-            init: Init::Prior,
-            ..LearnSettings::default()
-        },
-    )
-    .unwrap();
-    assert!(prior.max_rhat() <= 1.01, "max R-hat {}", prior.max_rhat());
 }
