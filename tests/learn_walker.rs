@@ -184,7 +184,7 @@ fn a_free_wheel_angle_is_bimodal_and_wide_inits_say_so() {
         pamkit::describe::PriorSpec {
             mean: Some(0.0),
             sd: Some(0.5),
-            bounds: Some([-1.5707963, 1.5707963]),
+            bounds: Some([-std::f64::consts::FRAC_PI_2, std::f64::consts::FRAC_PI_2]),
             ..Default::default()
         },
     );
