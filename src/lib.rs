@@ -3,3 +3,5 @@
 //!
 //! The data flows one way: **files -> descriptions -> compiled model -> posterior -> plan -> robot**.
 #![warn(missing_docs)]
+
+pub mod miqp;

@@ -1,0 +1,610 @@
+//! Branch-and-bound over the clarabel relaxations of [`relax`](super::relax).
+//!
+//! * **Nodes** are binary bound vectors; a node's relaxation is one `update_b` + `solve` on the tree's
+//!   single solver.
+//! * **Selection**: depth-first until the first incumbent, then best bound (configurable); in
+//!   depth-first mode the child in the direction of the rounded relaxed value is explored first.
+//! * **Branching**: most fractional binary (or first fractional).
+//! * **Heuristic**: at the root and every `rounding_frequency` nodes, all free binaries are fixed to
+//!   their rounded relaxed values and the resulting convex problem is solved; a feasible result becomes
+//!   an incumbent if better.
+//! * **Warm start**: a caller-supplied point, or a binary assignment, checked for feasibility before it
+//!   is accepted as the first incumbent.
+//! * **Big-M tightening** of binaries in one-sided rows from the variable bounds
+//!   ([`tighten`](super::tighten)), before the relaxation is laid out.
+//! * **Pruning**: a node whose bound is `>= incumbent - max(abs_gap, rel_gap |incumbent|)` is
+//!   discarded, and its bound is remembered so the reported bound stays valid.
+//! * **Failures**: a node whose relaxation cannot be solved (after the retries of `relax`) is branched on
+//!   with its parent's bound if it still has free binaries; a leaf that fails is lost, and the search then
+//!   ends with [`Status::NumericalFailure`] instead of claiming optimality or infeasibility.
+//!
+//! Every incumbent is a point whose binaries are exactly 0 or 1 and whose scaled violation of the
+//! original (untightened) constraints is at most `feasibility_tol`; its objective is evaluated on the
+//! original data.
+
+use std::cmp::Ordering;
+use std::collections::BinaryHeap;
+use std::time::Instant;
+
+use super::error::{MiqpError, Result};
+use super::problem::MiqpProblem;
+use super::relax::{RelaxOutcome, Relaxation};
+use super::settings::{Branching, NodeSelection, Settings};
+use super::status::{Limit, MiqpResult, Status, WarmStartOutcome};
+use super::tighten::tighten_rows;
+
+/// A caller-supplied starting incumbent.
+#[derive(Clone, Debug, PartialEq)]
+pub enum WarmStart {
+    /// A full point (`num_vars` entries); accepted if its binaries are integral and it is feasible.
+    Point(Vec<f64>),
+    /// Values for the binaries in the order of [`MiqpProblem::binaries`]; the convex problem with the
+    /// binaries fixed to them (rounded) is solved and its solution is accepted if feasible.
+    Binaries(Vec<f64>),
+}
+
+/// The branch-and-bound solver. The problem and settings are separate values, as in Clarabel.rs.
+#[derive(Debug)]
+pub struct MiqpSolver<'a> {
+    problem: &'a MiqpProblem,
+    settings: Settings,
+    warm_start: Option<WarmStart>,
+}
+
+#[derive(Clone, Debug)]
+struct Node {
+    lo: Vec<f64>,
+    hi: Vec<f64>,
+    bound: f64,
+    depth: u32,
+}
+
+struct ByBound(Node);
+
+impl PartialEq for ByBound {
+    fn eq(&self, other: &Self) -> bool {
+        self.cmp(other) == Ordering::Equal
+    }
+}
+impl Eq for ByBound {}
+impl PartialOrd for ByBound {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+impl Ord for ByBound {
+    fn cmp(&self, other: &Self) -> Ordering {
+        // max-heap: smaller bound first, then deeper first
+        other
+            .0
+            .bound
+            .total_cmp(&self.0.bound)
+            .then(self.0.depth.cmp(&other.0.depth))
+    }
+}
+
+/// The open nodes: a stack (depth first) or a heap (best bound).
+struct Open {
+    stack: Vec<Node>,
+    heap: BinaryHeap<ByBound>,
+    best_bound_mode: bool,
+}
+
+impl Open {
+    fn push(&mut self, n: Node) {
+        if self.best_bound_mode {
+            self.heap.push(ByBound(n));
+        } else {
+            self.stack.push(n);
+        }
+    }
+    fn pop(&mut self) -> Option<Node> {
+        if self.best_bound_mode {
+            self.heap.pop().map(|b| b.0)
+        } else {
+            self.stack.pop()
+        }
+    }
+    fn switch_to_best_bound(&mut self) {
+        if !self.best_bound_mode {
+            self.best_bound_mode = true;
+            for n in self.stack.drain(..) {
+                self.heap.push(ByBound(n));
+            }
+        }
+    }
+    fn min_bound(&self) -> f64 {
+        self.stack
+            .iter()
+            .map(|n| n.bound)
+            .chain(self.heap.iter().map(|b| b.0.bound))
+            .fold(f64::INFINITY, f64::min)
+    }
+}
+
+struct Incumbent {
+    x: Vec<f64>,
+    f: f64,
+}
+
+impl<'a> MiqpSolver<'a> {
+    /// A solver for `problem`; fails if the settings are invalid.
+    pub fn new(problem: &'a MiqpProblem, settings: Settings) -> Result<Self> {
+        settings.validate()?;
+        Ok(MiqpSolver {
+            problem,
+            settings,
+            warm_start: None,
+        })
+    }
+
+    /// Supplies a starting incumbent (checked for feasibility when solving).
+    pub fn with_warm_start(mut self, warm_start: WarmStart) -> Self {
+        self.warm_start = Some(warm_start);
+        self
+    }
+
+    /// Runs branch and bound. `Err` only for a malformed warm start or a relaxation clarabel refuses.
+    pub fn solve(&self) -> Result<MiqpResult> {
+        let start = Instant::now();
+        let prob = self.problem;
+        let s = &self.settings;
+        let itol = s.integrality_tol;
+        let bins = prob.binaries();
+        let nb = bins.len();
+        if let Some(ws) = &self.warm_start {
+            let (len, want, vals) = match ws {
+                WarmStart::Point(x) => (x.len(), prob.num_vars(), x),
+                WarmStart::Binaries(v) => (v.len(), nb, v),
+            };
+            if len != want {
+                return Err(MiqpError::InvalidWarmStart {
+                    reason: format!("{len} values given, {want} expected"),
+                });
+            }
+            if let Some(i) = vals.iter().position(|v| !v.is_finite()) {
+                return Err(MiqpError::InvalidWarmStart {
+                    reason: format!("entry {i} is {}", vals[i]),
+                });
+            }
+        }
+        let mut result = MiqpResult {
+            status: Status::Infeasible,
+            x: None,
+            objective: None,
+            bound: f64::INFINITY,
+            gap: f64::INFINITY,
+            nodes: 0,
+            relaxations: 0,
+            time_s: 0.0,
+            warm_start: match self.warm_start {
+                None => WarmStartOutcome::None,
+                Some(_) => WarmStartOutcome::Rejected("not examined".into()),
+            },
+        };
+
+        // Root binary domains.
+        let mut root_lo = vec![0.0; nb];
+        let mut root_hi = vec![1.0; nb];
+        for (k, &j) in bins.iter().enumerate() {
+            root_lo[k] = (prob.lower()[j] - itol).ceil().max(0.0);
+            root_hi[k] = (prob.upper()[j] + itol).floor().min(1.0);
+            if root_lo[k] > root_hi[k] {
+                result.time_s = start.elapsed().as_secs_f64();
+                return Ok(result); // empty binary domain: infeasible
+            }
+        }
+        let mut lower = prob.lower().to_vec();
+        let mut upper = prob.upper().to_vec();
+        for (k, &j) in bins.iter().enumerate() {
+            lower[j] = root_lo[k];
+            upper[j] = root_hi[k];
+        }
+        let is_bin: Vec<bool> = (0..prob.num_vars()).map(|j| prob.is_binary(j)).collect();
+        let rows = if s.tighten_big_m {
+            tighten_rows(prob.rows(), &lower, &upper, &is_bin).0
+        } else {
+            prob.rows().to_vec()
+        };
+        let mut relax = Relaxation::new(
+            prob,
+            &rows,
+            &bins,
+            s.relaxation_tol,
+            s.verbosity >= 3,
+            s.feasibility_tol,
+        )?;
+
+        let mut inc: Option<Incumbent> = None;
+        // Accepts a candidate point (binaries snapped) if feasible and better.
+        let consider = |x: &[f64], inc: &mut Option<Incumbent>| -> Option<f64> {
+            let mut xs = x.to_vec();
+            for &j in &bins {
+                if (xs[j] - xs[j].round()).abs() > itol {
+                    return None;
+                }
+                xs[j] = xs[j].round();
+            }
+            if prob.max_violation(&xs) > s.feasibility_tol {
+                return None;
+            }
+            let f = prob.objective(&xs);
+            if inc.as_ref().is_none_or(|i| f < i.f) {
+                *inc = Some(Incumbent { x: xs, f });
+            }
+            Some(f)
+        };
+        // Fixes every binary to `vals` (rounded) and solves the convex problem.
+        let fixed_solve = |vals: &[f64], relax: &mut Relaxation| -> Option<Vec<f64>> {
+            let fix: Vec<f64> = vals.iter().map(|v| v.round().clamp(0.0, 1.0)).collect();
+            match relax.solve(&fix, &fix) {
+                RelaxOutcome::Solved { x, .. } => Some(x),
+                _ => None,
+            }
+        };
+
+        match &self.warm_start {
+            None => {}
+            Some(WarmStart::Point(x)) => {
+                result.warm_start = match consider(x, &mut inc) {
+                    Some(f) => WarmStartOutcome::Accepted(f),
+                    None => WarmStartOutcome::Rejected(
+                        "binaries not integral or constraints violated".into(),
+                    ),
+                }
+            }
+            Some(WarmStart::Binaries(v)) => {
+                let in_domain = v
+                    .iter()
+                    .enumerate()
+                    .all(|(k, &b)| b.round() >= root_lo[k] && b.round() <= root_hi[k]);
+                result.warm_start = if !in_domain {
+                    WarmStartOutcome::Rejected("assignment outside the binaries' bounds".into())
+                } else {
+                    match fixed_solve(v, &mut relax) {
+                        Some(x) => match consider(&x, &mut inc) {
+                            Some(f) => WarmStartOutcome::Accepted(f),
+                            None => WarmStartOutcome::Rejected(
+                                "the fixed convex solution violates the constraints".into(),
+                            ),
+                        },
+                        None => WarmStartOutcome::Rejected(
+                            "the convex problem with these binaries has no solution".into(),
+                        ),
+                    }
+                };
+            }
+        }
+
+        let cutoff = |f: f64| f - s.abs_gap.max(s.rel_gap * f.abs());
+        let mut open = Open {
+            stack: Vec::new(),
+            heap: BinaryHeap::new(),
+            best_bound_mode: s.node_selection == NodeSelection::BestBound
+                || (s.node_selection == NodeSelection::DepthFirstThenBestBound && inc.is_some()),
+        };
+        open.push(Node {
+            lo: root_lo,
+            hi: root_hi,
+            bound: f64::NEG_INFINITY,
+            depth: 0,
+        });
+        let mut closed_bound = f64::INFINITY; // min bound over nodes closed other than by infeasibility
+        let mut lost = false;
+        let mut limit: Option<Limit> = None;
+        let mut unbounded = false;
+
+        while let Some(node) = open.pop() {
+            if let Some(i) = &inc {
+                if node.bound >= cutoff(i.f) {
+                    closed_bound = closed_bound.min(node.bound);
+                    continue;
+                }
+            }
+            let hit = if result.nodes >= s.node_limit {
+                Some(Limit::Nodes)
+            } else if s.time_limit.is_some_and(|t| start.elapsed() >= t) {
+                Some(Limit::Time)
+            } else {
+                None
+            };
+            if let Some(l) = hit {
+                limit = Some(l);
+                open.push(node);
+                break;
+            }
+            result.nodes += 1;
+            let outcome = relax.solve(&node.lo, &node.hi);
+            if s.verbosity >= 2 {
+                eprintln!(
+                    "miqp node {:>6} depth {:>3} parent bound {:>14.8e}: {}",
+                    result.nodes,
+                    node.depth,
+                    node.bound,
+                    match &outcome {
+                        RelaxOutcome::Solved { bound, .. } => format!("bound {bound:.8e}"),
+                        RelaxOutcome::Infeasible => "infeasible".into(),
+                        RelaxOutcome::Unbounded => "unbounded".into(),
+                        RelaxOutcome::Failed(st) => format!("failed ({st:?})"),
+                    }
+                );
+            }
+            let had_incumbent = inc.is_some();
+            let (x, nbound) = match outcome {
+                RelaxOutcome::Infeasible => continue,
+                RelaxOutcome::Unbounded => {
+                    unbounded = true;
+                    break;
+                }
+                RelaxOutcome::Failed(_) => {
+                    match (0..nb).find(|&k| node.lo[k] < node.hi[k]) {
+                        Some(k) => branch(&mut open, &node, k, node.bound, true),
+                        None => {
+                            lost = true;
+                            closed_bound = closed_bound.min(node.bound);
+                        }
+                    }
+                    continue;
+                }
+                RelaxOutcome::Solved { x, bound, .. } => (x, bound.max(node.bound)),
+            };
+            if let Some(i) = &inc {
+                if nbound >= cutoff(i.f) {
+                    closed_bound = closed_bound.min(nbound);
+                    continue;
+                }
+            }
+            let bx: Vec<f64> = bins.iter().map(|&j| x[j]).collect();
+            let frac = |k: usize| (bx[k] - bx[k].round()).abs();
+            let free_frac: Vec<usize> = (0..nb)
+                .filter(|&k| node.lo[k] < node.hi[k] && frac(k) > itol)
+                .collect();
+            if free_frac.is_empty() {
+                // integral relaxation: the subtree's optimum is this node's
+                let mut accepted = consider(&x, &mut inc).is_some();
+                if !accepted {
+                    if let Some(xf) = fixed_solve(&bx, &mut relax) {
+                        accepted = consider(&xf, &mut inc).is_some();
+                    }
+                }
+                if accepted {
+                    closed_bound = closed_bound.min(nbound);
+                } else {
+                    // numerically doubtful: branch on the least integral free binary if any
+                    let k = (0..nb)
+                        .filter(|&k| node.lo[k] < node.hi[k])
+                        .max_by(|&a, &b| frac(a).total_cmp(&frac(b)));
+                    match k {
+                        Some(k) => branch(&mut open, &node, k, nbound, bx[k] >= 0.5),
+                        None => {
+                            lost = true;
+                            closed_bound = closed_bound.min(nbound);
+                        }
+                    }
+                }
+            } else {
+                if s.rounding_frequency > 0
+                    && (result.nodes == 1 || result.nodes % s.rounding_frequency == 0)
+                {
+                    let rounded: Vec<f64> = (0..nb)
+                        .map(|k| bx[k].round().clamp(node.lo[k], node.hi[k]))
+                        .collect();
+                    if let Some(xr) = fixed_solve(&rounded, &mut relax) {
+                        consider(&xr, &mut inc);
+                    }
+                }
+                let k = match s.branching {
+                    Branching::MostFractional => *free_frac
+                        .iter()
+                        .max_by(|&&a, &&b| frac(a).total_cmp(&frac(b)).then(b.cmp(&a)))
+                        .unwrap_or(&free_frac[0]),
+                    Branching::FirstFractional => free_frac[0],
+                };
+                branch(&mut open, &node, k, nbound, bx[k] >= 0.5);
+            }
+            if !had_incumbent
+                && inc.is_some()
+                && s.node_selection == NodeSelection::DepthFirstThenBestBound
+            {
+                open.switch_to_best_bound();
+            }
+        }
+
+        result.relaxations = relax.solves;
+        result.time_s = start.elapsed().as_secs_f64();
+        if unbounded {
+            result.status = Status::Unbounded;
+            result.bound = f64::NEG_INFINITY;
+            if let Some(i) = inc {
+                result.objective = Some(i.f);
+                result.x = Some(i.x);
+            }
+            return Ok(result);
+        }
+        let mut bound = closed_bound.min(open.min_bound());
+        if let Some(i) = &inc {
+            bound = bound.min(i.f);
+        }
+        result.status = match (limit, inc.is_some(), lost) {
+            (Some(l), true, _) => Status::LimitWithIncumbent { limit: l },
+            (Some(l), false, _) => Status::LimitNoIncumbent { limit: l },
+            (None, _, true) => Status::NumericalFailure,
+            (None, true, false) => Status::Optimal,
+            (None, false, false) => Status::Infeasible,
+        };
+        if result.status == Status::Infeasible {
+            bound = f64::INFINITY;
+        }
+        result.bound = bound;
+        if let Some(i) = inc {
+            result.gap = MiqpResult::relative_gap(i.f, bound);
+            result.objective = Some(i.f);
+            result.x = Some(i.x);
+        }
+        if s.verbosity >= 1 {
+            eprintln!(
+                "miqp: {} objective {:?} bound {:.10e} gap {:.2e} nodes {} relaxations {} time {:.3} ms",
+                result.status,
+                result.objective,
+                result.bound,
+                result.gap,
+                result.nodes,
+                result.relaxations,
+                result.time_s * 1e3
+            );
+        }
+        Ok(result)
+    }
+}
+
+/// Pushes the two children of `node` on binary slot `k`; the `up_first` child is explored first in
+/// depth-first mode.
+fn branch(open: &mut Open, node: &Node, k: usize, bound: f64, up_first: bool) {
+    let mut down = node.clone();
+    down.hi[k] = 0.0;
+    down.bound = bound;
+    down.depth += 1;
+    let mut up = node.clone();
+    up.lo[k] = 1.0;
+    up.bound = bound;
+    up.depth += 1;
+    if up_first {
+        open.push(down);
+        open.push(up);
+    } else {
+        open.push(up);
+        open.push(down);
+    }
+}
+
+/// Solves `problem` with `settings` (a shorthand for [`MiqpSolver::new`] + [`MiqpSolver::solve`]).
+pub fn solve(problem: &MiqpProblem, settings: Settings) -> Result<MiqpResult> {
+    MiqpSolver::new(problem, settings)?.solve()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::miqp::problem::ProblemBuilder;
+    use crate::miqp::settings::SettingsBuilder;
+
+    /// min sum (x_i - t_i)^2 + c_i b_i with x_i <= 4 b_i, x in [0, 4]: the optimum picks b_i = 1 iff
+    /// t_i^2 > c_i.
+    fn separable() -> (MiqpProblem, f64) {
+        let t = [1.0, 2.5, 0.3, 3.0, 0.9, 1.7];
+        let c = [2.0, 1.0, 0.5, 4.0, 1.0, 3.0];
+        let mut pb = ProblemBuilder::new(0);
+        let mut best = 0.0;
+        for i in 0..t.len() {
+            let x = pb.add_var(format!("x[{i}]"), 0.0, 4.0);
+            let b = pb.add_binary(format!("b[{i}]"));
+            pb.quadratic(x, x, 2.0)
+                .linear(x, -2.0 * t[i])
+                .constant(t[i] * t[i]);
+            pb.linear(b, c[i]);
+            pb.le(&[(x, 1.0), (b, -4.0)], 0.0);
+            best += f64::min(t[i] * t[i], c[i]);
+        }
+        (pb.build().unwrap(), best)
+    }
+
+    #[test]
+    fn solves_separable_problem_exactly() {
+        let (p, best) = separable();
+        for sel in [
+            NodeSelection::DepthFirstThenBestBound,
+            NodeSelection::BestBound,
+            NodeSelection::DepthFirst,
+        ] {
+            let s = SettingsBuilder::new().node_selection(sel).build().unwrap();
+            let r = solve(&p, s).unwrap();
+            assert_eq!(r.status, Status::Optimal);
+            let f = r.objective.unwrap();
+            assert!((f - best).abs() < 1e-6, "{sel:?}: {f} vs {best}");
+            assert!(
+                r.bound <= f + 1e-12 && r.bound >= best - 1e-5,
+                "{}",
+                r.bound
+            );
+            assert!(r.gap <= 1e-6);
+        }
+    }
+
+    #[test]
+    fn node_limit_keeps_a_valid_bound() {
+        let (p, best) = separable();
+        let s = SettingsBuilder::new()
+            .node_limit(2)
+            .node_selection(NodeSelection::BestBound)
+            .build()
+            .unwrap();
+        let r = solve(&p, s).unwrap();
+        assert_eq!(r.nodes, 2);
+        match r.status {
+            Status::LimitWithIncumbent {
+                limit: Limit::Nodes,
+            } => {
+                assert!(r.objective.unwrap() >= best - 1e-7);
+            }
+            Status::LimitNoIncumbent {
+                limit: Limit::Nodes,
+            } => {}
+            st => panic!("unexpected {st:?}"),
+        }
+        assert!(r.bound <= best + 1e-7, "bound {} > optimum {best}", r.bound);
+    }
+
+    #[test]
+    fn warm_starts_are_checked() {
+        let (p, best) = separable();
+        let n = p.num_vars();
+        // all binaries off, x = 0: feasible
+        let r = MiqpSolver::new(&p, Settings::default())
+            .unwrap()
+            .with_warm_start(WarmStart::Point(vec![0.0; n]))
+            .solve()
+            .unwrap();
+        assert!(matches!(r.warm_start, WarmStartOutcome::Accepted(_)));
+        assert!((r.objective.unwrap() - best).abs() < 1e-6);
+        // x = 1 with binaries off violates x <= 4 b
+        let r = MiqpSolver::new(&p, Settings::default())
+            .unwrap()
+            .with_warm_start(WarmStart::Point(
+                vec![1.0; n]
+                    .iter()
+                    .enumerate()
+                    .map(|(j, &v)| if j % 2 == 1 { 0.0 } else { v })
+                    .collect(),
+            ))
+            .solve()
+            .unwrap();
+        assert!(matches!(r.warm_start, WarmStartOutcome::Rejected(_)));
+        assert!((r.objective.unwrap() - best).abs() < 1e-6);
+        let r = MiqpSolver::new(&p, Settings::default())
+            .unwrap()
+            .with_warm_start(WarmStart::Binaries(vec![1.0; 6]))
+            .solve()
+            .unwrap();
+        assert!(matches!(r.warm_start, WarmStartOutcome::Accepted(_)));
+        let bad = MiqpSolver::new(&p, Settings::default())
+            .unwrap()
+            .with_warm_start(WarmStart::Binaries(vec![1.0; 5]))
+            .solve();
+        assert!(matches!(bad, Err(MiqpError::InvalidWarmStart { .. })));
+    }
+
+    #[test]
+    fn infeasible_is_proven() {
+        // b1 + b2 = 1.5 has no binary solution although the relaxation is feasible
+        let mut pb = ProblemBuilder::new(0);
+        let b1 = pb.add_binary("b1");
+        let b2 = pb.add_binary("b2");
+        pb.eq(&[(b1, 1.0), (b2, 1.0)], 1.5);
+        pb.quadratic(b1, b1, 1.0);
+        let r = solve(&pb.build().unwrap(), Settings::default()).unwrap();
+        assert_eq!(r.status, Status::Infeasible);
+        assert_eq!(r.bound, f64::INFINITY);
+        assert!(r.x.is_none());
+        assert!(r.nodes >= 3);
+    }
+}

@@ -1,0 +1,690 @@
+//! The mixed-integer problem type and its builder.
+//!
+//! A [`MiqpProblem`] is
+//!
+//! ```text
+//! minimise   1/2 x'Px + q'x + constant
+//! subject to lower_r <= a_r'x <= upper_r        for every linear row r (equality when lower_r == upper_r)
+//!            || (c_1 x_{i_1}, ..., c_k x_{i_k}) ||_2 <= head    for every second-order-cone block
+//!            lower_j <= x_j <= upper_j           (infinite bounds allowed)
+//!            x_j in {0, 1}                       for every binary variable j
+//! ```
+//!
+//! where a cone's head is either `c_t x_t` (a variable, implicitly `>= 0`) or a non-negative constant. Cone
+//! entries are single scaled variables, so every block maps one to one onto an MPS quadratic constraint
+//! `sum c_i^2 x_i^2 - c_t^2 x_t^2 <= 0`; an affine cone entry is modelled with an auxiliary variable and an
+//! equality row. Problems are only made through [`ProblemBuilder::build`], which validates everything it
+//! can: non-finite data, indices out of range, crossed bounds, and a non-convex objective.
+
+use std::collections::BTreeMap;
+
+use super::error::{MiqpError, Result};
+
+/// The head (right-hand side) of a second-order-cone block.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ConeHead {
+    /// `coef * x[var]`, with `coef > 0`; the block implies `x[var] >= 0`.
+    Var {
+        /// The head variable.
+        var: usize,
+        /// Its positive scale.
+        coef: f64,
+    },
+    /// A constant radius `>= 0`.
+    Constant(f64),
+}
+
+/// A second-order-cone block `|| (c_i x_{i}) || <= head`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SocBlock {
+    /// The head of the cone.
+    pub head: ConeHead,
+    /// The tail entries `(variable, scale)`; at least one.
+    pub tail: Vec<(usize, f64)>,
+    /// The block's name (used in MPS files).
+    pub name: String,
+}
+
+/// A linear row `lower <= sum coef * x[var] <= upper` (an equality when `lower == upper`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct LinearRow {
+    /// Sparse coefficients `(variable, coefficient)`, one entry per variable.
+    pub coeffs: Vec<(usize, f64)>,
+    /// Lower side, possibly `-inf`.
+    pub lower: f64,
+    /// Upper side, possibly `+inf`.
+    pub upper: f64,
+    /// The row's name (used in MPS files).
+    pub name: String,
+}
+
+impl LinearRow {
+    /// `a'x` for this row.
+    pub fn activity(&self, x: &[f64]) -> f64 {
+        self.coeffs.iter().map(|&(j, a)| a * x[j]).sum()
+    }
+
+    /// Whether the row is an equality.
+    pub fn is_equality(&self) -> bool {
+        self.lower == self.upper
+    }
+}
+
+/// A validated mixed-integer quadratic / second-order-cone program (see the module docs).
+#[derive(Clone, Debug, PartialEq)]
+pub struct MiqpProblem {
+    pub(crate) p_upper: Vec<(usize, usize, f64)>,
+    pub(crate) q: Vec<f64>,
+    pub(crate) constant: f64,
+    pub(crate) rows: Vec<LinearRow>,
+    pub(crate) cones: Vec<SocBlock>,
+    pub(crate) lower: Vec<f64>,
+    pub(crate) upper: Vec<f64>,
+    pub(crate) is_binary: Vec<bool>,
+    pub(crate) var_names: Vec<String>,
+}
+
+impl MiqpProblem {
+    /// Number of variables.
+    pub fn num_vars(&self) -> usize {
+        self.q.len()
+    }
+    /// Indices of the binary variables, ascending.
+    pub fn binaries(&self) -> Vec<usize> {
+        (0..self.num_vars())
+            .filter(|&j| self.is_binary[j])
+            .collect()
+    }
+    /// Whether variable `j` is binary.
+    pub fn is_binary(&self, j: usize) -> bool {
+        self.is_binary[j]
+    }
+    /// The upper triangle of `P` as `(row, col, value)` with `row <= col`, sorted by column then row.
+    pub fn quadratic(&self) -> &[(usize, usize, f64)] {
+        &self.p_upper
+    }
+    /// The linear objective `q`.
+    pub fn linear(&self) -> &[f64] {
+        &self.q
+    }
+    /// The objective constant.
+    pub fn constant(&self) -> f64 {
+        self.constant
+    }
+    /// The linear rows.
+    pub fn rows(&self) -> &[LinearRow] {
+        &self.rows
+    }
+    /// The second-order-cone blocks.
+    pub fn cones(&self) -> &[SocBlock] {
+        &self.cones
+    }
+    /// Variable lower bounds (possibly `-inf`).
+    pub fn lower(&self) -> &[f64] {
+        &self.lower
+    }
+    /// Variable upper bounds (possibly `+inf`).
+    pub fn upper(&self) -> &[f64] {
+        &self.upper
+    }
+    /// Variable names.
+    pub fn var_names(&self) -> &[String] {
+        &self.var_names
+    }
+
+    /// The objective `1/2 x'Px + q'x + constant` at `x` (which must have `num_vars` entries).
+    pub fn objective(&self, x: &[f64]) -> f64 {
+        let mut f = self.constant;
+        for (j, &qj) in self.q.iter().enumerate() {
+            f += qj * x[j];
+        }
+        for &(i, j, v) in &self.p_upper {
+            if i == j {
+                f += 0.5 * v * x[i] * x[i];
+            } else {
+                f += v * x[i] * x[j];
+            }
+        }
+        f
+    }
+
+    /// The largest constraint violation of `x` over rows, bounds and cones, each scaled by
+    /// `1 + |right-hand side|`; integrality is not included (see [`MiqpProblem::max_integrality_violation`]).
+    pub fn max_violation(&self, x: &[f64]) -> f64 {
+        let mut worst: f64 = 0.0;
+        let scaled = |v: f64, rhs: f64| v / (1.0 + rhs.abs());
+        for row in &self.rows {
+            let a = row.activity(x);
+            if row.lower.is_finite() {
+                worst = worst.max(scaled(row.lower - a, row.lower));
+            }
+            if row.upper.is_finite() {
+                worst = worst.max(scaled(a - row.upper, row.upper));
+            }
+        }
+        for j in 0..self.num_vars() {
+            if self.lower[j].is_finite() {
+                worst = worst.max(scaled(self.lower[j] - x[j], self.lower[j]));
+            }
+            if self.upper[j].is_finite() {
+                worst = worst.max(scaled(x[j] - self.upper[j], self.upper[j]));
+            }
+        }
+        for cone in &self.cones {
+            let norm = cone
+                .tail
+                .iter()
+                .map(|&(j, c)| (c * x[j]).powi(2))
+                .sum::<f64>()
+                .sqrt();
+            let head = match cone.head {
+                ConeHead::Var { var, coef } => coef * x[var],
+                ConeHead::Constant(r) => r,
+            };
+            worst = worst.max(scaled(norm - head, head));
+        }
+        worst.max(0.0)
+    }
+
+    /// The largest distance of a binary variable from `{0, 1}`.
+    pub fn max_integrality_violation(&self, x: &[f64]) -> f64 {
+        (0..self.num_vars())
+            .filter(|&j| self.is_binary[j])
+            .map(|j| (x[j] - x[j].round()).abs().max(-x[j]).max(x[j] - 1.0))
+            .fold(0.0, f64::max)
+    }
+}
+
+/// Builds a [`MiqpProblem`]; all checks happen in [`ProblemBuilder::build`].
+///
+/// Variables created by [`ProblemBuilder::new`] and [`ProblemBuilder::add_var`] default to free
+/// (`-inf..inf`) unless bounds are given.
+#[derive(Clone, Debug, Default)]
+pub struct ProblemBuilder {
+    quad: Vec<(usize, usize, f64)>,
+    q: Vec<(usize, f64)>,
+    constant: f64,
+    rows: Vec<LinearRow>,
+    cones: Vec<SocBlock>,
+    lower: Vec<f64>,
+    upper: Vec<f64>,
+    is_binary: Vec<bool>,
+    names: Vec<Option<String>>,
+}
+
+impl ProblemBuilder {
+    /// A builder with `num_vars` free continuous variables.
+    pub fn new(num_vars: usize) -> Self {
+        ProblemBuilder {
+            lower: vec![f64::NEG_INFINITY; num_vars],
+            upper: vec![f64::INFINITY; num_vars],
+            is_binary: vec![false; num_vars],
+            names: vec![None; num_vars],
+            ..Default::default()
+        }
+    }
+
+    /// Number of variables so far.
+    pub fn num_vars(&self) -> usize {
+        self.lower.len()
+    }
+
+    /// Adds a continuous variable with bounds and a name; returns its index.
+    pub fn add_var(&mut self, name: impl Into<String>, lower: f64, upper: f64) -> usize {
+        self.lower.push(lower);
+        self.upper.push(upper);
+        self.is_binary.push(false);
+        self.names.push(Some(name.into()));
+        self.lower.len() - 1
+    }
+
+    /// Adds a binary variable with a name; returns its index.
+    pub fn add_binary(&mut self, name: impl Into<String>) -> usize {
+        let j = self.add_var(name, 0.0, 1.0);
+        self.is_binary[j] = true;
+        j
+    }
+
+    /// Adds `value` to the symmetric entries `P[i][j]` and `P[j][i]` (one entry when `i == j`); the
+    /// objective term is `1/2 x'Px`, so `quadratic(i, i, 2.0)` contributes `x_i^2`.
+    pub fn quadratic(&mut self, i: usize, j: usize, value: f64) -> &mut Self {
+        self.quad.push((i.min(j), i.max(j), value));
+        self
+    }
+
+    /// Adds `value` to the linear objective coefficient of variable `j`.
+    pub fn linear(&mut self, j: usize, value: f64) -> &mut Self {
+        self.q.push((j, value));
+        self
+    }
+
+    /// Adds `value` to the objective constant.
+    pub fn constant(&mut self, value: f64) -> &mut Self {
+        self.constant += value;
+        self
+    }
+
+    /// Sets the bounds of variable `j` (an out-of-range `j` is reported by [`ProblemBuilder::build`]).
+    pub fn bounds(&mut self, j: usize, lower: f64, upper: f64) -> &mut Self {
+        self.ensure(j);
+        self.lower[j] = lower;
+        self.upper[j] = upper;
+        self
+    }
+
+    /// Marks variable `j` as binary; its bounds are intersected with `[0, 1]`.
+    pub fn binary(&mut self, j: usize) -> &mut Self {
+        self.ensure(j);
+        self.is_binary[j] = true;
+        self
+    }
+
+    /// Names variable `j`.
+    pub fn name(&mut self, j: usize, name: impl Into<String>) -> &mut Self {
+        self.ensure(j);
+        self.names[j] = Some(name.into());
+        self
+    }
+
+    fn ensure(&mut self, j: usize) {
+        // Indices far beyond the current size are an input error found by `build`; growing the
+        // vectors to a huge size would be a resource bug, so cap the growth.
+        if j >= self.lower.len() && j < self.lower.len() + 1_000_000 {
+            let n = j + 1;
+            self.lower.resize(n, f64::NEG_INFINITY);
+            self.upper.resize(n, f64::INFINITY);
+            self.is_binary.resize(n, false);
+            self.names.resize(n, None);
+        }
+    }
+
+    /// Adds the row `lower <= sum coef * x[var] <= upper`; returns its index. Repeated variables in
+    /// `coeffs` are summed.
+    pub fn row(&mut self, coeffs: &[(usize, f64)], lower: f64, upper: f64) -> usize {
+        let name = format!("c[{}]", self.rows.len());
+        self.named_row(name, coeffs, lower, upper)
+    }
+
+    /// Like [`ProblemBuilder::row`] with an explicit name.
+    pub fn named_row(
+        &mut self,
+        name: impl Into<String>,
+        coeffs: &[(usize, f64)],
+        lower: f64,
+        upper: f64,
+    ) -> usize {
+        self.rows.push(LinearRow {
+            coeffs: coeffs.to_vec(),
+            lower,
+            upper,
+            name: name.into(),
+        });
+        self.rows.len() - 1
+    }
+
+    /// Adds `a'x == rhs`.
+    pub fn eq(&mut self, coeffs: &[(usize, f64)], rhs: f64) -> usize {
+        self.row(coeffs, rhs, rhs)
+    }
+
+    /// Adds `a'x <= rhs`.
+    pub fn le(&mut self, coeffs: &[(usize, f64)], rhs: f64) -> usize {
+        self.row(coeffs, f64::NEG_INFINITY, rhs)
+    }
+
+    /// Adds `a'x >= rhs`.
+    pub fn ge(&mut self, coeffs: &[(usize, f64)], rhs: f64) -> usize {
+        self.row(coeffs, rhs, f64::INFINITY)
+    }
+
+    /// Adds the cone block `|| (c_i x_i) || <= head`; returns its index.
+    pub fn soc(&mut self, head: ConeHead, tail: &[(usize, f64)]) -> usize {
+        let name = format!("soc[{}]", self.cones.len());
+        self.named_soc(name, head, tail)
+    }
+
+    /// Like [`ProblemBuilder::soc`] with an explicit name.
+    pub fn named_soc(
+        &mut self,
+        name: impl Into<String>,
+        head: ConeHead,
+        tail: &[(usize, f64)],
+    ) -> usize {
+        self.cones.push(SocBlock {
+            head,
+            tail: tail.to_vec(),
+            name: name.into(),
+        });
+        self.cones.len() - 1
+    }
+
+    /// Validates the data and produces the problem.
+    pub fn build(&self) -> Result<MiqpProblem> {
+        let n = self.num_vars();
+        let check_index = |location: &dyn Fn() -> String, j: usize| -> Result<()> {
+            if j >= n {
+                return Err(MiqpError::IndexOutOfRange {
+                    location: location(),
+                    index: j,
+                    num_vars: n,
+                });
+            }
+            Ok(())
+        };
+        let finite = |location: &dyn Fn() -> String, v: f64| -> Result<()> {
+            if !v.is_finite() {
+                return Err(MiqpError::NonFinite {
+                    location: location(),
+                    value: v,
+                });
+            }
+            Ok(())
+        };
+        let names: Vec<String> = (0..n)
+            .map(|j| self.names[j].clone().unwrap_or_else(|| format!("x[{j}]")))
+            .collect();
+
+        finite(&|| "objective constant".into(), self.constant)?;
+        let mut q = vec![0.0; n];
+        for &(j, v) in &self.q {
+            check_index(&|| "linear objective".into(), j)?;
+            finite(&|| format!("q[{}]", names[j]), v)?;
+            q[j] += v;
+        }
+        let mut pmap: BTreeMap<(usize, usize), f64> = BTreeMap::new();
+        for &(i, j, v) in &self.quad {
+            check_index(&|| "quadratic objective".into(), j)?;
+            finite(&|| format!("P[{}][{}]", names[i], names[j]), v)?;
+            // key by (column, row) so iteration is column-major
+            *pmap.entry((j, i)).or_insert(0.0) += v;
+        }
+        let p_upper: Vec<(usize, usize, f64)> = pmap
+            .into_iter()
+            .filter(|&(_, v)| v != 0.0)
+            .map(|((j, i), v)| (i, j, v))
+            .collect();
+        check_convex(n, &p_upper, &names)?;
+
+        let mut lower = self.lower.clone();
+        let mut upper = self.upper.clone();
+        for j in 0..n {
+            let (l, u) = (lower[j], upper[j]);
+            if l.is_nan() || u.is_nan() || l == f64::INFINITY || u == f64::NEG_INFINITY {
+                return Err(MiqpError::NonFinite {
+                    location: format!("bounds of variable {}", names[j]),
+                    value: if l.is_nan() || l == f64::INFINITY {
+                        l
+                    } else {
+                        u
+                    },
+                });
+            }
+            if l > u {
+                return Err(MiqpError::BoundsCrossed {
+                    location: format!("variable {}", names[j]),
+                    lower: l,
+                    upper: u,
+                });
+            }
+            if self.is_binary[j] {
+                lower[j] = l.max(0.0);
+                upper[j] = u.min(1.0);
+            }
+        }
+
+        let mut rows = Vec::with_capacity(self.rows.len());
+        for (r, row) in self.rows.iter().enumerate() {
+            let loc = || format!("row {r} ({})", row.name);
+            let mut acc: BTreeMap<usize, f64> = BTreeMap::new();
+            for &(j, v) in &row.coeffs {
+                check_index(&loc, j)?;
+                finite(&|| format!("{}, variable {}", loc(), names[j]), v)?;
+                *acc.entry(j).or_insert(0.0) += v;
+            }
+            let (l, u) = (row.lower, row.upper);
+            if l.is_nan() || u.is_nan() || l == f64::INFINITY || u == f64::NEG_INFINITY {
+                return Err(MiqpError::NonFinite {
+                    location: format!("bounds of {}", loc()),
+                    value: if l.is_nan() || l == f64::INFINITY {
+                        l
+                    } else {
+                        u
+                    },
+                });
+            }
+            if l > u {
+                return Err(MiqpError::BoundsCrossed {
+                    location: loc(),
+                    lower: l,
+                    upper: u,
+                });
+            }
+            rows.push(LinearRow {
+                coeffs: acc.into_iter().filter(|&(_, v)| v != 0.0).collect(),
+                lower: l,
+                upper: u,
+                name: row.name.clone(),
+            });
+        }
+
+        for (k, cone) in self.cones.iter().enumerate() {
+            let bad = |reason: String| MiqpError::InvalidCone { block: k, reason };
+            if cone.tail.is_empty() {
+                return Err(bad("the tail has no entries".into()));
+            }
+            let mut seen = Vec::new();
+            for &(j, c) in &cone.tail {
+                check_index(&|| format!("cone {k} ({})", cone.name), j)?;
+                if !c.is_finite() || c == 0.0 {
+                    return Err(bad(format!(
+                        "tail scale {c} of {} must be finite and nonzero",
+                        names[j]
+                    )));
+                }
+                if seen.contains(&j) {
+                    return Err(bad(format!("variable {} repeats in the tail", names[j])));
+                }
+                seen.push(j);
+            }
+            match cone.head {
+                ConeHead::Var { var, coef } => {
+                    check_index(&|| format!("cone {k} ({}) head", cone.name), var)?;
+                    if !(coef.is_finite() && coef > 0.0) {
+                        return Err(bad(format!("head scale {coef} must be finite and > 0")));
+                    }
+                    if seen.contains(&var) {
+                        return Err(bad(format!(
+                            "head variable {} is also in the tail",
+                            names[var]
+                        )));
+                    }
+                }
+                ConeHead::Constant(r) => {
+                    if !(r.is_finite() && r >= 0.0) {
+                        return Err(bad(format!("constant head {r} must be finite and >= 0")));
+                    }
+                }
+            }
+        }
+
+        Ok(MiqpProblem {
+            p_upper,
+            q,
+            constant: self.constant,
+            rows,
+            cones: self.cones.clone(),
+            lower,
+            upper,
+            is_binary: self.is_binary.clone(),
+            var_names: names,
+        })
+    }
+}
+
+/// Checks that `P` (upper triangle, merged) is positive semidefinite, on the variables that appear in it,
+/// with an unpivoted semidefinite Cholesky with relative tolerance.
+fn check_convex(n: usize, p_upper: &[(usize, usize, f64)], names: &[String]) -> Result<()> {
+    let mut idx: Vec<usize> = Vec::new();
+    let mut diag_only = true;
+    for &(i, j, v) in p_upper {
+        if i == j && v < 0.0 {
+            return Err(MiqpError::NonConvex {
+                reason: format!("negative diagonal P[{0}][{0}] = {v}", names[i]),
+            });
+        }
+        diag_only &= i == j;
+        idx.push(i);
+        idx.push(j);
+    }
+    if diag_only {
+        return Ok(());
+    }
+    idx.sort_unstable();
+    idx.dedup();
+    let k = idx.len();
+    let mut pos = vec![usize::MAX; n];
+    for (a, &j) in idx.iter().enumerate() {
+        pos[j] = a;
+    }
+    let mut m = vec![0.0; k * k];
+    let mut scale: f64 = 0.0;
+    for &(i, j, v) in p_upper {
+        let (a, b) = (pos[i], pos[j]);
+        m[a * k + b] = v;
+        m[b * k + a] = v;
+        scale = scale.max(v.abs());
+    }
+    let tol = 1e-10 * scale * (k as f64);
+    // Semidefinite Cholesky: L L' with zero pivots allowed when their column is (numerically) zero.
+    for c in 0..k {
+        let d = m[c * k + c];
+        if d < -tol {
+            return Err(MiqpError::NonConvex {
+                reason: format!(
+                    "P is not positive semidefinite (pivot at {} is {d:.3e})",
+                    names[idx[c]]
+                ),
+            });
+        }
+        if d <= tol {
+            for r in (c + 1)..k {
+                if m[r * k + c].abs() > tol.max(1e-7 * scale) {
+                    return Err(MiqpError::NonConvex {
+                        reason: format!(
+                            "P is not positive semidefinite (zero pivot at {} with coupling to {})",
+                            names[idx[c]], names[idx[r]]
+                        ),
+                    });
+                }
+            }
+            continue;
+        }
+        let s = d.sqrt();
+        for r in c..k {
+            m[r * k + c] /= s;
+        }
+        for r in (c + 1)..k {
+            let lrc = m[r * k + c];
+            if lrc == 0.0 {
+                continue;
+            }
+            for cc in (c + 1)..=r {
+                m[r * k + cc] -= lrc * m[cc * k + c];
+            }
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn builds_and_evaluates() {
+        let mut b = ProblemBuilder::new(2);
+        b.quadratic(0, 0, 2.0)
+            .quadratic(1, 0, 1.0)
+            .quadratic(1, 1, 1.0)
+            .linear(1, -1.0)
+            .constant(3.0);
+        b.le(&[(0, 1.0), (1, 1.0), (0, 1.0)], 4.0);
+        b.binary(1);
+        let p = b.build().unwrap();
+        assert_eq!(p.quadratic(), &[(0, 0, 2.0), (0, 1, 1.0), (1, 1, 1.0)]);
+        assert_eq!(p.rows()[0].coeffs, vec![(0, 2.0), (1, 1.0)]);
+        assert_eq!(p.lower()[1], 0.0);
+        assert_eq!(p.upper()[1], 1.0);
+        // x0^2 + x0 x1 + x1^2 / 2 - x1 + 3 at (1, 1) = 1 + 1 + 0.5 - 1 + 3
+        assert_eq!(p.objective(&[1.0, 1.0]), 4.5);
+        assert!(p.max_violation(&[1.0, 1.0]) == 0.0);
+        assert!(p.max_violation(&[2.0, 1.0]) > 0.0);
+        assert_eq!(p.max_integrality_violation(&[0.0, 0.25]), 0.25);
+    }
+
+    #[test]
+    fn rejects_bad_input() {
+        let mut b = ProblemBuilder::new(2);
+        b.linear(0, f64::NAN);
+        assert!(matches!(b.build(), Err(MiqpError::NonFinite { .. })));
+
+        let mut b = ProblemBuilder::new(2);
+        b.le(&[(5, 1.0)], 1.0);
+        assert!(matches!(
+            b.build(),
+            Err(MiqpError::IndexOutOfRange { index: 5, .. })
+        ));
+
+        let mut b = ProblemBuilder::new(2);
+        b.bounds(0, 2.0, 1.0);
+        let e = b.build().unwrap_err();
+        assert!(e.to_string().contains("x[0]"), "{e}");
+
+        let mut b = ProblemBuilder::new(2);
+        b.row(&[(0, 1.0)], 1.0, 0.0);
+        assert!(matches!(b.build(), Err(MiqpError::BoundsCrossed { .. })));
+
+        let mut b = ProblemBuilder::new(2);
+        b.quadratic(0, 0, -1.0);
+        assert!(matches!(b.build(), Err(MiqpError::NonConvex { .. })));
+
+        // [[1, 2], [2, 1]] is indefinite
+        let mut b = ProblemBuilder::new(2);
+        b.quadratic(0, 0, 1.0)
+            .quadratic(1, 1, 1.0)
+            .quadratic(0, 1, 2.0);
+        assert!(matches!(b.build(), Err(MiqpError::NonConvex { .. })));
+
+        // [[0, 1], [1, 0]]: zero pivot with coupling
+        let mut b = ProblemBuilder::new(2);
+        b.quadratic(0, 1, 1.0);
+        assert!(matches!(b.build(), Err(MiqpError::NonConvex { .. })));
+
+        let mut b = ProblemBuilder::new(2);
+        b.soc(ConeHead::Var { var: 0, coef: -1.0 }, &[(1, 1.0)]);
+        assert!(matches!(
+            b.build(),
+            Err(MiqpError::InvalidCone { block: 0, .. })
+        ));
+        let mut b = ProblemBuilder::new(2);
+        b.soc(ConeHead::Constant(1.0), &[]);
+        assert!(matches!(b.build(), Err(MiqpError::InvalidCone { .. })));
+    }
+
+    #[test]
+    fn accepts_semidefinite_objective() {
+        // [[1, 1], [1, 1]] is PSD but singular
+        let mut b = ProblemBuilder::new(3);
+        b.quadratic(0, 0, 1.0)
+            .quadratic(1, 1, 1.0)
+            .quadratic(0, 1, 1.0);
+        assert!(b.build().is_ok());
+        // a 3x3 PSD matrix: [[2,-1,0],[-1,2,-1],[0,-1,2]]
+        let mut b = ProblemBuilder::new(3);
+        for i in 0..3 {
+            b.quadratic(i, i, 2.0);
+        }
+        b.quadratic(0, 1, -1.0).quadratic(1, 2, -1.0);
+        assert!(b.build().is_ok());
+    }
+}

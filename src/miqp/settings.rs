@@ -1,0 +1,233 @@
+//! Solver settings with documented defaults, built and validated by [`SettingsBuilder`].
+
+use std::time::Duration;
+
+use super::error::{MiqpError, Result};
+
+/// How the next open node is chosen.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum NodeSelection {
+    /// Depth-first until the first incumbent is found, then best bound (the default).
+    DepthFirstThenBestBound,
+    /// Always the open node with the smallest bound.
+    BestBound,
+    /// Always the most recently created node.
+    DepthFirst,
+}
+
+/// Which fractional binary a node branches on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Branching {
+    /// The binary whose relaxed value is closest to 1/2 (the default).
+    MostFractional,
+    /// The fractional binary with the smallest index.
+    FirstFractional,
+}
+
+/// Branch-and-bound settings. Make them with [`Settings::default`] or [`SettingsBuilder`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct Settings {
+    /// Relative gap `(incumbent - bound) / max(|incumbent|, 1e-10)` at which the search stops. Default 1e-6.
+    pub rel_gap: f64,
+    /// Absolute gap `incumbent - bound` at which the search stops. Default 1e-8.
+    pub abs_gap: f64,
+    /// Maximum number of nodes whose relaxation is solved. Default `u64::MAX` (no limit).
+    pub node_limit: u64,
+    /// Wall-clock limit for the whole solve. Default `None` (no limit).
+    pub time_limit: Option<Duration>,
+    /// Distance from 0 or 1 within which a relaxed binary counts as integral. Default 1e-6.
+    pub integrality_tol: f64,
+    /// Scaled constraint violation accepted for an incumbent (see `MiqpProblem::max_violation`). Default 1e-6.
+    pub feasibility_tol: f64,
+    /// Clarabel's `tol_gap_abs`, `tol_gap_rel` and `tol_feas` for every relaxation. Default 1e-9.
+    pub relaxation_tol: f64,
+    /// Run the rounding heuristic at the root and then every this many nodes (0 disables it). Default 10.
+    pub rounding_frequency: u64,
+    /// Tighten big-M coefficients of binaries in inequality rows from the variable bounds. Default true.
+    pub tighten_big_m: bool,
+    /// Node selection rule. Default [`NodeSelection::DepthFirstThenBestBound`].
+    pub node_selection: NodeSelection,
+    /// Branching rule. Default [`Branching::MostFractional`].
+    pub branching: Branching,
+    /// 0 silent (default), 1 a summary line, 2 one line per node, 3 also clarabel's own output.
+    pub verbosity: u8,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Settings {
+            rel_gap: 1e-6,
+            abs_gap: 1e-8,
+            node_limit: u64::MAX,
+            time_limit: None,
+            integrality_tol: 1e-6,
+            feasibility_tol: 1e-6,
+            relaxation_tol: 1e-9,
+            rounding_frequency: 10,
+            tighten_big_m: true,
+            node_selection: NodeSelection::DepthFirstThenBestBound,
+            branching: Branching::MostFractional,
+            verbosity: 0,
+        }
+    }
+}
+
+impl Settings {
+    /// Checks every field's range.
+    pub fn validate(&self) -> Result<()> {
+        let bad = |name: &'static str, value: f64, reason: &str| MiqpError::InvalidSetting {
+            name,
+            value: value.to_string(),
+            reason: reason.into(),
+        };
+        if !(self.rel_gap.is_finite() && self.rel_gap >= 0.0) {
+            return Err(bad("rel_gap", self.rel_gap, "must be finite and >= 0"));
+        }
+        if !(self.abs_gap.is_finite() && self.abs_gap >= 0.0) {
+            return Err(bad("abs_gap", self.abs_gap, "must be finite and >= 0"));
+        }
+        if !(self.integrality_tol > 0.0 && self.integrality_tol < 0.5) {
+            return Err(bad(
+                "integrality_tol",
+                self.integrality_tol,
+                "must be in (0, 0.5)",
+            ));
+        }
+        if !(self.feasibility_tol > 0.0 && self.feasibility_tol < 1.0) {
+            return Err(bad(
+                "feasibility_tol",
+                self.feasibility_tol,
+                "must be in (0, 1)",
+            ));
+        }
+        if !(self.relaxation_tol > 0.0 && self.relaxation_tol <= 1e-4) {
+            return Err(bad(
+                "relaxation_tol",
+                self.relaxation_tol,
+                "must be in (0, 1e-4]",
+            ));
+        }
+        if self.node_limit == 0 {
+            return Err(MiqpError::InvalidSetting {
+                name: "node_limit",
+                value: "0".into(),
+                reason: "must be >= 1".into(),
+            });
+        }
+        if self.verbosity > 3 {
+            return Err(MiqpError::InvalidSetting {
+                name: "verbosity",
+                value: self.verbosity.to_string(),
+                reason: "must be 0..=3".into(),
+            });
+        }
+        Ok(())
+    }
+}
+
+/// Builds validated [`Settings`]; every method documents nothing beyond the field it sets.
+#[derive(Clone, Debug, Default)]
+pub struct SettingsBuilder {
+    s: Settings,
+}
+
+impl SettingsBuilder {
+    /// Starts from the defaults.
+    pub fn new() -> Self {
+        Self::default()
+    }
+    /// Sets [`Settings::rel_gap`].
+    pub fn rel_gap(mut self, v: f64) -> Self {
+        self.s.rel_gap = v;
+        self
+    }
+    /// Sets [`Settings::abs_gap`].
+    pub fn abs_gap(mut self, v: f64) -> Self {
+        self.s.abs_gap = v;
+        self
+    }
+    /// Sets [`Settings::node_limit`].
+    pub fn node_limit(mut self, v: u64) -> Self {
+        self.s.node_limit = v;
+        self
+    }
+    /// Sets [`Settings::time_limit`].
+    pub fn time_limit(mut self, v: Duration) -> Self {
+        self.s.time_limit = Some(v);
+        self
+    }
+    /// Sets [`Settings::integrality_tol`].
+    pub fn integrality_tol(mut self, v: f64) -> Self {
+        self.s.integrality_tol = v;
+        self
+    }
+    /// Sets [`Settings::feasibility_tol`].
+    pub fn feasibility_tol(mut self, v: f64) -> Self {
+        self.s.feasibility_tol = v;
+        self
+    }
+    /// Sets [`Settings::relaxation_tol`].
+    pub fn relaxation_tol(mut self, v: f64) -> Self {
+        self.s.relaxation_tol = v;
+        self
+    }
+    /// Sets [`Settings::rounding_frequency`].
+    pub fn rounding_frequency(mut self, v: u64) -> Self {
+        self.s.rounding_frequency = v;
+        self
+    }
+    /// Sets [`Settings::tighten_big_m`].
+    pub fn tighten_big_m(mut self, v: bool) -> Self {
+        self.s.tighten_big_m = v;
+        self
+    }
+    /// Sets [`Settings::node_selection`].
+    pub fn node_selection(mut self, v: NodeSelection) -> Self {
+        self.s.node_selection = v;
+        self
+    }
+    /// Sets [`Settings::branching`].
+    pub fn branching(mut self, v: Branching) -> Self {
+        self.s.branching = v;
+        self
+    }
+    /// Sets [`Settings::verbosity`].
+    pub fn verbosity(mut self, v: u8) -> Self {
+        self.s.verbosity = v;
+        self
+    }
+    /// Validates and returns the settings.
+    pub fn build(self) -> Result<Settings> {
+        self.s.validate()?;
+        Ok(self.s)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_as_documented() {
+        let s = SettingsBuilder::new().build().unwrap();
+        assert_eq!(s.rel_gap, 1e-6);
+        assert_eq!(s.abs_gap, 1e-8);
+        assert_eq!(s.node_limit, u64::MAX);
+        assert_eq!(s.time_limit, None);
+        assert_eq!(s.node_selection, NodeSelection::DepthFirstThenBestBound);
+    }
+
+    #[test]
+    fn rejects_out_of_range() {
+        assert!(SettingsBuilder::new().rel_gap(-1.0).build().is_err());
+        assert!(SettingsBuilder::new().abs_gap(f64::NAN).build().is_err());
+        assert!(SettingsBuilder::new().integrality_tol(0.5).build().is_err());
+        assert!(SettingsBuilder::new().node_limit(0).build().is_err());
+        assert!(SettingsBuilder::new().verbosity(9).build().is_err());
+        let e = SettingsBuilder::new()
+            .relaxation_tol(1.0)
+            .build()
+            .unwrap_err();
+        assert!(e.to_string().contains("relaxation_tol"));
+    }
+}
