@@ -32,12 +32,9 @@ pub(crate) const INFINITE_BOUND: f64 = 1e20;
 /// The verdict on one relaxation.
 #[derive(Clone, Debug)]
 pub(crate) enum RelaxOutcome {
-    /// Solved: the point (original variables only), its objective and a lower bound (constant included).
-    Solved {
-        x: Vec<f64>,
-        objective: f64,
-        bound: f64,
-    },
+    /// Solved: the point (original variables only) and a lower bound on the objective (constant
+    /// included).
+    Solved { x: Vec<f64>, bound: f64 },
     /// Proven infeasible.
     Infeasible,
     /// Unbounded below.
@@ -308,17 +305,12 @@ impl Relaxation {
     fn solved(&self, reduced_accuracy: bool) -> RelaxOutcome {
         let sol = &self.solver.solution;
         let x = sol.x[..self.n].to_vec();
-        let objective = sol.obj_val + self.constant;
         let mut bound = sol.obj_val.min(sol.obj_val_dual) + self.constant;
         if reduced_accuracy {
             // a reduced-accuracy bound is widened by its own duality gap
             bound -= (sol.obj_val - sol.obj_val_dual).abs();
         }
-        RelaxOutcome::Solved {
-            x,
-            objective,
-            bound,
-        }
+        RelaxOutcome::Solved { x, bound }
     }
 }
 
@@ -344,20 +336,17 @@ mod tests {
         b.binary(1);
         let p = b.build().unwrap();
         let mut r = relax(&p);
-        let RelaxOutcome::Solved {
-            objective,
-            bound,
-            x,
-        } = r.solve(&[0.0], &[0.0])
-        else {
+        let RelaxOutcome::Solved { bound, x } = r.solve(&[0.0], &[0.0]) else {
             panic!()
         };
+        let objective = p.objective(&x);
         // y = 0 -> x <= 0 -> (0 - 0.3)^2 = 0.09
         assert!((objective - 0.09).abs() < 1e-7, "{objective} {x:?}");
         assert!(bound <= objective + 1e-9);
-        let RelaxOutcome::Solved { objective, .. } = r.solve(&[1.0], &[1.0]) else {
+        let RelaxOutcome::Solved { x, .. } = r.solve(&[1.0], &[1.0]) else {
             panic!()
         };
+        let objective = p.objective(&x);
         assert!((objective - 0.1).abs() < 1e-7);
         assert_eq!(r.solves, 2);
     }
@@ -389,9 +378,11 @@ mod tests {
         b.soc(ConeHead::Constant(1.0), &[(0, 1.0), (1, 1.0)]);
         let p = b.build().unwrap();
         let mut r = relax(&p);
-        let RelaxOutcome::Solved { objective, .. } = r.solve(&[], &[]) else {
+        let RelaxOutcome::Solved { x, bound } = r.solve(&[], &[]) else {
             panic!()
         };
+        let objective = p.objective(&x);
+        assert!((bound + 2f64.sqrt()).abs() < 1e-7, "{bound}");
         assert!((objective + 2f64.sqrt()).abs() < 1e-7, "{objective}");
     }
 
