@@ -27,6 +27,7 @@ use std::collections::BinaryHeap;
 use std::time::Instant;
 
 use super::error::{MiqpError, Result};
+use super::heuristic::Repair;
 use super::problem::MiqpProblem;
 use super::relax::{RelaxOutcome, Relaxation};
 use super::settings::{Branching, NodeSelection, Settings};
@@ -215,6 +216,7 @@ impl<'a> MiqpSolver<'a> {
             s.feasibility_tol,
         )?;
 
+        let repair = Repair::new(prob.num_vars(), prob.rows(), &bins);
         let mut inc: Option<Incumbent> = None;
         // Accepts a candidate point (binaries snapped) if feasible and better.
         let consider = |x: &[f64], inc: &mut Option<Incumbent>| -> Option<f64> {
@@ -383,24 +385,54 @@ impl<'a> MiqpSolver<'a> {
                     }
                 }
             } else {
-                if s.rounding_frequency > 0
+                // repair rounding with the continuous part fixed (no convex solve)
+                let (vals, still_bad) = repair.run(
+                    prob.rows(),
+                    &x,
+                    &bins,
+                    &node.lo,
+                    &node.hi,
+                    0.1 * s.feasibility_tol,
+                );
+                let repaired = still_bad.is_empty();
+                let mut xr = x.clone();
+                for (k, &j) in bins.iter().enumerate() {
+                    xr[j] = vals[k];
+                }
+                let mut closed = false;
+                if repaired && consider(&xr, &mut inc).is_some() {
+                    closed = inc.as_ref().is_some_and(|i| nbound >= cutoff(i.f));
+                }
+                if !closed
+                    && s.rounding_frequency > 0
                     && (result.nodes == 1 || result.nodes % s.rounding_frequency == 0)
                 {
-                    let rounded: Vec<f64> = (0..nb)
-                        .map(|k| bx[k].round().clamp(node.lo[k], node.hi[k]))
-                        .collect();
-                    if let Some(xr) = fixed_solve(&rounded, &mut relax) {
-                        consider(&xr, &mut inc);
+                    if let Some(xf) = fixed_solve(&vals, &mut relax) {
+                        consider(&xf, &mut inc);
+                        closed = inc.as_ref().is_some_and(|i| nbound >= cutoff(i.f));
                     }
                 }
-                let k = match s.branching {
-                    Branching::MostFractional => *free_frac
+                if closed {
+                    closed_bound = closed_bound.min(nbound);
+                } else {
+                    // branch among the fractional binaries of the rows repair could not fix, if
+                    // any: binaries whose rows any rounding satisfies only double the tree
+                    let in_bad = repair.slots_in(prob.rows(), &still_bad);
+                    let focus: Vec<usize> = free_frac
                         .iter()
-                        .max_by(|&&a, &&b| frac(a).total_cmp(&frac(b)).then(b.cmp(&a)))
-                        .unwrap_or(&free_frac[0]),
-                    Branching::FirstFractional => free_frac[0],
-                };
-                branch(&mut open, &node, k, nbound, bx[k] >= 0.5);
+                        .copied()
+                        .filter(|k| in_bad.binary_search(k).is_ok())
+                        .collect();
+                    let free_frac = if focus.is_empty() { free_frac } else { focus };
+                    let k = match s.branching {
+                        Branching::MostFractional => *free_frac
+                            .iter()
+                            .max_by(|&&a, &&b| frac(a).total_cmp(&frac(b)).then(b.cmp(&a)))
+                            .unwrap_or(&free_frac[0]),
+                        Branching::FirstFractional => free_frac[0],
+                    };
+                    branch(&mut open, &node, k, nbound, bx[k] >= 0.5);
+                }
             }
             if !had_incumbent
                 && inc.is_some()

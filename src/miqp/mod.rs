@@ -27,6 +27,7 @@
 mod bnb;
 mod error;
 pub mod generate;
+mod heuristic;
 pub mod mps;
 mod problem;
 mod relax;

@@ -4,6 +4,8 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+mod miqp;
+
 /// pamkit: learn how legged objects move when pushed, and plan pushes and pulls that deliver them.
 #[derive(Parser)]
 #[command(name = "pamkit", version, about)]
@@ -13,9 +15,24 @@ struct Cli {
 }
 
 #[derive(Subcommand)]
-enum Command {}
+enum Command {
+    /// The mixed-integer QP engine: solve MPS files, generate instances.
+    Miqp {
+        #[command(subcommand)]
+        cmd: miqp::MiqpCommand,
+    },
+}
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    match cli.command {}
+    let result = match cli.command {
+        Command::Miqp { cmd } => miqp::run(cmd),
+    };
+    match result {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
 }
