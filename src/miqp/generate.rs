@@ -322,16 +322,26 @@ mod tests {
 
     #[test]
     fn a_small_instance_solves_and_avoids_obstacles() {
-        let spec = MpcSpec::random(7, 3);
+        // seed 2 at horizon 7 takes about 130 nodes
+        let spec = MpcSpec::random(7, 2);
         let p = spec.build();
         let r = solve(&p, Settings::default()).unwrap();
-        assert!(
-            matches!(r.status, Status::Optimal | Status::Infeasible),
-            "{:?}",
-            r.status
-        );
-        if let Some(x) = r.x {
-            assert!(p.max_violation(&x) <= 1e-6);
+        assert_eq!(r.status, Status::Optimal);
+        let x = r.x.unwrap();
+        assert!(p.max_violation(&x) <= 1e-6);
+        // every step is outside every obstacle (some face separates it)
+        for (o, ob) in spec.obstacles.iter().enumerate() {
+            let [cx, cy, hw, hh, rot] = *ob;
+            let (c, s) = (rot.cos(), rot.sin());
+            for t in 1..=7 {
+                let (px, py) = (x[3 * t], x[3 * t + 1]);
+                let (dx, dy) = (px - cx, py - cy);
+                let (a, b) = (c * dx + s * dy, -s * dx + c * dy);
+                assert!(
+                    a.abs() >= hw - 1e-5 || b.abs() >= hh - 1e-5,
+                    "step {t} inside obstacle {o}"
+                );
+            }
         }
     }
 }

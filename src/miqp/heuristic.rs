@@ -185,7 +185,7 @@ mod tests {
         let bins = [1, 2];
         let rep = Repair::new(3, &rows, &bins);
         // relaxation: p = 1, v = (0.4, 0.4): rounding gives (0, 0) which breaks the cover
-        let (val, ok) = rep.run(
+        let (val, bad) = rep.run(
             &rows,
             &[1.0, 0.4, 0.4],
             &bins,
@@ -193,10 +193,11 @@ mod tests {
             &[1.0, 1.0],
             1e-9,
         );
-        assert!(ok);
-        assert_eq!(val, vec![0.0, 1.0]);
+        assert!(bad.is_empty());
+        // either binary may cover; the face row must hold for v1
+        assert!(val[0] + val[1] >= 1.0 && 1.0 - val[1] >= 0.0, "{val:?}");
         // p = 0.5: only v0 can be 1
-        let (val, ok) = rep.run(
+        let (val, bad) = rep.run(
             &rows,
             &[0.5, 0.4, 0.4],
             &bins,
@@ -204,10 +205,10 @@ mod tests {
             &[1.0, 1.0],
             1e-9,
         );
-        assert!(ok);
+        assert!(bad.is_empty());
         assert_eq!(val, vec![1.0, 0.0]);
         // v0 fixed to 0 and p = 0.5: impossible
-        let (_, ok) = rep.run(
+        let (_, bad) = rep.run(
             &rows,
             &[0.5, 0.0, 0.4],
             &bins,
@@ -215,6 +216,7 @@ mod tests {
             &[0.0, 1.0],
             1e-9,
         );
-        assert!(!ok);
+        assert!(!bad.is_empty());
+        assert_eq!(rep.slots_in(&rows, &bad), vec![0, 1]);
     }
 }
