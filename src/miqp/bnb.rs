@@ -245,6 +245,34 @@ impl<'a> MiqpSolver<'a> {
             }
         };
 
+        // A candidate with binaries within `itol` of integral: when it would improve the incumbent
+        // (or fails the check only because snapping moved big-M rows), it is polished by solving
+        // the convex problem with its binaries fixed, so incumbents carry the convex solver's
+        // accuracy rather than the integrality tolerance's.
+        let try_candidate =
+            |x: &[f64], relax: &mut Relaxation, inc: &mut Option<Incumbent>| -> bool {
+                let mut xs = x.to_vec();
+                let mut bvals = Vec::with_capacity(nb);
+                for &j in &bins {
+                    if (xs[j] - xs[j].round()).abs() > itol {
+                        return false;
+                    }
+                    xs[j] = xs[j].round();
+                    bvals.push(xs[j]);
+                }
+                let f = prob.objective(&xs);
+                let feasible = prob.max_violation(&xs) <= s.feasibility_tol;
+                if feasible && inc.as_ref().is_some_and(|i| f >= i.f) {
+                    return true;
+                }
+                if let Some(xf) = fixed_solve(&bvals, relax) {
+                    if consider(&xf, inc).is_some() {
+                        return true;
+                    }
+                }
+                consider(&xs, inc).is_some()
+            };
+
         match &self.warm_start {
             None => {}
             Some(WarmStart::Point(x)) => {
@@ -363,13 +391,7 @@ impl<'a> MiqpSolver<'a> {
                 .collect();
             if free_frac.is_empty() {
                 // integral relaxation: the subtree's optimum is this node's
-                let mut accepted = consider(&x, &mut inc).is_some();
-                if !accepted {
-                    if let Some(xf) = fixed_solve(&bx, &mut relax) {
-                        accepted = consider(&xf, &mut inc).is_some();
-                    }
-                }
-                if accepted {
+                if try_candidate(&x, &mut relax, &mut inc) {
                     closed_bound = closed_bound.min(nbound);
                 } else {
                     // numerically doubtful: branch on the least integral free binary if any
@@ -400,7 +422,7 @@ impl<'a> MiqpSolver<'a> {
                     xr[j] = vals[k];
                 }
                 let mut closed = false;
-                if repaired && consider(&xr, &mut inc).is_some() {
+                if repaired && try_candidate(&xr, &mut relax, &mut inc) {
                     closed = inc.as_ref().is_some_and(|i| nbound >= cutoff(i.f));
                 }
                 if !closed
