@@ -19,6 +19,9 @@ use rand::{Rng, SeedableRng};
 
 const EPS_REL: f64 = 1e-7;
 
+/// Appends one row of `A` (sparse coefficients) and its `b` entry.
+type RowFn<'a> = dyn FnMut(&[(usize, f64)], f64, &mut Vec<f64>) + 'a;
+
 /// The brute-force verdict.
 #[derive(Debug)]
 enum Truth {
@@ -159,14 +162,9 @@ fn convex_solve_tol(
         cones.push(SupportedConeT::NonnegativeConeT(nn));
     }
     for c in p.cones() {
-        let entry = |j: usize,
-                     s: f64,
-                     b: &mut Vec<f64>,
-                     row: &mut dyn FnMut(&[(usize, f64)], f64, &mut Vec<f64>)| {
-            match value[j] {
-                Some(v) => row(&[], s * v, b),
-                None => row(&[(col[j], -s)], 0.0, b),
-            }
+        let entry = |j: usize, s: f64, b: &mut Vec<f64>, row: &mut RowFn| match value[j] {
+            Some(v) => row(&[], s * v, b),
+            None => row(&[(col[j], -s)], 0.0, b),
         };
         match c.head {
             ConeHead::Var { var, coef } => entry(var, coef, &mut b, &mut row),

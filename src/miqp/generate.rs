@@ -114,6 +114,8 @@ impl MpcSpec {
     }
 
     /// Builds the MIQP.
+    // the loops follow the math's indices (state k, step t, leg l)
+    #[allow(clippy::needless_range_loop)]
     pub fn build(&self) -> MiqpProblem {
         let h = self.horizon;
         let dt = 0.5;

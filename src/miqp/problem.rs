@@ -162,12 +162,12 @@ impl MiqpProblem {
                 worst = worst.max(scaled(a - row.upper, row.upper));
             }
         }
-        for j in 0..self.num_vars() {
-            if self.lower[j].is_finite() {
-                worst = worst.max(scaled(self.lower[j] - x[j], self.lower[j]));
+        for ((&xj, &l), &u) in x.iter().zip(&self.lower).zip(&self.upper) {
+            if l.is_finite() {
+                worst = worst.max(scaled(l - xj, l));
             }
-            if self.upper[j].is_finite() {
-                worst = worst.max(scaled(x[j] - self.upper[j], self.upper[j]));
+            if u.is_finite() {
+                worst = worst.max(scaled(xj - u, u));
             }
         }
         for cone in &self.cones {
