@@ -424,6 +424,7 @@ fn other_search_rules_agree_too() {
             })
             .branching(Branching::FirstFractional)
             .tighten_big_m(seed % 3 != 0)
+            .propagate_bounds(seed % 5 != 0)
             .rounding_frequency(seed % 4)
             .build()
             .unwrap();

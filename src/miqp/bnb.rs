@@ -10,7 +10,8 @@
 //!   an incumbent if better.
 //! * **Warm start**: a caller-supplied point, or a binary assignment, checked for feasibility before it
 //!   is accepted as the first incumbent.
-//! * **Big-M tightening** of binaries in one-sided rows from the variable bounds
+//! * **Bound propagation** through the rows at the root (which may fix binaries), then **big-M
+//!   tightening** of binaries in one-sided rows from the propagated bounds
 //!   ([`tighten`](super::tighten)), before the relaxation is laid out.
 //! * **Pruning**: a node whose bound is `>= incumbent - max(abs_gap, rel_gap |incumbent|)` is
 //!   discarded, and its bound is remembered so the reported bound stays valid.
@@ -32,7 +33,7 @@ use super::problem::MiqpProblem;
 use super::relax::{RelaxOutcome, Relaxation};
 use super::settings::{Branching, NodeSelection, Settings};
 use super::status::{Limit, MiqpResult, Status, WarmStartOutcome};
-use super::tighten::tighten_rows;
+use super::tighten::{propagate_bounds, tighten_rows};
 
 /// A caller-supplied starting incumbent.
 #[derive(Clone, Debug, PartialEq)]
@@ -202,6 +203,22 @@ impl<'a> MiqpSolver<'a> {
             upper[j] = root_hi[k];
         }
         let is_bin: Vec<bool> = (0..prob.num_vars()).map(|j| prob.is_binary(j)).collect();
+        if s.propagate_bounds {
+            match propagate_bounds(prob.rows(), &lower, &upper, &is_bin, 20) {
+                None => {
+                    result.time_s = start.elapsed().as_secs_f64();
+                    return Ok(result); // the rows contradict the bounds: infeasible
+                }
+                Some((l, u)) => {
+                    for (k, &j) in bins.iter().enumerate() {
+                        root_lo[k] = l[j].max(root_lo[k]);
+                        root_hi[k] = u[j].min(root_hi[k]);
+                    }
+                    lower = l;
+                    upper = u;
+                }
+            }
+        }
         let rows = if s.tighten_big_m {
             tighten_rows(prob.rows(), &lower, &upper, &is_bin).0
         } else {
@@ -655,10 +672,20 @@ mod tests {
         let b2 = pb.add_binary("b2");
         pb.eq(&[(b1, 1.0), (b2, 1.0)], 1.5);
         pb.quadratic(b1, b1, 1.0);
-        let r = solve(&pb.build().unwrap(), Settings::default()).unwrap();
+        let p = pb.build().unwrap();
+        // by branching
+        let s = SettingsBuilder::new()
+            .propagate_bounds(false)
+            .build()
+            .unwrap();
+        let r = solve(&p, s).unwrap();
         assert_eq!(r.status, Status::Infeasible);
         assert_eq!(r.bound, f64::INFINITY);
         assert!(r.x.is_none());
         assert!(r.nodes >= 3);
+        // by bound propagation at the root (b1 >= 0.5 rounds to 1, then b2 = 0.5 is empty)
+        let r = solve(&p, Settings::default()).unwrap();
+        assert_eq!(r.status, Status::Infeasible);
+        assert_eq!(r.nodes, 0);
     }
 }

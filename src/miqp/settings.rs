@@ -45,6 +45,8 @@ pub struct Settings {
     pub rounding_frequency: u64,
     /// Tighten big-M coefficients of binaries in inequality rows from the variable bounds. Default true.
     pub tighten_big_m: bool,
+    /// Propagate bounds through the rows at the root (fixing binaries and shrinking big-M). Default true.
+    pub propagate_bounds: bool,
     /// Node selection rule. Default [`NodeSelection::DepthFirstThenBestBound`].
     pub node_selection: NodeSelection,
     /// Branching rule. Default [`Branching::MostFractional`].
@@ -65,6 +67,7 @@ impl Default for Settings {
             relaxation_tol: 1e-9,
             rounding_frequency: 10,
             tighten_big_m: true,
+            propagate_bounds: true,
             node_selection: NodeSelection::DepthFirstThenBestBound,
             branching: Branching::MostFractional,
             verbosity: 0,
@@ -179,6 +182,11 @@ impl SettingsBuilder {
     /// Sets [`Settings::tighten_big_m`].
     pub fn tighten_big_m(mut self, v: bool) -> Self {
         self.s.tighten_big_m = v;
+        self
+    }
+    /// Sets [`Settings::propagate_bounds`].
+    pub fn propagate_bounds(mut self, v: bool) -> Self {
+        self.s.propagate_bounds = v;
         self
     }
     /// Sets [`Settings::node_selection`].

@@ -9,6 +9,11 @@
 //! `M_j = max over the box of b_j - A_j p`. Rows with `>=` are handled by negation; equality and range
 //! rows are left alone. The tightened rows are used only in the relaxations: incumbents are always
 //! checked against the original rows.
+//!
+//! The bounds used are the variable bounds after [`propagate_bounds`] (feasibility-based bound
+//! tightening over all rows): in an MPC the reachable box of a state after `t` steps is much smaller
+//! than the room, so the big-M of an obstacle face shrinks accordingly, and faces that cannot be
+//! reached fix their binary to 0.
 
 use super::problem::LinearRow;
 
@@ -140,5 +145,183 @@ mod tests {
         let tight = [row(&[(0, -1.0), (1, 3.0)], f64::NEG_INFINITY, 2.0 + 1e-12)];
         let (_, n) = tighten_rows(&tight, &[-2.0, 0.0], &[3.0, 1.0], &[false, true]);
         assert_eq!(n, 0);
+    }
+}
+
+/// Bounds implied by the rows (one pass of feasibility-based bound tightening per round): for every
+/// row `lo <= sum a_i x_i <= hi` and variable `j`, `a_j x_j <= hi - min_{i != j} a_i x_i` and
+/// `a_j x_j >= lo - max_{i != j} a_i x_i`. Binary bounds are rounded inward to integers. Each new
+/// bound is relaxed outward by a relative margin so rounding never cuts off a feasible point; the
+/// result is valid for every feasible point, so it may be used to tighten big-M coefficients.
+/// Returns `None` when the bounds cross by more than the margin (the rows are infeasible).
+pub(crate) fn propagate_bounds(
+    rows: &[LinearRow],
+    lower: &[f64],
+    upper: &[f64],
+    is_binary: &[bool],
+    rounds: usize,
+) -> Option<(Vec<f64>, Vec<f64>)> {
+    let mut lo = lower.to_vec();
+    let mut hi = upper.to_vec();
+    let widen = |v: f64| MARGIN * 10.0 * (1.0 + v.abs());
+    for _ in 0..rounds {
+        let mut changed = false;
+        for row in rows {
+            if row.coeffs.len() < 2 {
+                // single-variable rows are plain bounds
+                if let [(j, a)] = row.coeffs[..] {
+                    let (l, u) = if a > 0.0 {
+                        (row.lower / a, row.upper / a)
+                    } else {
+                        (row.upper / a, row.lower / a)
+                    };
+                    if l.is_finite() && l - widen(l) > lo[j] {
+                        lo[j] = l - widen(l);
+                        changed = true;
+                    }
+                    if u.is_finite() && u + widen(u) < hi[j] {
+                        hi[j] = u + widen(u);
+                        changed = true;
+                    }
+                }
+                continue;
+            }
+            // activity bounds with counts of infinite contributions
+            let (mut min_fin, mut min_inf, mut max_fin, mut max_inf) = (0.0, 0usize, 0.0, 0usize);
+            let contrib = |j: usize, a: f64, lo: &[f64], hi: &[f64]| {
+                let (mn, mx) = if a > 0.0 {
+                    (a * lo[j], a * hi[j])
+                } else {
+                    (a * hi[j], a * lo[j])
+                };
+                (mn, mx)
+            };
+            for &(j, a) in &row.coeffs {
+                let (mn, mx) = contrib(j, a, &lo, &hi);
+                if mn.is_finite() {
+                    min_fin += mn;
+                } else {
+                    min_inf += 1;
+                }
+                if mx.is_finite() {
+                    max_fin += mx;
+                } else {
+                    max_inf += 1;
+                }
+            }
+            for &(j, a) in &row.coeffs {
+                let (mn, mx) = contrib(j, a, &lo, &hi);
+                // min and max of the rest of the row
+                let rest_min = match (mn.is_finite(), min_inf) {
+                    (true, 0) => min_fin - mn,
+                    (false, 1) => min_fin,
+                    _ => f64::NEG_INFINITY,
+                };
+                let rest_max = match (mx.is_finite(), max_inf) {
+                    (true, 0) => max_fin - mx,
+                    (false, 1) => max_fin,
+                    _ => f64::INFINITY,
+                };
+                // a_j x_j in [row.lower - rest_max, row.upper - rest_min]
+                let (al, au) = (row.lower - rest_max, row.upper - rest_min);
+                let (mut l, mut u) = if a > 0.0 {
+                    (al / a, au / a)
+                } else {
+                    (au / a, al / a)
+                };
+                if l.is_finite() {
+                    l -= widen(l) + MARGIN * 10.0 * (rest_max.abs().min(1e12) / a.abs());
+                }
+                if u.is_finite() {
+                    u += widen(u) + MARGIN * 10.0 * (rest_min.abs().min(1e12) / a.abs());
+                }
+                if is_binary[j] {
+                    l = (l - 1e-6).ceil();
+                    u = (u + 1e-6).floor();
+                }
+                if l > lo[j] + 1e-9 * (1.0 + lo[j].abs()) {
+                    lo[j] = l;
+                    changed = true;
+                }
+                if u < hi[j] - 1e-9 * (1.0 + hi[j].abs()) {
+                    hi[j] = u;
+                    changed = true;
+                }
+            }
+        }
+        for j in 0..lo.len() {
+            if lo[j] > hi[j] + 1e-6 * (1.0 + lo[j].abs().max(hi[j].abs())) {
+                return None;
+            }
+            if lo[j] > hi[j] {
+                if is_binary[j] {
+                    return None;
+                }
+                // crossed within the margin: keep the interval spanned by both
+                std::mem::swap(&mut lo[j], &mut hi[j]);
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+    Some((lo, hi))
+}
+
+#[cfg(test)]
+mod propagation_tests {
+    use super::*;
+
+    #[test]
+    fn reach_bounds_follow_velocity_rows() {
+        // p0 = 1 (equality), |p1 - p0| <= 0.25, |p2 - p1| <= 0.25, all in the room [0, 5]
+        let rows = vec![
+            LinearRow {
+                coeffs: vec![(0, 1.0)],
+                lower: 1.0,
+                upper: 1.0,
+                name: "init".into(),
+            },
+            LinearRow {
+                coeffs: vec![(1, 1.0), (0, -1.0)],
+                lower: -0.25,
+                upper: 0.25,
+                name: "v1".into(),
+            },
+            LinearRow {
+                coeffs: vec![(2, 1.0), (1, -1.0)],
+                lower: -0.25,
+                upper: 0.25,
+                name: "v2".into(),
+            },
+            // b may be 1 only if p2 >= 3: p2 - 5 b >= -2  (unreachable: b must be 0)
+            LinearRow {
+                coeffs: vec![(2, 1.0), (3, -5.0)],
+                lower: -2.0,
+                upper: f64::INFINITY,
+                name: "face".into(),
+            },
+        ];
+        let (lo, hi) = propagate_bounds(
+            &rows,
+            &[0.0, 0.0, 0.0, 0.0],
+            &[5.0, 5.0, 5.0, 1.0],
+            &[false, false, false, true],
+            10,
+        )
+        .unwrap();
+        assert!(
+            (lo[2] - 0.5).abs() < 1e-6 && (hi[2] - 1.5).abs() < 1e-6,
+            "{lo:?} {hi:?}"
+        );
+        assert_eq!((lo[3], hi[3]), (0.0, 0.0));
+        // crossing bounds are reported
+        let bad = vec![LinearRow {
+            coeffs: vec![(0, 1.0), (1, 1.0)],
+            lower: 3.0,
+            upper: f64::INFINITY,
+            name: "r".into(),
+        }];
+        assert!(propagate_bounds(&bad, &[0.0, 0.0], &[1.0, 1.0], &[false, false], 5).is_none());
     }
 }
