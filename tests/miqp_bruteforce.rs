@@ -422,7 +422,11 @@ fn other_search_rules_agree_too() {
             } else {
                 NodeSelection::DepthFirst
             })
-            .branching(Branching::FirstFractional)
+            .branching(if seed % 3 == 1 {
+                Branching::MostFractional
+            } else {
+                Branching::FirstFractional
+            })
             .tighten_big_m(seed % 3 != 0)
             .propagate_bounds(seed % 5 != 0)
             .rounding_frequency(seed % 4)

@@ -59,6 +59,8 @@ struct Node {
     hi: Vec<f64>,
     bound: f64,
     depth: u32,
+    /// The branching that created this node: (slot, up, distance the slot's value was moved).
+    branched: Option<(usize, bool, f64)>,
 }
 
 struct ByBound(Node);
@@ -335,7 +337,11 @@ impl<'a> MiqpSolver<'a> {
             hi: root_hi,
             bound: f64::NEG_INFINITY,
             depth: 0,
+            branched: None,
         });
+        // pseudocosts: per slot and direction, the summed bound gain per unit moved and the count
+        let mut pc_sum = [vec![0.0; nb], vec![0.0; nb]];
+        let mut pc_cnt = [vec![0u32; nb], vec![0u32; nb]];
         let mut closed_bound = f64::INFINITY; // min bound over nodes closed other than by infeasibility
         let mut lost = false;
         let mut limit: Option<Limit> = None;
@@ -385,7 +391,7 @@ impl<'a> MiqpSolver<'a> {
                 }
                 RelaxOutcome::Failed(_) => {
                     match (0..nb).find(|&k| node.lo[k] < node.hi[k]) {
-                        Some(k) => branch(&mut open, &node, k, node.bound, true),
+                        Some(k) => branch(&mut open, &node, k, node.bound, 0.5),
                         None => {
                             lost = true;
                             closed_bound = closed_bound.min(node.bound);
@@ -395,6 +401,13 @@ impl<'a> MiqpSolver<'a> {
                 }
                 RelaxOutcome::Solved { x, bound, .. } => (x, bound.max(node.bound)),
             };
+            if let Some((k, up, dist)) = node.branched {
+                if node.bound.is_finite() && dist > 1e-9 {
+                    let d = usize::from(up);
+                    pc_sum[d][k] += (nbound - node.bound).max(0.0) / dist;
+                    pc_cnt[d][k] += 1;
+                }
+            }
             if let Some(i) = &inc {
                 if nbound >= cutoff(i.f) {
                     closed_bound = closed_bound.min(nbound);
@@ -416,7 +429,7 @@ impl<'a> MiqpSolver<'a> {
                         .filter(|&k| node.lo[k] < node.hi[k])
                         .max_by(|&a, &b| frac(a).total_cmp(&frac(b)));
                     match k {
-                        Some(k) => branch(&mut open, &node, k, nbound, bx[k] >= 0.5),
+                        Some(k) => branch(&mut open, &node, k, nbound, bx[k]),
                         None => {
                             lost = true;
                             closed_bound = closed_bound.min(nbound);
@@ -469,8 +482,43 @@ impl<'a> MiqpSolver<'a> {
                             .max_by(|&&a, &&b| frac(a).total_cmp(&frac(b)).then(b.cmp(&a)))
                             .unwrap_or(&free_frac[0]),
                         Branching::FirstFractional => free_frac[0],
+                        Branching::PseudoCost => {
+                            let avg = |d: usize| {
+                                let (sum, cnt) = (0..nb).fold((0.0, 0u32), |(a, c), k| {
+                                    (a + pc_sum[d][k], c + pc_cnt[d][k])
+                                });
+                                if cnt > 0 {
+                                    sum / f64::from(cnt)
+                                } else {
+                                    1.0
+                                }
+                            };
+                            let (avg_down, avg_up) = (avg(0), avg(1));
+                            let pc = |d: usize, k: usize, fallback: f64| {
+                                if pc_cnt[d][k] > 0 {
+                                    pc_sum[d][k] / f64::from(pc_cnt[d][k])
+                                } else {
+                                    fallback
+                                }
+                            };
+                            let score = |k: usize| {
+                                let f = bx[k].clamp(0.0, 1.0);
+                                let down = (pc(0, k, avg_down) * f).max(1e-6);
+                                let up = (pc(1, k, avg_up) * (1.0 - f)).max(1e-6);
+                                down * up
+                            };
+                            *free_frac
+                                .iter()
+                                .max_by(|&&a, &&b| {
+                                    score(a)
+                                        .total_cmp(&score(b))
+                                        .then(frac(a).total_cmp(&frac(b)))
+                                        .then(b.cmp(&a))
+                                })
+                                .unwrap_or(&free_frac[0])
+                        }
                     };
-                    branch(&mut open, &node, k, nbound, bx[k] >= 0.5);
+                    branch(&mut open, &node, k, nbound, bx[k]);
                 }
             }
             if !had_incumbent
@@ -528,18 +576,21 @@ impl<'a> MiqpSolver<'a> {
     }
 }
 
-/// Pushes the two children of `node` on binary slot `k`; the `up_first` child is explored first in
-/// depth-first mode.
-fn branch(open: &mut Open, node: &Node, k: usize, bound: f64, up_first: bool) {
+/// Pushes the two children of `node` on binary slot `k`, whose relaxed value is `value`; the child
+/// in the rounding direction is explored first in depth-first mode.
+fn branch(open: &mut Open, node: &Node, k: usize, bound: f64, value: f64) {
+    let f = value.clamp(0.0, 1.0);
     let mut down = node.clone();
     down.hi[k] = 0.0;
     down.bound = bound;
     down.depth += 1;
+    down.branched = Some((k, false, f));
     let mut up = node.clone();
     up.lo[k] = 1.0;
     up.bound = bound;
     up.depth += 1;
-    if up_first {
+    up.branched = Some((k, true, 1.0 - f));
+    if f >= 0.5 {
         open.push(down);
         open.push(up);
     } else {

@@ -22,6 +22,9 @@ pub enum Branching {
     MostFractional,
     /// The fractional binary with the smallest index.
     FirstFractional,
+    /// The product of the estimated bound gains down and up, from pseudocosts learnt during the
+    /// search (averages stand in for binaries not branched on yet).
+    PseudoCost,
 }
 
 /// Branch-and-bound settings. Make them with [`Settings::default`] or [`SettingsBuilder`].
@@ -69,7 +72,7 @@ impl Default for Settings {
             tighten_big_m: true,
             propagate_bounds: true,
             node_selection: NodeSelection::DepthFirstThenBestBound,
-            branching: Branching::MostFractional,
+            branching: Branching::PseudoCost,
             verbosity: 0,
         }
     }
