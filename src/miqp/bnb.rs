@@ -4,7 +4,9 @@
 //!   single solver.
 //! * **Selection**: depth-first until the first incumbent, then best bound (configurable); in
 //!   depth-first mode the child in the direction of the rounded relaxed value is explored first.
-//! * **Branching**: most fractional binary (or first fractional).
+//! * **Branching**: pseudocosts (the bound gain per unit moved, learnt per binary and direction;
+//!   product score), most fractional, or first fractional, always restricted to the binaries of the
+//!   rows that the repair heuristic could not satisfy when there are any.
 //! * **Heuristic**: at the root and every `rounding_frequency` nodes, all free binaries are fixed to
 //!   their rounded relaxed values and the resulting convex problem is solved; a feasible result becomes
 //!   an incumbent if better.

@@ -18,12 +18,12 @@ pub enum NodeSelection {
 /// Which fractional binary a node branches on.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Branching {
-    /// The binary whose relaxed value is closest to 1/2 (the default).
+    /// The binary whose relaxed value is closest to 1/2.
     MostFractional,
     /// The fractional binary with the smallest index.
     FirstFractional,
     /// The product of the estimated bound gains down and up, from pseudocosts learnt during the
-    /// search (averages stand in for binaries not branched on yet).
+    /// search (averages stand in for binaries not branched on yet). The default.
     PseudoCost,
 }
 
@@ -52,7 +52,7 @@ pub struct Settings {
     pub propagate_bounds: bool,
     /// Node selection rule. Default [`NodeSelection::DepthFirstThenBestBound`].
     pub node_selection: NodeSelection,
-    /// Branching rule. Default [`Branching::MostFractional`].
+    /// Branching rule. Default [`Branching::PseudoCost`].
     pub branching: Branching,
     /// 0 silent (default), 1 a summary line, 2 one line per node, 3 also clarabel's own output.
     pub verbosity: u8,
@@ -226,6 +226,7 @@ mod tests {
         assert_eq!(s.node_limit, u64::MAX);
         assert_eq!(s.time_limit, None);
         assert_eq!(s.node_selection, NodeSelection::DepthFirstThenBestBound);
+        assert_eq!(s.branching, Branching::PseudoCost);
     }
 
     #[test]
