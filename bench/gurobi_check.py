@@ -7,8 +7,8 @@
     target/release/pamkit miqp gen-mpc --count 30 --horizon 10 --seed 1000 --out /tmp/mpc
     python3 bench/gurobi_check.py /tmp/mpc --time-limit 30
 
-For every file it solves the model with gurobipy (MIPGap 1e-6, MIPGapAbs 1e-8, one thread: the
-engine is single-threaded) and with `pamkit miqp solve FILE --json`, compares the status and, when
+For every file it solves the model with gurobipy (MIPGap 1e-6, MIPGapAbs 1e-8, IntFeasTol and
+FeasibilityTol 1e-9, one thread: the engine is single-threaded) and with `pamkit miqp solve FILE --json`, compares the status and, when
 both are optimal, the objective (relative 1e-6, i.e. |a - b| <= 1e-6 max(1, |b|)), and prints
 Gurobi's Runtime against pamkit's time_s: per file, then the medians and their ratio. Exit code 1
 if any file disagrees.
@@ -43,6 +43,11 @@ def gurobi_solve(path, time_limit, threads):
     m = gp.read(path, env=env)
     m.Params.MIPGap = 1e-6
     m.Params.MIPGapAbs = 1e-8
+    # Gurobi's default IntFeasTol (1e-5) lets a binary sit at 1e-5, which a big-M row turns into
+    # slack worth more than the 1e-6 objective tolerance (seen on mpc_h7_s28); pamkit's binaries are
+    # exactly 0 or 1 with rows met to ~1e-9, so Gurobi runs at matching tolerances.
+    m.Params.IntFeasTol = 1e-9
+    m.Params.FeasibilityTol = 1e-9
     m.Params.TimeLimit = time_limit
     m.Params.Threads = threads
     m.optimize()
