@@ -926,4 +926,19 @@ ENDATA
         let m = MpsModel::new("x", pb.build().unwrap());
         assert!(write_str(&m).unwrap_err().to_string().contains("duplicate"));
     }
+
+    proptest::proptest! {
+        /// Arbitrary token soup never panics the reader: it parses or names a line.
+        #[test]
+        fn reader_never_panics(lines in proptest::collection::vec(
+            proptest::collection::vec(proptest::sample::select(vec![
+                "NAME", "ROWS", "COLUMNS", "RHS", "RANGES", "BOUNDS", "QUADOBJ", "QCMATRIX",
+                "ENDATA", " N", " L", " E", " G", "obj", "c1", "x", "y", "1", "-2.5", "1e30",
+                "nan", "UP", "LO", "FX", "BV", "FR", "MI", "'MARKER'", "'INTORG'", "'INTEND'",
+                "    ", "*",
+            ]), 0..6), 0..25)) {
+            let text: String = lines.iter().map(|l| l.join(" ") + "\n").collect();
+            let _ = read_str(&text);
+        }
+    }
 }

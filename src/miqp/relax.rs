@@ -104,7 +104,7 @@ impl Relaxation {
                 aux_of_cone.push(None);
             }
         }
-        let ntot = n + aux_const.len();
+        let mut ntot = n + aux_const.len();
 
         // 1. zero cone
         for row in rows.iter().filter(|r| r.is_equality()) {
@@ -178,6 +178,13 @@ impl Relaxation {
             cones.push(SupportedConeT::SecondOrderConeT(1 + cone.tail.len()));
         }
 
+        if b.is_empty() {
+            // clarabel needs at least one variable and one constraint: an auxiliary variable fixed
+            // at 0 by one zero-cone row (not an all-zero row)
+            push_row(&[(ntot, 1.0)], 1.0, 0.0, &mut b);
+            ntot += 1;
+            cones.push(SupportedConeT::ZeroConeT(1));
+        }
         let m = b.len();
         let a = CscMatrix::new_from_triplets(m, ntot, ai, aj, av);
         let (mut pi, mut pj, mut pv) = (Vec::new(), Vec::new(), Vec::new());
@@ -393,5 +400,27 @@ mod tests {
         let p = b.build().unwrap();
         let mut r = relax(&p);
         assert!(matches!(r.solve(&[], &[]), RelaxOutcome::Unbounded));
+    }
+}
+
+#[cfg(test)]
+mod edge_tests {
+    use crate::miqp::problem::ProblemBuilder;
+    use crate::miqp::{solve, Settings, Status};
+
+    #[test]
+    fn unconstrained_and_empty_problems() {
+        // no rows, no bounds: min x^2 - x
+        let mut b = ProblemBuilder::new(1);
+        b.quadratic(0, 0, 2.0).linear(0, -1.0);
+        let r = solve(&b.build().unwrap(), Settings::default()).unwrap();
+        assert_eq!(r.status, Status::Optimal);
+        assert!((r.objective.unwrap() + 0.25).abs() < 1e-8);
+        // no variables at all: the objective is the constant
+        let mut b = ProblemBuilder::new(0);
+        b.constant(2.5);
+        let r = solve(&b.build().unwrap(), Settings::default()).unwrap();
+        assert_eq!(r.status, Status::Optimal);
+        assert_eq!(r.objective, Some(2.5));
     }
 }
