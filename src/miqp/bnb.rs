@@ -5,7 +5,8 @@
 //! * **Selection**: depth-first until the first incumbent, then best bound (configurable); in
 //!   depth-first mode the child in the direction of the rounded relaxed value is explored first.
 //! * **Branching**: pseudocosts (the bound gain per unit moved, learnt per binary and direction;
-//!   product score), most fractional, or first fractional, always restricted to the binaries of the
+//!   product score; untried candidates are first initialised by strong branching, up to 8 per node
+//!   and 100 in a search, and a candidate with an infeasible child is chosen at once), most fractional, or first fractional, always restricted to the binaries of the
 //!   rows that the repair heuristic could not satisfy when there are any.
 //! * **Heuristic**: at the root and every `rounding_frequency` nodes, all free binaries are fixed to
 //!   their rounded relaxed values and the resulting convex problem is solved; a feasible result becomes
@@ -36,6 +37,11 @@ use super::relax::{RelaxOutcome, Relaxation};
 use super::settings::{Branching, NodeSelection, Settings};
 use super::status::{Limit, MiqpResult, Status, WarmStartOutcome};
 use super::tighten::{propagate_bounds, tighten_rows};
+
+/// Candidates strong-branched at one node (pseudocost initialisation).
+const STRONG_PER_NODE: usize = 8;
+/// Candidates strong-branched in a whole search.
+const STRONG_BUDGET: usize = 100;
 
 /// A caller-supplied starting incumbent.
 #[derive(Clone, Debug, PartialEq)]
@@ -344,6 +350,8 @@ impl<'a> MiqpSolver<'a> {
         // pseudocosts: per slot and direction, the summed bound gain per unit moved and the count
         let mut pc_sum = [vec![0.0; nb], vec![0.0; nb]];
         let mut pc_cnt = [vec![0u32; nb], vec![0u32; nb]];
+        let mut strong_left: usize = STRONG_BUDGET;
+        let mut strong_infeasible: Vec<usize> = Vec::new();
         let mut closed_bound = f64::INFINITY; // min bound over nodes closed other than by infeasibility
         let mut lost = false;
         let mut limit: Option<Limit> = None;
@@ -485,6 +493,39 @@ impl<'a> MiqpSolver<'a> {
                             .unwrap_or(&free_frac[0]),
                         Branching::FirstFractional => free_frac[0],
                         Branching::PseudoCost => {
+                            // initialise the pseudocosts of untried candidates by solving both
+                            // children (strong branching), a few per node within a global budget
+                            let mut order = free_frac.clone();
+                            order.sort_by(|&a, &b| frac(b).total_cmp(&frac(a)));
+                            let mut evaluated = 0;
+                            for &k in &order {
+                                if evaluated >= STRONG_PER_NODE || strong_left == 0 {
+                                    break;
+                                }
+                                if pc_cnt[0][k] > 0 && pc_cnt[1][k] > 0 {
+                                    continue;
+                                }
+                                evaluated += 1;
+                                strong_left -= 1;
+                                let f = bx[k].clamp(0.0, 1.0);
+                                for d in 0..2 {
+                                    let (mut lo, mut hi) = (node.lo.clone(), node.hi.clone());
+                                    if d == 0 {
+                                        hi[k] = 0.0;
+                                    } else {
+                                        lo[k] = 1.0;
+                                    }
+                                    let dist = if d == 0 { f } else { 1.0 - f };
+                                    match relax.solve(&lo, &hi) {
+                                        RelaxOutcome::Solved { bound, .. } if dist > 1e-9 => {
+                                            pc_sum[d][k] += (bound - nbound).max(0.0) / dist;
+                                            pc_cnt[d][k] += 1;
+                                        }
+                                        RelaxOutcome::Infeasible => strong_infeasible.push(k),
+                                        _ => {}
+                                    }
+                                }
+                            }
                             let avg = |d: usize| {
                                 let (sum, cnt) = (0..nb).fold((0.0, 0u32), |(a, c), k| {
                                     (a + pc_sum[d][k], c + pc_cnt[d][k])
@@ -509,15 +550,24 @@ impl<'a> MiqpSolver<'a> {
                                 let up = (pc(1, k, avg_up) * (1.0 - f)).max(1e-6);
                                 down * up
                             };
-                            *free_frac
+                            let forced = strong_infeasible
                                 .iter()
-                                .max_by(|&&a, &&b| {
-                                    score(a)
-                                        .total_cmp(&score(b))
-                                        .then(frac(a).total_cmp(&frac(b)))
-                                        .then(b.cmp(&a))
-                                })
-                                .unwrap_or(&free_frac[0])
+                                .copied()
+                                .find(|k| free_frac.contains(k));
+                            strong_infeasible.clear();
+                            match forced {
+                                // a child is infeasible: branching there prunes it at once
+                                Some(k) => k,
+                                None => *free_frac
+                                    .iter()
+                                    .max_by(|&&a, &&b| {
+                                        score(a)
+                                            .total_cmp(&score(b))
+                                            .then(frac(a).total_cmp(&frac(b)))
+                                            .then(b.cmp(&a))
+                                    })
+                                    .unwrap_or(&free_frac[0]),
+                            }
                         }
                     };
                     branch(&mut open, &node, k, nbound, bx[k]);
