@@ -608,3 +608,52 @@ fn infeasible_instances_are_proven_infeasible() {
     let p = pb.build().unwrap();
     assert!(check(&p, Settings::default(), "pigeonhole"));
 }
+
+#[test]
+fn time_limit_keeps_a_valid_bound_on_an_mpc_instance() {
+    use pamkit::miqp::Limit;
+    // horizon-7 instance, seed 14: about 700 nodes and 1.5 s to optimality; Gurobi (IntFeasTol and
+    // FeasibilityTol 1e-9) and the engine both find 1.6916408538 (BENCHMARKS.md)
+    let optimum = 1.691_640_853_8;
+    let p = pamkit::miqp::generate::mpc_instance(7, 14);
+    let s = SettingsBuilder::new()
+        .time_limit(std::time::Duration::from_millis(50))
+        .build()
+        .unwrap();
+    let r = solve(&p, s).unwrap();
+    assert!(r.time_s < 1.0, "{}", r.time_s);
+    match r.status {
+        Status::LimitWithIncumbent { limit: Limit::Time } => {
+            let f = r.objective.unwrap();
+            assert!(f >= optimum - 1e-6, "incumbent {f} below the optimum");
+            assert!(p.max_violation(r.x.as_ref().unwrap()) <= 1e-6);
+        }
+        Status::LimitNoIncumbent { limit: Limit::Time } => assert!(r.x.is_none()),
+        st => panic!("expected a time limit, got {st:?} after {} nodes", r.nodes),
+    }
+    assert!(
+        r.bound <= optimum + 1e-6,
+        "bound {} above the optimum",
+        r.bound
+    );
+}
+
+#[test]
+fn mpc_instances_match_gurobi_reference_optima() {
+    // (horizon, seed, Gurobi's objective at IntFeasTol/FeasibilityTol 1e-9; BENCHMARKS.md)
+    for (h, seed, reference) in [
+        (10, 1009, 0.317_194_725),
+        (7, 2, 1.469_497_22),
+        (7, 23, 24.504_789_9),
+    ] {
+        let p = pamkit::miqp::generate::mpc_instance(h, seed);
+        let r = solve(&p, Settings::default()).unwrap();
+        assert_eq!(r.status, Status::Optimal, "h{h} s{seed}");
+        let f = r.objective.unwrap();
+        // the references are printed to 9 significant digits
+        assert!(
+            (f - reference).abs() <= 1e-6 * reference.abs().max(1.0),
+            "h{h} s{seed}: {f} vs {reference}"
+        );
+    }
+}
