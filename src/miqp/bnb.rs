@@ -26,10 +26,10 @@
 //! original (untightened) constraints is at most `feasibility_tol`; its objective is evaluated on the
 //! original data.
 
-use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 use std::time::Instant;
 
+use super::branching::PseudoCosts;
 use super::error::{MiqpError, Result};
 use super::heuristic::Repair;
 use super::problem::MiqpProblem;
@@ -37,11 +37,7 @@ use super::relax::{RelaxOutcome, Relaxation};
 use super::settings::{Branching, NodeSelection, Settings};
 use super::status::{Limit, MiqpResult, Status, WarmStartOutcome};
 use super::tighten::{propagate_bounds, tighten_rows};
-
-/// Candidates strong-branched at one node (pseudocost initialisation).
-const STRONG_PER_NODE: usize = 8;
-/// Candidates strong-branched in a whole search.
-const STRONG_BUDGET: usize = 100;
+use super::tree::{branch, Node, Open};
 
 /// A caller-supplied starting incumbent.
 #[derive(Clone, Debug, PartialEq)]
@@ -59,79 +55,6 @@ pub struct MiqpSolver<'a> {
     problem: &'a MiqpProblem,
     settings: Settings,
     warm_start: Option<WarmStart>,
-}
-
-#[derive(Clone, Debug)]
-struct Node {
-    lo: Vec<f64>,
-    hi: Vec<f64>,
-    bound: f64,
-    depth: u32,
-    /// The branching that created this node: (slot, up, distance the slot's value was moved).
-    branched: Option<(usize, bool, f64)>,
-}
-
-struct ByBound(Node);
-
-impl PartialEq for ByBound {
-    fn eq(&self, other: &Self) -> bool {
-        self.cmp(other) == Ordering::Equal
-    }
-}
-impl Eq for ByBound {}
-impl PartialOrd for ByBound {
-    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
-        Some(self.cmp(other))
-    }
-}
-impl Ord for ByBound {
-    fn cmp(&self, other: &Self) -> Ordering {
-        // max-heap: smaller bound first, then deeper first
-        other
-            .0
-            .bound
-            .total_cmp(&self.0.bound)
-            .then(self.0.depth.cmp(&other.0.depth))
-    }
-}
-
-/// The open nodes: a stack (depth first) or a heap (best bound).
-struct Open {
-    stack: Vec<Node>,
-    heap: BinaryHeap<ByBound>,
-    best_bound_mode: bool,
-}
-
-impl Open {
-    fn push(&mut self, n: Node) {
-        if self.best_bound_mode {
-            self.heap.push(ByBound(n));
-        } else {
-            self.stack.push(n);
-        }
-    }
-    fn pop(&mut self) -> Option<Node> {
-        if self.best_bound_mode {
-            self.heap.pop().map(|b| b.0)
-        } else {
-            self.stack.pop()
-        }
-    }
-    fn switch_to_best_bound(&mut self) {
-        if !self.best_bound_mode {
-            self.best_bound_mode = true;
-            for n in self.stack.drain(..) {
-                self.heap.push(ByBound(n));
-            }
-        }
-    }
-    fn min_bound(&self) -> f64 {
-        self.stack
-            .iter()
-            .map(|n| n.bound)
-            .chain(self.heap.iter().map(|b| b.0.bound))
-            .fold(f64::INFINITY, f64::min)
-    }
 }
 
 struct Incumbent {
@@ -347,11 +270,7 @@ impl<'a> MiqpSolver<'a> {
             depth: 0,
             branched: None,
         });
-        // pseudocosts: per slot and direction, the summed bound gain per unit moved and the count
-        let mut pc_sum = [vec![0.0; nb], vec![0.0; nb]];
-        let mut pc_cnt = [vec![0u32; nb], vec![0u32; nb]];
-        let mut strong_left: usize = STRONG_BUDGET;
-        let mut strong_infeasible: Vec<usize> = Vec::new();
+        let mut pseudo = PseudoCosts::new(nb);
         let mut closed_bound = f64::INFINITY; // min bound over nodes closed other than by infeasibility
         let mut lost = false;
         let mut limit: Option<Limit> = None;
@@ -412,10 +331,8 @@ impl<'a> MiqpSolver<'a> {
                 RelaxOutcome::Solved { x, bound, .. } => (x, bound.max(node.bound)),
             };
             if let Some((k, up, dist)) = node.branched {
-                if node.bound.is_finite() && dist > 1e-9 {
-                    let d = usize::from(up);
-                    pc_sum[d][k] += (nbound - node.bound).max(0.0) / dist;
-                    pc_cnt[d][k] += 1;
+                if node.bound.is_finite() {
+                    pseudo.record(k, up, dist, nbound - node.bound);
                 }
             }
             if let Some(i) = &inc {
@@ -493,81 +410,7 @@ impl<'a> MiqpSolver<'a> {
                             .unwrap_or(&free_frac[0]),
                         Branching::FirstFractional => free_frac[0],
                         Branching::PseudoCost => {
-                            // initialise the pseudocosts of untried candidates by solving both
-                            // children (strong branching), a few per node within a global budget
-                            let mut order = free_frac.clone();
-                            order.sort_by(|&a, &b| frac(b).total_cmp(&frac(a)));
-                            let mut evaluated = 0;
-                            for &k in &order {
-                                if evaluated >= STRONG_PER_NODE || strong_left == 0 {
-                                    break;
-                                }
-                                if pc_cnt[0][k] > 0 && pc_cnt[1][k] > 0 {
-                                    continue;
-                                }
-                                evaluated += 1;
-                                strong_left -= 1;
-                                let f = bx[k].clamp(0.0, 1.0);
-                                for d in 0..2 {
-                                    let (mut lo, mut hi) = (node.lo.clone(), node.hi.clone());
-                                    if d == 0 {
-                                        hi[k] = 0.0;
-                                    } else {
-                                        lo[k] = 1.0;
-                                    }
-                                    let dist = if d == 0 { f } else { 1.0 - f };
-                                    match relax.solve(&lo, &hi) {
-                                        RelaxOutcome::Solved { bound, .. } if dist > 1e-9 => {
-                                            pc_sum[d][k] += (bound - nbound).max(0.0) / dist;
-                                            pc_cnt[d][k] += 1;
-                                        }
-                                        RelaxOutcome::Infeasible => strong_infeasible.push(k),
-                                        _ => {}
-                                    }
-                                }
-                            }
-                            let avg = |d: usize| {
-                                let (sum, cnt) = (0..nb).fold((0.0, 0u32), |(a, c), k| {
-                                    (a + pc_sum[d][k], c + pc_cnt[d][k])
-                                });
-                                if cnt > 0 {
-                                    sum / f64::from(cnt)
-                                } else {
-                                    1.0
-                                }
-                            };
-                            let (avg_down, avg_up) = (avg(0), avg(1));
-                            let pc = |d: usize, k: usize, fallback: f64| {
-                                if pc_cnt[d][k] > 0 {
-                                    pc_sum[d][k] / f64::from(pc_cnt[d][k])
-                                } else {
-                                    fallback
-                                }
-                            };
-                            let score = |k: usize| {
-                                let f = bx[k].clamp(0.0, 1.0);
-                                let down = (pc(0, k, avg_down) * f).max(1e-6);
-                                let up = (pc(1, k, avg_up) * (1.0 - f)).max(1e-6);
-                                down * up
-                            };
-                            let forced = strong_infeasible
-                                .iter()
-                                .copied()
-                                .find(|k| free_frac.contains(k));
-                            strong_infeasible.clear();
-                            match forced {
-                                // a child is infeasible: branching there prunes it at once
-                                Some(k) => k,
-                                None => *free_frac
-                                    .iter()
-                                    .max_by(|&&a, &&b| {
-                                        score(a)
-                                            .total_cmp(&score(b))
-                                            .then(frac(a).total_cmp(&frac(b)))
-                                            .then(b.cmp(&a))
-                                    })
-                                    .unwrap_or(&free_frac[0]),
-                            }
+                            pseudo.select(&free_frac, &bx, &node.lo, &node.hi, nbound, &mut relax)
                         }
                     };
                     branch(&mut open, &node, k, nbound, bx[k]);
@@ -625,29 +468,6 @@ impl<'a> MiqpSolver<'a> {
             );
         }
         Ok(result)
-    }
-}
-
-/// Pushes the two children of `node` on binary slot `k`, whose relaxed value is `value`; the child
-/// in the rounding direction is explored first in depth-first mode.
-fn branch(open: &mut Open, node: &Node, k: usize, bound: f64, value: f64) {
-    let f = value.clamp(0.0, 1.0);
-    let mut down = node.clone();
-    down.hi[k] = 0.0;
-    down.bound = bound;
-    down.depth += 1;
-    down.branched = Some((k, false, f));
-    let mut up = node.clone();
-    up.lo[k] = 1.0;
-    up.bound = bound;
-    up.depth += 1;
-    up.branched = Some((k, true, 1.0 - f));
-    if f >= 0.5 {
-        open.push(down);
-        open.push(up);
-    } else {
-        open.push(up);
-        open.push(down);
     }
 }
 

@@ -25,6 +25,7 @@
 //! ```
 
 mod bnb;
+mod branching;
 mod error;
 pub mod generate;
 mod heuristic;
@@ -34,6 +35,7 @@ mod relax;
 mod settings;
 mod status;
 mod tighten;
+mod tree;
 
 pub use bnb::{solve, MiqpSolver, WarmStart};
 pub use error::{MiqpError, Result};
