@@ -9,6 +9,7 @@ pub mod data;
 pub mod describe;
 pub mod geometry;
 pub mod learn;
+pub mod miqp;
 pub mod model;
 pub mod plan;
 pub mod plot;

@@ -8,6 +8,7 @@ mod bench;
 mod check;
 mod emulate;
 mod learn;
+mod miqp;
 mod out;
 mod simulate;
 
@@ -32,6 +33,11 @@ enum Command {
     /// Run a device emulator on a pseudo-terminal and print the path to connect to.
     #[command(subcommand)]
     Emulate(emulate::EmulateCommand),
+    /// The mixed-integer QP engine: solve MPS files, generate instances.
+    Miqp {
+        #[command(subcommand)]
+        cmd: miqp::MiqpCommand,
+    },
 }
 
 fn main() -> ExitCode {
@@ -42,6 +48,7 @@ fn main() -> ExitCode {
         Command::Learn(a) => learn::run(a),
         Command::Bench(a) => bench::run(a),
         Command::Emulate(cmd) => emulate::run(cmd),
+        Command::Miqp { cmd } => miqp::run(cmd),
     };
     result.unwrap_or_else(|e| {
         // the error and its causes, skipping a cause its parent's message already spells out
