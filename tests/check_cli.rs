@@ -25,10 +25,9 @@ fn files_in(dir: &str, ext: &[&str]) -> Vec<PathBuf> {
 #[test]
 fn every_shipped_file_passes() {
     let mut files = files_in("objects", &["yaml"]);
-    files.retain(|p| !p.to_string_lossy().ends_with(".truth.yaml"));
     files.extend(files_in("robots", &["yaml"]));
     files.extend(files_in("scenes", &["yaml"]));
-    assert!(files.len() >= 9, "{files:?}");
+    assert!(files.len() >= 11, "{files:?}");
     let refs: Vec<&Path> = files.iter().map(|p| p.as_path()).collect();
     let out = pamkit(&refs);
     let stdout = String::from_utf8_lossy(&out.stdout);

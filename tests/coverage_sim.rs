@@ -1,8 +1,8 @@
 //! Learning from paper-sized simulated logs (39 trials at 1.2 kHz, about 280,000 rows) whose data
 //! follow the learner's generative model (`objects/walker.truth_process.yaml`), with the issue's
-//! settings (4 chains x (1000 + 5000)): over 10 seeds every run converges (R-hat <= 1.01, bulk ESS
-//! >= 1000, divergences <= 0.1 %) and the 90 % interval of each parameter covers the truth at least
-//! 8 times in 10 (the issue's criterion).
+//! settings (4 chains x (1000 + 5000)): over 10 seeds every run converges (R-hat at most 1.01, bulk
+//! ESS at least 1000, divergences at most 0.1 %) and the 90 % interval of each parameter covers the
+//! truth at least 8 times in 10 (the criterion of the issue).
 
 use std::path::Path;
 

@@ -325,9 +325,18 @@ fn link_loss_stops_reconnects_and_stays_latched() {
         d.poll().unwrap();
         std::thread::sleep(Duration::from_millis(5));
     }
-    wait_state(&emu, "stopped in Safe after the reconnect", |s| {
+    // the control loop keeps polling: the latched driver keeps the stop on the wire
+    let end = Instant::now() + WAIT;
+    while !emu.wait_until(Duration::from_millis(20), |s| {
         s.wheels == [0.0, 0.0] && s.mode == Mode::Safe
-    });
+    }) {
+        assert!(
+            Instant::now() < end,
+            "emulator never stopped in Safe after the reconnect: {:?}",
+            emu.mode()
+        );
+        d.poll().unwrap();
+    }
     assert!(
         matches!(d.drive(0.1, 0.1), Err(RobotError::Latched { .. })),
         "latched after reconnect"

@@ -15,6 +15,7 @@
 mod error;
 mod family;
 mod object;
+mod params;
 mod prior;
 mod robot;
 mod scene;
@@ -27,6 +28,7 @@ use std::path::Path;
 pub use error::{DescribeError, Location, Problem, Result};
 pub use family::{Kinematics, ModelFamily, ParamInfo, ParamRole};
 pub use object::{Contact, Footprint, Leg, ModelSpec, ObjectDesc, ObjectFile, ParamPrior, Wheel};
+pub use params::ParamsDesc;
 pub use prior::{Prior, PriorSpec};
 pub use robot::{
     Base, Driver, ForceAxis, ForceSensor, Gripper, Limits, NatNet, OiMode, Planning, RobotDesc, RobotFile, Safety,
@@ -47,6 +49,8 @@ pub enum Description {
     Scene(Box<SceneDesc>),
     /// A URDF read on its own, as an object with default priors.
     Urdf(Box<ObjectDesc>),
+    /// A parameter file (true parameters for simulation, or a fixed set for prediction).
+    Params(Box<ParamsDesc>),
 }
 
 /// The kind of a description file.
@@ -60,6 +64,8 @@ pub enum Kind {
     Scene,
     /// A URDF (or xacro) file.
     Urdf,
+    /// A parameter file.
+    Params,
 }
 
 /// Tell the kind of a file from its content (and, for XML, its extension).
@@ -80,12 +86,14 @@ pub fn detect_kind(path: &Path, text: &str) -> Result<Kind> {
         Ok(Kind::Robot)
     } else if has("room") || has("obstacles") || has("goal") {
         Ok(Kind::Scene)
+    } else if params::looks_like_params(&top) {
+        Ok(Kind::Params)
     } else if has("legs") || has("footprint") || has("urdf") || has("priors") || has("model") {
         Ok(Kind::Object)
     } else {
         Err(DescribeError::UnknownKind {
             file: path.to_path_buf(),
-            hint: "an object file has `legs` or `footprint`, a robot file `base`, a scene file `room`; a URDF starts with `<`".into(),
+            hint: "an object file has `legs` or `footprint`, a robot file `base`, a scene file `room`, a parameter file `params` or parameter names; a URDF starts with `<`".into(),
         })
     }
 }
@@ -102,5 +110,6 @@ pub fn load(path: impl AsRef<Path>) -> Result<Description> {
         Kind::Robot => Description::Robot(Box::new(RobotDesc::from_yaml_str(&text, path)?)),
         Kind::Scene => Description::Scene(Box::new(SceneDesc::from_yaml_str(&text, path)?)),
         Kind::Urdf => Description::Urdf(Box::new(ObjectDesc::from_urdf_path(path)?)),
+        Kind::Params => Description::Params(Box::new(ParamsDesc::from_yaml_str(&text, path)?)),
     })
 }

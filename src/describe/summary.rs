@@ -14,6 +14,15 @@ pub fn summarize(d: &Description, robot: Option<&RobotDesc>) -> String {
         Description::Urdf(o) => summarize_object(o, robot, "URDF object"),
         Description::Robot(r) => summarize_robot(r),
         Description::Scene(s) => summarize_scene(s),
+        Description::Params(p) => {
+            let values: Vec<String> = p.params.iter().map(|(k, v)| format!("{k} = {v}")).collect();
+            let noise = if p.noise.is_empty() {
+                String::new()
+            } else {
+                format!("; measurement noise {:?}", p.noise)
+            };
+            format!("parameter file: {}{noise}\n", values.join(", "))
+        }
     }
 }
 

@@ -502,6 +502,15 @@ impl BaseDriver for Create2Driver {
             });
             self.lose_link(format!("no stream frame for {} ms", silent.as_millis()));
         }
+        // while latched the stop is written again every RESEND_STOP, so a stop lost on a flaky
+        // link (or eaten by a half-received command) cannot leave the wheels turning
+        if self.state.fault.is_some() && self.port.is_some() {
+            let stop = Command::stop_wheels();
+            let last = self.sent.iter().rev().find(|(_, c)| *c == stop).map(|(t, _)| *t);
+            if last.is_none_or(|t| now.duration_since(t) >= crate::robot::safety::RESEND_STOP) {
+                self.send_now(&stop)?;
+            }
+        }
         Ok(())
     }
 

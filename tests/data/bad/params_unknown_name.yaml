@@ -1,0 +1,3 @@
+mass: 6.0
+inertia: 0.8
+friction: 3.0

@@ -1,0 +1,4 @@
+params:
+  mass: 6.0
+noize:
+  pose: 0.0001
