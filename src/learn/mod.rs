@@ -1,10 +1,12 @@
 //! Learning: Bayesian regression of an object's dynamic parameters from trial logs, with convergence
-//! diagnostics and posterior summaries.
+//! diagnostics and posterior summaries, and prediction of held-out trials ([`predict`]).
 
 pub mod diagnostics;
 mod fit;
 pub mod nuts;
 pub mod output;
 pub mod posterior;
+pub mod predict;
 
 pub use fit::{fit, fit_density, Fit, Init, LearnError, LearnSettings, OnlineLearner, Result};
+pub use predict::{predict, rollout, PredictError, PredictOptions, PredictReport, Prediction};

@@ -10,6 +10,7 @@ mod emulate;
 mod learn;
 mod miqp;
 mod out;
+mod predict;
 mod simulate;
 
 /// pamkit: learn how legged objects move when pushed, and plan pushes and pulls that deliver them.
@@ -28,6 +29,8 @@ enum Command {
     SimulateTrials(simulate::Args),
     /// Learn an object's dynamic parameters from a trial log (NUTS) and write the posterior.
     Learn(learn::Args),
+    /// Predict held-out trials with fixed parameters, open loop and with feedback resets.
+    Predict(predict::Args),
     /// Benchmarks (`pamkit bench model`).
     Bench(bench::Args),
     /// Run a device emulator on a pseudo-terminal and print the path to connect to.
@@ -46,6 +49,7 @@ fn main() -> ExitCode {
         Command::Check(args) => check::run(args),
         Command::SimulateTrials(a) => simulate::run(a),
         Command::Learn(a) => learn::run(a),
+        Command::Predict(a) => predict::run(a),
         Command::Bench(a) => bench::run(a),
         Command::Emulate(cmd) => emulate::run(cmd),
         Command::Miqp { cmd } => miqp::run(cmd),

@@ -1,0 +1,587 @@
+//! Prediction of held-out trials with a fixed parameter vector (the paper's Fig. 5-7 check).
+//!
+//! For each prepared trial, [`predict`] rolls the compiled model forward from the trial's first
+//! measured state, driven by the recorded forces, with explicit Euler at the log's own time steps
+//! ([`crate::model::CompiledModel::step`]):
+//!
+//! - **open loop**: never corrected;
+//! - **with feedback**: the predicted state is reset to the measured state whenever `feedback_every`
+//!   seconds have passed since the last reset (the paper resets every 2 s).
+//!
+//! The recorded grasp point is a world point that moves with the *real* object. A rollout must apply the
+//! force where the gripper holds the *predicted* object, so each row's grasp point is taken into the
+//! object frame with the recorded pose, `g_obj = R(theta_rec)^T (g_rec - p_rec)`, and mapped back with the
+//! predicted pose, `g = p_pred + R(theta_pred) g_obj`. The force direction stays as recorded (world frame):
+//! the robot pushes along its own heading, which the log gives.
+//!
+//! Errors are per row `i >= 1`, comparing the state predicted for row `i` (from row `i - 1`, before any
+//! reset at row `i`) with the measured state: the position error `|p_pred - p_rec|` (m) and the heading
+//! error `wrap(theta_pred - theta_rec)` (rad, in `[-pi, pi]`). A reset row therefore reports the error
+//! at the end of the window it closes, never a trivial zero. Summaries ([`ErrorStats`]) give the mean,
+//! median and maximum of the position error and of the absolute heading error, per trial and pooled over
+//! all rows of all trials ([`PredictReport`]).
+//!
+//! ```
+//! use pamkit::data::PreparedTrial;
+//! use pamkit::describe::ObjectDesc;
+//! use pamkit::learn::predict::{predict, PredictOptions};
+//! use pamkit::model::{compile, CompileOptions};
+//! let yaml = "name: stool\nfootprint: {box: [0.4, 0.4]}\nmodel: {family: quasi_static}\nlegs:\n  - {name: a, at: [0.15, 0.0], diameter: 0.03, contact: foot}\n";
+//! let stool = ObjectDesc::from_yaml_str(yaml, "stool.yaml").unwrap();
+//! let model = compile(&stool, &CompileOptions::default()).unwrap();
+//! let trial = PreparedTrial {
+//!     trial: 0,
+//!     time: vec![0.0, 0.1, 0.2],
+//!     state: vec![[0.0; 6], [0.0, 0.0, 0.0, 0.01, 0.0, 0.0], [0.001, 0.0, 0.0, 0.02, 0.0, 0.0]],
+//!     force: vec![[1.0, 0.0]; 3],
+//!     grasp: vec![[0.15, 0.0]; 3],
+//! };
+//! // c_x, c_y, mu_x, mu_y, mu_theta, noise_v, noise_w
+//! let theta = [0.0, 0.0, 50.0, 50.0, 5.0, 0.0, 0.0];
+//! let p = predict(&model, &theta, &[trial], &PredictOptions::default()).unwrap();
+//! assert_eq!(p.trials[0].open_loop.position_error.len(), 2);
+//! assert!(p.overall_open_loop().position.max >= 0.0);
+//! ```
+
+use std::collections::BTreeMap;
+use std::f64::consts::PI;
+
+use serde::Serialize;
+
+use crate::data::PreparedTrial;
+use crate::model::{CompiledModel, ModelError};
+use crate::plot::{Figure, Panel, PALETTE};
+
+/// Errors of [`predict`].
+#[derive(Debug, thiserror::Error)]
+pub enum PredictError {
+    /// The model rejected the parameters or a step.
+    #[error(transparent)]
+    Model(#[from] ModelError),
+    /// A trial cannot be predicted.
+    #[error("trial {trial}, row {row}: {message}")]
+    Data {
+        /// The trial's index in its log.
+        trial: usize,
+        /// Row within the prepared trial.
+        row: usize,
+        /// What is wrong.
+        message: String,
+    },
+    /// Unusable settings or inputs.
+    #[error("{0}")]
+    Settings(String),
+}
+
+/// Result with [`PredictError`].
+pub type Result<T> = std::result::Result<T, PredictError>;
+
+/// Settings of [`predict`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PredictOptions {
+    /// Reset the feedback rollout to the measured state every this many seconds; `None` (or 0) runs the
+    /// open-loop rollout only. Default 2 s, as in the paper.
+    pub feedback_every: Option<f64>,
+}
+
+impl Default for PredictOptions {
+    fn default() -> Self {
+        Self {
+            feedback_every: Some(2.0),
+        }
+    }
+}
+
+/// One rollout of one trial.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Rollout {
+    /// Predicted pose `(x, y, theta)` per row; row 0 is the measured start, a reset row holds the
+    /// prediction made before the reset.
+    pub poses: Vec<[f64; 3]>,
+    /// Rows at which the state was reset to the measurement (empty for open loop).
+    pub resets: Vec<usize>,
+    /// Position error (m) of rows `1..n`.
+    pub position_error: Vec<f64>,
+    /// Heading error (rad, wrapped to `[-pi, pi]`) of rows `1..n`.
+    pub heading_error: Vec<f64>,
+}
+
+impl Rollout {
+    /// Mean, median and max of the position error and the absolute heading error.
+    pub fn stats(&self) -> ErrorStats {
+        ErrorStats::of(&self.position_error, &self.heading_error)
+    }
+
+    /// The predicted path as segments (one per reset window), each starting at the measured pose the
+    /// window starts from; `measured` is the trial's measured states.
+    pub fn segments(&self, measured: &[[f64; 6]]) -> Vec<Vec<[f64; 2]>> {
+        let mut starts = vec![0];
+        starts.extend(&self.resets);
+        let mut ends: Vec<usize> = self.resets.clone();
+        ends.push(self.poses.len().saturating_sub(1));
+        starts
+            .iter()
+            .zip(&ends)
+            .map(|(&a, &b)| {
+                let mut seg = vec![[measured[a][0], measured[a][1]]];
+                seg.extend(self.poses[a + 1..=b].iter().map(|p| [p[0], p[1]]));
+                seg
+            })
+            .collect()
+    }
+}
+
+/// Mean, median and maximum of one error.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Summary {
+    /// Mean.
+    pub mean: f64,
+    /// Median.
+    pub median: f64,
+    /// Maximum.
+    pub max: f64,
+}
+
+impl Summary {
+    /// The summary of `values` (all zero when empty).
+    pub fn of(values: &[f64]) -> Self {
+        if values.is_empty() {
+            return Self {
+                mean: 0.0,
+                median: 0.0,
+                max: 0.0,
+            };
+        }
+        let mut v = values.to_vec();
+        v.sort_by(f64::total_cmp);
+        let n = v.len();
+        let median = if n % 2 == 1 {
+            v[n / 2]
+        } else {
+            0.5 * (v[n / 2 - 1] + v[n / 2])
+        };
+        Self {
+            mean: v.iter().sum::<f64>() / n as f64,
+            median,
+            max: v[n - 1],
+        }
+    }
+}
+
+/// Position error (m) and absolute heading error (rad) summaries.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ErrorStats {
+    /// Rows the summaries are over.
+    pub rows: usize,
+    /// Position error (m).
+    pub position: Summary,
+    /// Absolute heading error (rad).
+    pub heading: Summary,
+}
+
+impl ErrorStats {
+    /// Summaries of position errors and (signed) heading errors.
+    pub fn of(position: &[f64], heading: &[f64]) -> Self {
+        let abs: Vec<f64> = heading.iter().map(|h| h.abs()).collect();
+        Self {
+            rows: position.len(),
+            position: Summary::of(position),
+            heading: Summary::of(&abs),
+        }
+    }
+}
+
+/// The rollouts of one trial.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrialPrediction {
+    /// The trial's index in its log.
+    pub trial: usize,
+    /// Duration of the trial (s).
+    pub duration: f64,
+    /// Open-loop rollout.
+    pub open_loop: Rollout,
+    /// Rollout with feedback resets, when asked for.
+    pub feedback: Option<Rollout>,
+}
+
+/// The rollouts of every trial.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Prediction {
+    /// Per trial, in input order.
+    pub trials: Vec<TrialPrediction>,
+    /// The settings used.
+    pub options: PredictOptions,
+}
+
+impl Prediction {
+    /// Open-loop errors pooled over all rows of all trials.
+    pub fn overall_open_loop(&self) -> ErrorStats {
+        pooled(self.trials.iter().map(|t| &t.open_loop))
+    }
+
+    /// Feedback errors pooled over all rows of all trials (`None` without feedback).
+    pub fn overall_feedback(&self) -> Option<ErrorStats> {
+        self.options
+            .feedback_every
+            .is_some()
+            .then(|| pooled(self.trials.iter().filter_map(|t| t.feedback.as_ref())))
+    }
+}
+
+fn pooled<'a>(rollouts: impl Iterator<Item = &'a Rollout>) -> ErrorStats {
+    let (mut p, mut h) = (Vec::new(), Vec::new());
+    for r in rollouts {
+        p.extend(&r.position_error);
+        h.extend(&r.heading_error);
+    }
+    ErrorStats::of(&p, &h)
+}
+
+/// An angle wrapped to `[-pi, pi]`.
+pub fn wrap_angle(a: f64) -> f64 {
+    let w = (a + PI).rem_euclid(2.0 * PI) - PI;
+    if w < -PI {
+        w + 2.0 * PI
+    } else {
+        w
+    }
+}
+
+fn check_trial(t: &PreparedTrial) -> Result<()> {
+    let bad = |row: usize, message: String| PredictError::Data {
+        trial: t.trial,
+        row,
+        message,
+    };
+    let n = t.len();
+    if n < 2 {
+        return Err(bad(0, format!("{n} rows; a prediction needs at least 2")));
+    }
+    if t.state.len() != n || t.force.len() != n || t.grasp.len() != n {
+        return Err(bad(
+            0,
+            format!(
+                "time, state, force and grasp have {}, {}, {} and {} rows; they must agree",
+                n,
+                t.state.len(),
+                t.force.len(),
+                t.grasp.len()
+            ),
+        ));
+    }
+    for i in 0..n {
+        let finite = t.time[i].is_finite()
+            && t.state[i].iter().all(|v| v.is_finite())
+            && t.force[i].iter().all(|v| v.is_finite())
+            && t.grasp[i].iter().all(|v| v.is_finite());
+        if !finite {
+            return Err(bad(i, "a value is not finite".into()));
+        }
+        if i + 1 < n && !(t.time[i + 1] > t.time[i]) {
+            return Err(bad(i + 1, "time does not increase".into()));
+        }
+    }
+    Ok(())
+}
+
+/// Roll `model` with parameters `theta` (all parameters, physical units, the layout's order) through
+/// one prepared trial; `feedback_every` as in [`PredictOptions`] (`None` or 0: open loop).
+pub fn rollout(
+    model: &CompiledModel,
+    theta: &[f64],
+    trial: &PreparedTrial,
+    feedback_every: Option<f64>,
+) -> Result<Rollout> {
+    check_trial(trial)?;
+    let every = feedback_every.filter(|&e| e > 0.0);
+    let n = trial.len();
+    let mut s = trial.state[0];
+    let mut out = Rollout {
+        poses: Vec::with_capacity(n),
+        resets: Vec::new(),
+        position_error: Vec::with_capacity(n - 1),
+        heading_error: Vec::with_capacity(n - 1),
+    };
+    out.poses.push([s[0], s[1], s[2]]);
+    let mut last_reset = trial.time[0];
+    for i in 0..n - 1 {
+        let rec = &trial.state[i];
+        let g = trial.grasp[i];
+        // the grasp point in the recorded object frame, then on the predicted object
+        let (d0, d1) = (g[0] - rec[0], g[1] - rec[1]);
+        let (sr, cr) = rec[2].sin_cos();
+        let g_obj = [cr * d0 + sr * d1, -sr * d0 + cr * d1];
+        let (sp, cp) = s[2].sin_cos();
+        let g_pred = [
+            s[0] + cp * g_obj[0] - sp * g_obj[1],
+            s[1] + sp * g_obj[0] + cp * g_obj[1],
+        ];
+        let dt = trial.time[i + 1] - trial.time[i];
+        s = model.step(theta, &s, trial.force[i], g_pred, dt)?;
+        if !s.iter().all(|v| v.is_finite()) {
+            return Err(PredictError::Data {
+                trial: trial.trial,
+                row: i + 1,
+                message: format!("the prediction is not finite (the parameters make the step of {dt} s unstable)"),
+            });
+        }
+        let m = &trial.state[i + 1];
+        out.poses.push([s[0], s[1], s[2]]);
+        out.position_error.push((s[0] - m[0]).hypot(s[1] - m[1]));
+        out.heading_error.push(wrap_angle(s[2] - m[2]));
+        if let Some(e) = every {
+            // a relative tolerance keeps a log at exactly 1/e rows per window on schedule
+            if trial.time[i + 1] - last_reset >= e * (1.0 - 1e-9) {
+                s = *m;
+                last_reset = trial.time[i + 1];
+                out.resets.push(i + 1);
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// Predict every trial: an open-loop rollout and, if `options.feedback_every` is set and positive, a
+/// rollout with feedback resets. `theta` holds all parameters in the layout's order (physical units;
+/// the noise scales are not used).
+pub fn predict(
+    model: &CompiledModel,
+    theta: &[f64],
+    trials: &[PreparedTrial],
+    options: &PredictOptions,
+) -> Result<Prediction> {
+    if let Some(e) = options.feedback_every {
+        if !(e.is_finite() && e >= 0.0) {
+            return Err(PredictError::Settings(format!(
+                "feedback interval must be a finite number of seconds >= 0, got {e}"
+            )));
+        }
+    }
+    if trials.is_empty() {
+        return Err(PredictError::Settings("no trials to predict".into()));
+    }
+    if theta.len() != model.layout().len() {
+        return Err(ModelError::Dimension {
+            what: "parameter vector".into(),
+            expected: model.layout().len(),
+            got: theta.len(),
+        }
+        .into());
+    }
+    if let Some(k) = theta.iter().position(|v| !v.is_finite()) {
+        return Err(PredictError::Settings(format!(
+            "parameter `{}` = {} is not finite",
+            model.layout().names()[k],
+            theta[k]
+        )));
+    }
+    let options = PredictOptions {
+        feedback_every: options.feedback_every.filter(|&e| e > 0.0),
+    };
+    let trials = trials
+        .iter()
+        .map(|t| {
+            let open_loop = rollout(model, theta, t, None)?;
+            let feedback = match options.feedback_every {
+                Some(e) => Some(rollout(model, theta, t, Some(e))?),
+                None => None,
+            };
+            Ok(TrialPrediction {
+                trial: t.trial,
+                duration: t.time[t.len() - 1] - t.time[0],
+                open_loop,
+                feedback,
+            })
+        })
+        .collect::<Result<Vec<_>>>()?;
+    Ok(Prediction { trials, options })
+}
+
+/// One trial's line of a [`PredictReport`].
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TrialReport {
+    /// The trial's index in its log.
+    pub trial: usize,
+    /// Duration (s).
+    pub duration_s: f64,
+    /// Open-loop errors.
+    pub open_loop: ErrorStats,
+    /// Errors with feedback resets (absent without feedback).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub feedback: Option<ErrorStats>,
+    /// Number of feedback resets.
+    pub resets: usize,
+}
+
+/// Errors pooled over all rows of all trials.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct OverallReport {
+    /// Trials.
+    pub trials: usize,
+    /// Open-loop errors.
+    pub open_loop: ErrorStats,
+    /// Errors with feedback resets (absent without feedback).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub feedback: Option<ErrorStats>,
+}
+
+/// Where the parameters came from and how the data was read, for the report.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PredictSettings {
+    /// Feedback interval (s); absent for open loop only.
+    pub feedback_every_s: Option<f64>,
+    /// The test data file.
+    pub data: String,
+    /// The parameter source (a posterior or a parameter file).
+    pub params_source: String,
+    /// The data preparation (grasp offset, force scale and sign, low-pass, ...).
+    pub prepare: crate::data::PrepareOptions,
+}
+
+/// The contents of `report.json` written by `pamkit predict`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PredictReport {
+    /// The object's name.
+    pub object: String,
+    /// The model family.
+    pub family: String,
+    /// The kinematics used (`rigid` or `lumped`, point_mass_on_wheel only).
+    pub kinematics: String,
+    /// Every parameter used, by name, physical units (the noise scales do not affect predictions).
+    pub params: BTreeMap<String, f64>,
+    /// Settings.
+    pub settings: PredictSettings,
+    /// Errors pooled over all rows of all trials.
+    pub overall: OverallReport,
+    /// Errors per trial.
+    pub trials: Vec<TrialReport>,
+}
+
+impl PredictReport {
+    /// The report of `prediction` made by `model` with `theta`.
+    pub fn new(model: &CompiledModel, theta: &[f64], prediction: &Prediction, settings: PredictSettings) -> Self {
+        let spec = model.spec();
+        Self {
+            object: model.name().to_string(),
+            family: spec.family.name().to_string(),
+            kinematics: format!("{:?}", spec.kinematics).to_lowercase(),
+            params: model
+                .layout()
+                .names()
+                .iter()
+                .zip(theta)
+                .map(|(k, v)| (k.to_string(), *v))
+                .collect(),
+            settings,
+            overall: OverallReport {
+                trials: prediction.trials.len(),
+                open_loop: prediction.overall_open_loop(),
+                feedback: prediction.overall_feedback(),
+            },
+            trials: prediction
+                .trials
+                .iter()
+                .map(|t| TrialReport {
+                    trial: t.trial,
+                    duration_s: t.duration,
+                    open_loop: t.open_loop.stats(),
+                    feedback: t.feedback.as_ref().map(Rollout::stats),
+                    resets: t.feedback.as_ref().map_or(0, |f| f.resets.len()),
+                })
+                .collect(),
+        }
+    }
+}
+
+/// Trials to draw: up to `max` spread evenly over the list (first and last included).
+fn pick(n: usize, max: usize) -> Vec<usize> {
+    if n <= max {
+        return (0..n).collect();
+    }
+    let mut v: Vec<usize> = (0..max).map(|k| k * (n - 1) / (max - 1).max(1)).collect();
+    v.dedup();
+    v
+}
+
+/// `paths.svg`: for up to `max_trials` trials (spread over the list), the measured path, the open-loop
+/// prediction (dashed) and the prediction with feedback (its windows as separate lines, each starting at
+/// the measured pose), like the paper's Fig. 5-7. `trials` are the prepared trials predicted, in order.
+pub fn paths_svg(prediction: &Prediction, trials: &[PreparedTrial], max_trials: usize) -> String {
+    let mut fig = Figure::new(3, 340.0, 320.0);
+    for k in pick(prediction.trials.len().min(trials.len()), max_trials.max(1)) {
+        let (p, t) = (&prediction.trials[k], &trials[k]);
+        let mut panel = Panel::new(&format!("trial {}", p.trial), "x (m)", "y (m)").equal_aspect();
+        let actual: Vec<[f64; 2]> = t.state.iter().map(|s| [s[0], s[1]]).collect();
+        panel.line(&actual, PALETTE[7], 1.6).legend("measured", PALETTE[7]);
+        panel.marker(actual[0], PALETTE[7], 3.0);
+        let open: Vec<[f64; 2]> = p.open_loop.poses.iter().map(|q| [q[0], q[1]]).collect();
+        panel.dashed(&open, PALETTE[1], 1.4).legend("open loop", PALETTE[1]);
+        if let Some(f) = &p.feedback {
+            for seg in f.segments(&t.state) {
+                panel.line(&seg, PALETTE[0], 1.2);
+                panel.marker(seg[0], PALETTE[0], 2.0);
+            }
+            panel.legend("feedback", PALETTE[0]);
+        }
+        fig.push(panel);
+    }
+    fig.to_svg()
+}
+
+/// `errors.svg`: position and heading error against time since the trial's start, for up to
+/// `max_trials` trials (spread over the list), open loop (dashed) and with feedback (solid).
+pub fn errors_svg(prediction: &Prediction, trials: &[PreparedTrial], max_trials: usize) -> String {
+    let mut fig = Figure::new(2, 480.0, 260.0);
+    let chosen = pick(prediction.trials.len().min(trials.len()), max_trials.max(1));
+    let mut pos = Panel::new("position error", "time since start (s)", "m");
+    let mut head = Panel::new("heading error", "time since start (s)", "rad");
+    for (c, &k) in chosen.iter().enumerate() {
+        let (p, t) = (&prediction.trials[k], &trials[k]);
+        let color = PALETTE[c % 7];
+        let time: Vec<f64> = t.time[1..].iter().map(|x| x - t.time[0]).collect();
+        let series = |e: &[f64]| -> Vec<[f64; 2]> { time.iter().zip(e).map(|(x, y)| [*x, *y]).collect() };
+        pos.dashed(&series(&p.open_loop.position_error), color, 1.0);
+        head.dashed(&series(&p.open_loop.heading_error), color, 1.0);
+        if let Some(f) = &p.feedback {
+            pos.line(&series(&f.position_error), color, 1.2);
+            head.line(&series(&f.heading_error), color, 1.2);
+        }
+        pos.legend(&format!("trial {}", p.trial), color);
+    }
+    pos.legend("dashed: open loop, solid: feedback", PALETTE[7]);
+    fig.push(pos);
+    fig.push(head);
+    fig.to_svg()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn wrap_angle_is_in_range_and_keeps_small_angles() {
+        for a in [-10.0, -PI, -3.0, -0.1, 0.0, 0.2, PI, 3.5, 7.0, 100.0] {
+            let w = wrap_angle(a);
+            assert!((-PI..=PI).contains(&w), "{a} -> {w}");
+            assert!(((a - w) / (2.0 * PI)).fract().abs() < 1e-9 || ((a - w) / (2.0 * PI)).fract().abs() > 1.0 - 1e-9);
+        }
+        assert_eq!(wrap_angle(0.3), 0.3);
+        assert!((wrap_angle(2.0 * PI - 0.1) + 0.1).abs() < 1e-12);
+    }
+
+    #[test]
+    fn summary_mean_median_max() {
+        let s = Summary::of(&[3.0, 1.0, 2.0, 10.0]);
+        assert_eq!((s.mean, s.median, s.max), (4.0, 2.5, 10.0));
+        let s = Summary::of(&[5.0, 1.0, 2.0]);
+        assert_eq!((s.median, s.max), (2.0, 5.0));
+        let e = ErrorStats::of(&[1.0], &[-0.5]);
+        assert_eq!(e.heading.max, 0.5);
+    }
+
+    #[test]
+    fn pick_spreads_and_includes_the_ends() {
+        assert_eq!(pick(3, 6), vec![0, 1, 2]);
+        assert_eq!(pick(10, 4), vec![0, 3, 6, 9]);
+    }
+}
