@@ -277,7 +277,7 @@ fn check_trial(t: &PreparedTrial) -> Result<()> {
         if !finite {
             return Err(bad(i, "a value is not finite".into()));
         }
-        if i + 1 < n && !(t.time[i + 1] > t.time[i]) {
+        if i + 1 < n && t.time[i + 1] <= t.time[i] {
             return Err(bad(i + 1, "time does not increase".into()));
         }
     }
@@ -563,7 +563,8 @@ mod tests {
         for a in [-10.0, -PI, -3.0, -0.1, 0.0, 0.2, PI, 3.5, 7.0, 100.0] {
             let w = wrap_angle(a);
             assert!((-PI..=PI).contains(&w), "{a} -> {w}");
-            assert!(((a - w) / (2.0 * PI)).fract().abs() < 1e-9 || ((a - w) / (2.0 * PI)).fract().abs() > 1.0 - 1e-9);
+            let turns = (a - w) / (2.0 * PI);
+            assert!((turns - turns.round()).abs() < 1e-9, "{a} -> {w}");
         }
         assert_eq!(wrap_angle(0.3), 0.3);
         assert!((wrap_angle(2.0 * PI - 0.1) + 0.1).abs() < 1e-12);
