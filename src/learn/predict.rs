@@ -533,8 +533,16 @@ pub fn paths_svg(prediction: &Prediction, trials: &[PreparedTrial], max_trials: 
 pub fn errors_svg(prediction: &Prediction, trials: &[PreparedTrial], max_trials: usize) -> String {
     let mut fig = Figure::new(2, 480.0, 260.0);
     let chosen = pick(prediction.trials.len().min(trials.len()), max_trials.max(1));
-    let mut pos = Panel::new("position error", "time since start (s)", "m");
-    let mut head = Panel::new("heading error", "time since start (s)", "rad");
+    let mut pos = Panel::new(
+        "position error (dashed: open loop, solid: feedback)",
+        "time since start (s)",
+        "m",
+    );
+    let mut head = Panel::new(
+        "heading error (dashed: open loop, solid: feedback)",
+        "time since start (s)",
+        "rad",
+    );
     for (c, &k) in chosen.iter().enumerate() {
         let (p, t) = (&prediction.trials[k], &trials[k]);
         let color = PALETTE[c % 7];
@@ -548,7 +556,6 @@ pub fn errors_svg(prediction: &Prediction, trials: &[PreparedTrial], max_trials:
         }
         pos.legend(&format!("trial {}", p.trial), color);
     }
-    pos.legend("dashed: open loop, solid: feedback", PALETTE[7]);
     fig.push(pos);
     fig.push(head);
     fig.to_svg()
