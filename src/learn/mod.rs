@@ -1,5 +1,5 @@
 //! Learning: Bayesian regression of an object's dynamic parameters from trial logs, with convergence
-//! diagnostics and posterior summaries, and prediction of held-out trials ([`predict`]).
+//! diagnostics and posterior summaries, and prediction of held-out trials ([`predict::predict`]).
 
 pub mod diagnostics;
 mod fit;

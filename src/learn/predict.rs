@@ -112,8 +112,8 @@ impl Rollout {
         ErrorStats::of(&self.position_error, &self.heading_error)
     }
 
-    /// The predicted path as segments (one per reset window), each starting at the measured pose the
-    /// window starts from; `measured` is the trial's measured states.
+    /// The predicted path as segments (one per reset window with at least one step), each starting at
+    /// the measured pose the window starts from; `measured` is the trial's measured states.
     pub fn segments(&self, measured: &[[f64; 6]]) -> Vec<Vec<[f64; 2]>> {
         let mut starts = vec![0];
         starts.extend(&self.resets);
@@ -122,6 +122,7 @@ impl Rollout {
         starts
             .iter()
             .zip(&ends)
+            .filter(|(&a, &b)| b > a)
             .map(|(&a, &b)| {
                 let mut seg = vec![[measured[a][0], measured[a][1]]];
                 seg.extend(self.poses[a + 1..=b].iter().map(|p| [p[0], p[1]]));
@@ -237,8 +238,12 @@ fn pooled<'a>(rollouts: impl Iterator<Item = &'a Rollout>) -> ErrorStats {
     ErrorStats::of(&p, &h)
 }
 
-/// An angle wrapped to `[-pi, pi]`.
+/// An angle wrapped to `[-pi, pi]` (unchanged when already in range).
 pub fn wrap_angle(a: f64) -> f64 {
+    if (-PI..=PI).contains(&a) {
+        // exact for angles already in range (the usual heading error)
+        return a;
+    }
     let w = (a + PI).rem_euclid(2.0 * PI) - PI;
     if w < -PI {
         w + 2.0 * PI
@@ -564,6 +569,74 @@ pub fn errors_svg(prediction: &Prediction, trials: &[PreparedTrial], max_trials:
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::describe::ObjectDesc;
+    use crate::model::{compile, CompileOptions};
+
+    fn stool() -> CompiledModel {
+        let yaml = "name: stool\nfootprint: {box: [0.4, 0.4]}\nmodel: {family: quasi_static}\nlegs:\n  - {name: a, at: [0.15, 0.0], diameter: 0.03, contact: foot}\n";
+        compile(
+            &ObjectDesc::from_yaml_str(yaml, "stool.yaml").unwrap(),
+            &CompileOptions::default(),
+        )
+        .unwrap()
+    }
+
+    fn trial(n: usize) -> PreparedTrial {
+        PreparedTrial {
+            trial: 3,
+            time: (0..n).map(|i| [0.0, 0.1, 0.2, 0.3, 0.4, 0.5][i]).collect(),
+            state: (0..n)
+                .map(|i| [0.01 * i as f64, 0.0, 0.02 * i as f64, 0.1, 0.0, 0.2])
+                .collect(),
+            force: vec![[1.0, 0.5]; n],
+            grasp: (0..n).map(|i| [0.01 * i as f64 + 0.15, 0.0]).collect(),
+        }
+    }
+
+    const THETA: [f64; 7] = [0.01, 0.0, 20.0, 40.0, 3.0, 0.0, 0.0];
+
+    #[test]
+    fn resets_follow_the_schedule_and_split_the_path() {
+        let model = stool();
+        let t = trial(5);
+        let r = rollout(&model, &THETA, &t, Some(0.2)).unwrap();
+        assert_eq!(r.resets, vec![2, 4]);
+        assert_eq!((r.poses.len(), r.position_error.len()), (5, 4));
+        let open = rollout(&model, &THETA, &t, None).unwrap();
+        assert!(open.resets.is_empty());
+        assert_eq!(r.position_error[..2], open.position_error[..2]);
+        assert_ne!(r.position_error[2], open.position_error[2]);
+        let segs = r.segments(&t.state);
+        assert_eq!(segs.len(), 2, "the window that starts at the last row has no step");
+        assert_eq!(segs[1][0], [t.state[2][0], t.state[2][1]]);
+        assert_eq!(segs.iter().map(Vec::len).collect::<Vec<_>>(), vec![3, 3]);
+        assert_eq!(open.segments(&t.state).len(), 1);
+    }
+
+    #[test]
+    fn bad_trials_and_settings_are_errors() {
+        let model = stool();
+        let opts = PredictOptions::default();
+        let e = predict(&model, &THETA, &[trial(1)], &opts).unwrap_err().to_string();
+        assert!(e.contains("trial 3") && e.contains("at least 2"), "{e}");
+        let mut t = trial(4);
+        t.force[2][1] = f64::NAN;
+        let e = predict(&model, &THETA, &[t], &opts).unwrap_err().to_string();
+        assert!(e.contains("row 2") && e.contains("not finite"), "{e}");
+        let mut t = trial(4);
+        t.time[2] = t.time[1];
+        assert!(predict(&model, &THETA, &[t], &opts).is_err());
+        let nan = PredictOptions {
+            feedback_every: Some(f64::NAN),
+        };
+        assert!(predict(&model, &THETA, &[trial(4)], &nan).is_err());
+        assert!(predict(&model, &THETA[..5], &[trial(4)], &opts).is_err());
+        let mut theta = THETA;
+        theta[2] = f64::INFINITY;
+        let e = predict(&model, &theta, &[trial(4)], &opts).unwrap_err().to_string();
+        assert!(e.contains("mu_x"), "{e}");
+        assert!(predict(&model, &THETA, &[], &opts).is_err());
+    }
 
     #[test]
     fn wrap_angle_is_in_range_and_keeps_small_angles() {
