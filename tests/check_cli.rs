@@ -25,7 +25,11 @@ fn files_in(dir: &str, ext: &[&str]) -> Vec<PathBuf> {
 #[test]
 fn every_shipped_file_passes() {
     let mut files = files_in("objects", &["yaml"]);
-    files.retain(|p| !p.to_string_lossy().ends_with(".truth.yaml"));
+    // truth files and `pamkit predict --params` maps live beside the objects but are not object files
+    files.retain(|p| {
+        let name = p.to_string_lossy();
+        !name.ends_with(".truth.yaml") && !name.ends_with(".params.yaml")
+    });
     files.extend(files_in("robots", &["yaml"]));
     files.extend(files_in("scenes", &["yaml"]));
     assert!(files.len() >= 9, "{files:?}");
