@@ -101,10 +101,7 @@ pub fn detect_kind(path: &Path, text: &str) -> Result<Kind> {
 /// Read any description file, recognising its kind from the content.
 pub fn load(path: impl AsRef<Path>) -> Result<Description> {
     let path = path.as_ref();
-    let text = std::fs::read_to_string(path).map_err(|source| DescribeError::Io {
-        file: path.to_path_buf(),
-        source,
-    })?;
+    let text = yaml::read_text(path)?;
     Ok(match detect_kind(path, &text)? {
         Kind::Object => Description::Object(Box::new(ObjectDesc::from_yaml_str(&text, path)?)),
         Kind::Robot => Description::Robot(Box::new(RobotDesc::from_yaml_str(&text, path)?)),

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use super::error::{DescribeError, Result};
+use super::error::Result;
 use super::family::{Kinematics, ModelFamily, ParamInfo};
 use super::prior::{Prior, PriorSpec};
 use super::urdf::{self, ImportOptions, UrdfError, UrdfObject};
@@ -152,10 +152,7 @@ impl ObjectDesc {
     /// Read and validate an object file.
     pub fn from_path(path: impl AsRef<Path>) -> Result<Self> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| DescribeError::Io {
-            file: path.to_path_buf(),
-            source,
-        })?;
+        let text = yaml::read_text(path)?;
         Self::from_yaml_str(&text, path)
     }
 

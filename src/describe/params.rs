@@ -6,7 +6,7 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use super::error::{DescribeError, Result};
+use super::error::Result;
 use super::family::ModelFamily;
 use super::yaml::Checker;
 
@@ -104,10 +104,7 @@ impl ParamsDesc {
     /// Read and validate a parameter file.
     pub fn from_path(path: impl AsRef<Path>) -> Result<Self> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| DescribeError::Io {
-            file: path.to_path_buf(),
-            source,
-        })?;
+        let text = super::yaml::read_text(path)?;
         Self::from_yaml_str(&text, path)
     }
 }

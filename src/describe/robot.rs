@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use super::error::{DescribeError, Result};
+use super::error::Result;
 use super::object::Leg;
 use super::yaml::{self, Checker};
 
@@ -184,10 +184,7 @@ impl RobotDesc {
     /// Read and validate a robot file.
     pub fn from_path(path: impl AsRef<Path>) -> Result<Self> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| DescribeError::Io {
-            file: path.to_path_buf(),
-            source,
-        })?;
+        let text = yaml::read_text(path)?;
         Self::from_yaml_str(&text, path)
     }
 

@@ -4,7 +4,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use super::error::{DescribeError, Result};
+use super::error::Result;
 use super::yaml::{self, Checker};
 use crate::geometry::Polygon;
 
@@ -107,10 +107,7 @@ impl SceneDesc {
     /// Read and validate a scene file.
     pub fn from_path(path: impl AsRef<Path>) -> Result<Self> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| DescribeError::Io {
-            file: path.to_path_buf(),
-            source,
-        })?;
+        let text = yaml::read_text(path)?;
         Self::from_yaml_str(&text, path)
     }
 

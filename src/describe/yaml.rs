@@ -7,6 +7,14 @@ use serde::de::DeserializeOwned;
 
 use super::error::{DescribeError, Location, Problem, Result};
 
+/// Read a description file's text; an unreadable file is an error naming it.
+pub fn read_text(path: &Path) -> Result<String> {
+    std::fs::read_to_string(path).map_err(|source| DescribeError::Io {
+        file: path.to_path_buf(),
+        source,
+    })
+}
+
 /// Parse `text` (the content of `file`) into `T`, naming the key path and line of any error.
 pub fn parse<T: DeserializeOwned>(file: &Path, text: &str) -> Result<T> {
     let de = serde_yaml::Deserializer::from_str(text);
