@@ -3,3 +3,8 @@
 
 pub mod geometry;
 pub mod nominal;
+pub mod opt_traj;
+
+pub use opt_traj::{
+    trajectory_cost, BinaryRole, ForceLimit, LegTerm, ObstaclePart, OptTraj, OptTrajSolution, OptTrajSpec, Weights,
+};

@@ -1,0 +1,652 @@
+//! OptTraj (PLANNER.md, paper eq. 5-11): the mixed-integer QP of one MPC step, built on
+//! [`crate::miqp`].
+//!
+//! Variables, for a horizon `h`: the object states `xi(1..=h)` (6 each: `x, y, theta, xdot, ydot,
+//! thetadot`, as the model's; `xi(0)` is the measured state and enters as data), one planar force
+//! `u_l(t)` per candidate leg `l` and step `t = 0..h-1`, and binaries:
+//!
+//! * obstacle binaries `v_j(t)`, one per face `j` of every kept grown obstacle part and step `t = 1..=h`,
+//!   with `sum_j v_j(t) >= 1`. A chosen face must hold at **both** ends of the step's segment,
+//!   `a_j . p(t-1) >= b_j - M_j(t-1) (1 - v_j(t))` and the same at `p(t)`, so the whole straight segment
+//!   `p(t-1) p(t)` stays outside the convex part (not only the samples). The big-M of face `j` at step
+//!   `t` is the smallest valid one over the box that `p(t)` is confined to (the room shrunk by the object
+//!   radius, intersected with `p(0) +- t dT v_max`): `M_j(t) = max over its corners of b_j - a_j . p`;
+//!   a face with `M_j(t) <= 0` always holds, so the part needs no binaries at that step.
+//! * with several legs ([`OptTrajSpec::one_hot`]), one-hot leg binaries `z_l(t)` with the
+//!   disaggregated force limit `|u_l(t)| <= u_max z_l(t)`, switch indicators `s_l(t) >= z_l(t) - z_l(t-1)`
+//!   paid `switch_cost` each, and the cost of action of the first step's leg as the linear cost
+//!   `action_cost_l z_l(0)`.
+//!
+//! Dynamics: `xi(t+1) = A_t xi(t) + sum_l B_{l,t} u_l(t) + d_t`, one affine model per step (the caller
+//! linearises about its nominal trajectory; `A_t` and `d_t` must not depend on the leg, which holds
+//! when the nominal force is zero).
+//!
+//! Objective (the trajectory cost, with `U(t) = sum_l u_l(t)`):
+//! `sum_i wT_i (xi_i(h) - target_i)^2 + sum_t sum_i wS_i (xi_i(t) - xi_i(t-1))^2
+//!  + rho sum_{t>=1} |U(t) - U(t-1)|^2 + eps sum_t |U(t)|^2`, plus the action and switching costs.
+//!
+//! Limits: the pose change per step within the octagon `|dx|, |dy|, |dx +- dy|/sqrt 2 <= v_max dT`,
+//! `|dtheta| <= omega_max dT`, velocity states within `+-v_max`, `+-omega_max`, forces within the
+//! box `[-u_max, u_max]^2` or the disc `|u| <= u_max` ([`ForceLimit`]). Every bound is finite.
+
+use nalgebra::{SMatrix, SVector};
+
+use super::geometry::HalfPlanes;
+use crate::miqp::{ConeHead, MiqpProblem, ProblemBuilder, Result};
+
+/// The shape of the force limit.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ForceLimit {
+    /// `|u_x|, |u_y| <= u_max` (linear rows only).
+    Box,
+    /// `|u| <= u_max`, a second-order cone (the default: the robot's limit is on the magnitude).
+    Round,
+}
+
+/// Weights of the trajectory cost.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Weights {
+    /// Terminal weights `w1` per state (`x, y, theta, xdot, ydot, thetadot`).
+    pub terminal: [f64; 6],
+    /// Smoothness weights `w2` per state on `xi(t) - xi(t-1)`.
+    pub smooth: [f64; 6],
+    /// Force-rate weight `rho` (per N^2).
+    pub force_rate: f64,
+    /// Force-magnitude weight `eps` (per N^2).
+    pub force: f64,
+}
+
+impl Default for Weights {
+    /// Terminal `[10, 10, 2, 1, 1, 0.5]`, smoothness `[1, 1, 0.5, 0.5, 0.5, 0.2]`, force rate `1e-4`,
+    /// force `1e-5`.
+    fn default() -> Self {
+        Self {
+            terminal: [10.0, 10.0, 2.0, 1.0, 1.0, 0.5],
+            smooth: [1.0, 1.0, 0.5, 0.5, 0.5, 0.2],
+            force_rate: 1e-4,
+            force: 1e-5,
+        }
+    }
+}
+
+/// One candidate leg of an OptTraj problem.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LegTerm {
+    /// The leg's index in the object's leg list.
+    pub leg: usize,
+    /// `B_{l,t}`, one per step.
+    pub b: Vec<SMatrix<f64, 6, 2>>,
+    /// Its cost of action, paid when it is the first step's leg (with one leg: a constant).
+    pub action_cost: f64,
+}
+
+/// An obstacle part the object must stay out of.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ObstaclePart {
+    /// A stable identifier (the part's index in the planner's workspace), used by the warm start.
+    pub id: usize,
+    /// Its half-planes (unit outward normals).
+    pub hp: HalfPlanes,
+}
+
+/// Everything one OptTraj problem needs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OptTrajSpec {
+    /// Step `dT` (s).
+    pub dt: f64,
+    /// The measured state `xi(0)`.
+    pub start: [f64; 6],
+    /// The terminal target `xi_g`.
+    pub target: [f64; 6],
+    /// `A_t`, one per step (the horizon is its length).
+    pub a: Vec<SMatrix<f64, 6, 6>>,
+    /// `d_t`, one per step.
+    pub d: Vec<SVector<f64, 6>>,
+    /// Candidate legs (at least one).
+    pub legs: Vec<LegTerm>,
+    /// Leg choice by one-hot binaries (the `Binaries` strategy); with `false` there must be one leg.
+    pub one_hot: bool,
+    /// Cost of each leg switch inside the horizon.
+    pub switch_cost: f64,
+    /// Grown obstacle parts that may be reached (far ones already dropped by the caller).
+    pub obstacles: Vec<ObstaclePart>,
+    /// Box the object's reference point must stay in (the room shrunk by the object radius).
+    pub room_min: [f64; 2],
+    /// Upper corner of that box.
+    pub room_max: [f64; 2],
+    /// Speed limit `v_max` (m/s).
+    pub v_max: f64,
+    /// Turn-rate limit (rad/s).
+    pub omega_max: f64,
+    /// Force limit `u_max` (N).
+    pub u_max: f64,
+    /// Shape of the force limit.
+    pub force_limit: ForceLimit,
+    /// Cost weights.
+    pub weights: Weights,
+}
+
+/// What a binary variable means (for warm starts and reporting).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BinaryRole {
+    /// Face `face` of obstacle part `part` separates the step `t-1 -> t` segment.
+    Face {
+        /// [`ObstaclePart::id`].
+        part: usize,
+        /// Face index.
+        face: usize,
+        /// Step `1..=h`.
+        t: usize,
+    },
+    /// Candidate leg number `slot` (in [`OptTrajSpec::legs`]) is used at step `t`.
+    Leg {
+        /// Index into [`OptTrajSpec::legs`].
+        slot: usize,
+        /// Step `0..h`.
+        t: usize,
+    },
+}
+
+/// A built OptTraj problem with its variable layout.
+#[derive(Debug, Clone)]
+pub struct OptTraj {
+    /// The MIQP.
+    pub problem: MiqpProblem,
+    horizon: usize,
+    state: Vec<[usize; 6]>,
+    force: Vec<Vec<[usize; 2]>>,
+    leg_bin: Vec<Vec<usize>>,
+    switch: Vec<Vec<usize>>,
+    binaries: Vec<(usize, BinaryRole)>,
+    spec: OptTrajSpec,
+}
+
+/// A solution read back from the MIQP's point.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OptTrajSolution {
+    /// Predicted states `xi(0..=h)` (`xi(0)` the measured state).
+    pub states: Vec<[f64; 6]>,
+    /// Total force `U(t)` per step `0..h`.
+    pub forces: Vec<[f64; 2]>,
+    /// The leg used at each step `0..h` (object leg index).
+    pub legs: Vec<usize>,
+    /// The trajectory cost (the objective without action and switching costs).
+    pub trajectory_cost: f64,
+    /// The cost of action of the first step's leg.
+    pub action_cost: f64,
+    /// The switching cost paid inside the horizon.
+    pub switching_cost: f64,
+}
+
+impl OptTrajSolution {
+    /// Trajectory, action and switching costs together: the MIQP's objective.
+    pub fn total(&self) -> f64 {
+        self.trajectory_cost + self.action_cost + self.switching_cost
+    }
+}
+
+/// Adds `w (sum c_k x_k + r)^2` to the objective; `terms` may repeat a variable.
+fn add_square(pb: &mut ProblemBuilder, terms: &[(usize, f64)], r: f64, w: f64) {
+    if w == 0.0 {
+        return;
+    }
+    let mut t: Vec<(usize, f64)> = Vec::with_capacity(terms.len());
+    for &(j, c) in terms {
+        match t.iter_mut().find(|e| e.0 == j) {
+            Some(e) => e.1 += c,
+            None => t.push((j, c)),
+        }
+    }
+    for (k, &(i, ci)) in t.iter().enumerate() {
+        pb.quadratic(i, i, 2.0 * w * ci * ci);
+        for &(j, cj) in &t[k + 1..] {
+            pb.quadratic(i, j, 2.0 * w * ci * cj);
+        }
+        pb.linear(i, 2.0 * w * ci * r);
+    }
+    pb.constant(w * r * r);
+}
+
+/// The box `p(t)` is confined to: the room box (widened to hold the start) and the reach of `t` steps.
+fn step_box(spec: &OptTrajSpec, t: usize) -> ([f64; 2], [f64; 2]) {
+    let reach = t as f64 * spec.dt * spec.v_max;
+    let mut lo = [0.0; 2];
+    let mut hi = [0.0; 2];
+    for k in 0..2 {
+        let p0 = spec.start[k];
+        lo[k] = spec.room_min[k].min(p0).max(p0 - reach);
+        hi[k] = spec.room_max[k].max(p0).min(p0 + reach);
+    }
+    (lo, hi)
+}
+
+/// `max over the box corners of b - a . p`.
+fn big_m(a: [f64; 2], b: f64, lo: [f64; 2], hi: [f64; 2]) -> f64 {
+    let mut m = f64::NEG_INFINITY;
+    for x in [lo[0], hi[0]] {
+        for y in [lo[1], hi[1]] {
+            m = m.max(b - a[0] * x - a[1] * y);
+        }
+    }
+    m
+}
+
+impl OptTraj {
+    /// Builds the MIQP; `Err` only when the engine rejects the data (for example a non-finite entry).
+    pub fn build(spec: &OptTrajSpec) -> Result<Self> {
+        let h = spec.a.len();
+        assert!(h >= 1 && spec.d.len() == h, "one A and d per step");
+        assert!(!spec.legs.is_empty() && (spec.one_hot || spec.legs.len() == 1));
+        assert!(spec.legs.iter().all(|l| l.b.len() == h), "one B per step and leg");
+        let nl = spec.legs.len();
+        let w = &spec.weights;
+        let mut pb = ProblemBuilder::new(0);
+        let (vmax, wmax, umax, dt) = (spec.v_max, spec.omega_max, spec.u_max, spec.dt);
+
+        // states xi(1..=h)
+        let mut state = vec![[usize::MAX; 6]];
+        for t in 1..=h {
+            let (lo, hi) = step_box(spec, t);
+            let th = spec.start[2];
+            let turn = t as f64 * dt * wmax;
+            let lb = [lo[0], lo[1], th - turn, -vmax, -vmax, -wmax];
+            let ub = [hi[0], hi[1], th + turn, vmax, vmax, wmax];
+            let names = ["x", "y", "th", "vx", "vy", "w"];
+            state.push(std::array::from_fn(|i| {
+                pb.add_var(format!("{}[{t}]", names[i]), lb[i], ub[i])
+            }));
+        }
+        // forces and leg binaries
+        let mut force = Vec::with_capacity(nl);
+        let mut leg_bin = Vec::with_capacity(nl);
+        let mut binaries = Vec::new();
+        for (slot, leg) in spec.legs.iter().enumerate() {
+            let mut fu = Vec::with_capacity(h);
+            let mut zb = Vec::new();
+            for t in 0..h {
+                let ux = pb.add_var(format!("ux{}[{t}]", leg.leg), -umax, umax);
+                let uy = pb.add_var(format!("uy{}[{t}]", leg.leg), -umax, umax);
+                fu.push([ux, uy]);
+                if spec.one_hot {
+                    let z = pb.add_binary(format!("z{}[{t}]", leg.leg));
+                    binaries.push((z, BinaryRole::Leg { slot, t }));
+                    zb.push(z);
+                    match spec.force_limit {
+                        ForceLimit::Round => {
+                            pb.soc(ConeHead::Var { var: z, coef: umax }, &[(ux, 1.0), (uy, 1.0)]);
+                        }
+                        ForceLimit::Box => {
+                            for uj in [ux, uy] {
+                                pb.le(&[(uj, 1.0), (z, -umax)], 0.0);
+                                pb.le(&[(uj, -1.0), (z, -umax)], 0.0);
+                            }
+                        }
+                    }
+                } else if spec.force_limit == ForceLimit::Round {
+                    pb.soc(ConeHead::Constant(umax), &[(ux, 1.0), (uy, 1.0)]);
+                }
+            }
+            force.push(fu);
+            leg_bin.push(zb);
+        }
+        let mut switch = vec![Vec::new(); nl];
+        if spec.one_hot {
+            for t in 0..h {
+                let row: Vec<(usize, f64)> = leg_bin.iter().map(|z| (z[t], 1.0)).collect();
+                pb.eq(&row, 1.0);
+            }
+            for (slot, leg) in spec.legs.iter().enumerate() {
+                pb.linear(leg_bin[slot][0], leg.action_cost);
+                for t in 1..h {
+                    let s = pb.add_var(format!("s{}[{t}]", leg.leg), 0.0, 1.0);
+                    pb.ge(&[(s, 1.0), (leg_bin[slot][t], -1.0), (leg_bin[slot][t - 1], 1.0)], 0.0);
+                    pb.linear(s, spec.switch_cost);
+                    switch[slot].push(s);
+                }
+            }
+        } else {
+            pb.constant(spec.legs[0].action_cost);
+        }
+
+        // dynamics
+        for t in 0..h {
+            let (a, d) = (&spec.a[t], &spec.d[t]);
+            for i in 0..6 {
+                let mut row = vec![(state[t + 1][i], 1.0)];
+                let mut rhs = d[i];
+                for k in 0..6 {
+                    if t == 0 {
+                        rhs += a[(i, k)] * spec.start[k];
+                    } else if a[(i, k)] != 0.0 {
+                        row.push((state[t][k], -a[(i, k)]));
+                    }
+                }
+                for (slot, leg) in spec.legs.iter().enumerate() {
+                    for c in 0..2 {
+                        if leg.b[t][(i, c)] != 0.0 {
+                            row.push((force[slot][t][c], -leg.b[t][(i, c)]));
+                        }
+                    }
+                }
+                pb.named_row(format!("dyn{i}[{t}]"), &row, rhs, rhs);
+            }
+        }
+
+        // pose-change limits (octagon) and heading rate; xi(0) is data
+        let s2 = std::f64::consts::FRAC_1_SQRT_2;
+        for t in 1..=h {
+            let (cur, prev) = (state[t], state[t - 1]);
+            let dirs: [(f64, f64); 4] = [(1.0, 0.0), (0.0, 1.0), (s2, s2), (s2, -s2)];
+            for (cx, cy) in dirs {
+                let mut row = Vec::new();
+                let mut off = 0.0;
+                for (k, c) in [(0usize, cx), (1usize, cy)] {
+                    if c == 0.0 {
+                        continue;
+                    }
+                    row.push((cur[k], c));
+                    if t == 1 {
+                        off += c * spec.start[k];
+                    } else {
+                        row.push((prev[k], -c));
+                    }
+                }
+                pb.row(&row, off - vmax * dt, off + vmax * dt);
+            }
+            if t > 1 {
+                pb.row(&[(cur[2], 1.0), (prev[2], -1.0)], -wmax * dt, wmax * dt);
+            }
+        }
+
+        // obstacles
+        for part in &spec.obstacles {
+            let hp = &part.hp;
+            let inside_at_start = hp.signed_distance([spec.start[0], spec.start[1]]) < 0.0;
+            for t in 1..=h {
+                let (lo, hi) = step_box(spec, t);
+                let m_now: Vec<f64> = (0..hp.a.len()).map(|j| big_m(hp.a[j], hp.b[j], lo, hi)).collect();
+                if m_now.iter().any(|&m| m <= 0.0) {
+                    continue; // some face holds everywhere p(t) (and p(t-1)) can be
+                }
+                let (plo, phi) = step_box(spec, t - 1);
+                let mut sum = Vec::with_capacity(hp.a.len());
+                for (j, (&aj, &bj)) in hp.a.iter().zip(&hp.b).enumerate() {
+                    let v = pb.add_binary(format!("v{}_{j}[{t}]", part.id));
+                    binaries.push((
+                        v,
+                        BinaryRole::Face {
+                            part: part.id,
+                            face: j,
+                            t,
+                        },
+                    ));
+                    sum.push((v, 1.0));
+                    let m = m_now[j];
+                    pb.ge(&[(state[t][0], aj[0]), (state[t][1], aj[1]), (v, -m)], bj - m);
+                    if t == 1 {
+                        let sep = aj[0] * spec.start[0] + aj[1] * spec.start[1] >= bj;
+                        if !sep && !inside_at_start {
+                            pb.bounds(v, 0.0, 0.0);
+                        }
+                    } else {
+                        let mp = big_m(aj, bj, plo, phi).max(0.0);
+                        pb.ge(&[(state[t - 1][0], aj[0]), (state[t - 1][1], aj[1]), (v, -mp)], bj - mp);
+                    }
+                }
+                pb.ge(&sum, 1.0);
+            }
+        }
+
+        // objective
+        let last = state[h];
+        for i in 0..6 {
+            add_square(&mut pb, &[(last[i], 1.0)], -spec.target[i], w.terminal[i]);
+            for t in 1..=h {
+                if t == 1 {
+                    add_square(&mut pb, &[(state[1][i], 1.0)], -spec.start[i], w.smooth[i]);
+                } else {
+                    add_square(
+                        &mut pb,
+                        &[(state[t][i], 1.0), (state[t - 1][i], -1.0)],
+                        0.0,
+                        w.smooth[i],
+                    );
+                }
+            }
+        }
+        for c in 0..2 {
+            for t in 0..h {
+                let now: Vec<(usize, f64)> = force.iter().map(|f| (f[t][c], 1.0)).collect();
+                add_square(&mut pb, &now, 0.0, w.force);
+                if t > 0 {
+                    let mut rate = now.clone();
+                    rate.extend(force.iter().map(|f| (f[t - 1][c], -1.0)));
+                    add_square(&mut pb, &rate, 0.0, w.force_rate);
+                }
+            }
+        }
+
+        let problem = pb.build()?;
+        Ok(Self {
+            problem,
+            horizon: h,
+            state,
+            force,
+            leg_bin,
+            switch,
+            binaries,
+            spec: spec.clone(),
+        })
+    }
+
+    /// The horizon `h`.
+    pub fn horizon(&self) -> usize {
+        self.horizon
+    }
+
+    /// What each binary means, in the order of [`MiqpProblem::binaries`].
+    pub fn binary_roles(&self) -> Vec<BinaryRole> {
+        let mut b = self.binaries.clone();
+        b.sort_by_key(|e| e.0);
+        b.into_iter().map(|e| e.1).collect()
+    }
+
+    /// Reads a solution from the MIQP's point `x`.
+    pub fn solution(&self, x: &[f64]) -> OptTrajSolution {
+        let h = self.horizon;
+        let spec = &self.spec;
+        let mut states = vec![spec.start];
+        for t in 1..=h {
+            states.push(std::array::from_fn(|i| x[self.state[t][i]]));
+        }
+        let mut forces = vec![[0.0; 2]; h];
+        for f in &self.force {
+            for t in 0..h {
+                forces[t][0] += x[f[t][0]];
+                forces[t][1] += x[f[t][1]];
+            }
+        }
+        let legs: Vec<usize> = (0..h)
+            .map(|t| {
+                if spec.one_hot {
+                    let slot = (0..spec.legs.len())
+                        .max_by(|&a, &b| x[self.leg_bin[a][t]].total_cmp(&x[self.leg_bin[b][t]]))
+                        .unwrap_or(0);
+                    spec.legs[slot].leg
+                } else {
+                    spec.legs[0].leg
+                }
+            })
+            .collect();
+        let (action_cost, switching_cost) = if spec.one_hot {
+            let a = (0..spec.legs.len())
+                .map(|s| spec.legs[s].action_cost * x[self.leg_bin[s][0]])
+                .sum();
+            let sw = self.switch.iter().flatten().map(|&s| spec.switch_cost * x[s]).sum();
+            (a, sw)
+        } else {
+            (spec.legs[0].action_cost, 0.0)
+        };
+        OptTrajSolution {
+            trajectory_cost: trajectory_cost(spec, &states, &forces),
+            states,
+            forces,
+            legs,
+            action_cost,
+            switching_cost,
+        }
+    }
+
+    /// Binary values for a warm start from a guessed trajectory (`states` with `h + 1` entries starting
+    /// at the measured state, and one leg per step): for each obstacle part and step, the face that
+    /// separates the guessed segment best is set, and the guessed leg's binary.
+    pub fn guess_binaries(&self, states: &[[f64; 6]], legs: &[usize]) -> Vec<f64> {
+        let roles = self.binary_roles();
+        let mut out = vec![0.0; roles.len()];
+        let point = |t: usize| {
+            let s = states[t.min(states.len() - 1)];
+            [s[0], s[1]]
+        };
+        for (k, role) in roles.iter().enumerate() {
+            match *role {
+                BinaryRole::Leg { slot, t } => {
+                    let want = legs.get(t).or(legs.last()).copied();
+                    let present = want.and_then(|l| self.spec.legs.iter().position(|x| x.leg == l));
+                    out[k] = f64::from(u8::from(present.unwrap_or(0) == slot));
+                }
+                BinaryRole::Face { part, face, t } => {
+                    let Some(p) = self.spec.obstacles.iter().find(|o| o.id == part) else {
+                        continue;
+                    };
+                    let score = |j: usize| {
+                        let (a, b) = (p.hp.a[j], p.hp.b[j]);
+                        let (p0, p1) = (point(t - 1), point(t));
+                        (a[0] * p0[0] + a[1] * p0[1] - b).min(a[0] * p1[0] + a[1] * p1[1] - b)
+                    };
+                    let best = (0..p.hp.a.len()).max_by(|&i, &j| score(i).total_cmp(&score(j)));
+                    out[k] = f64::from(u8::from(best == Some(face)));
+                }
+            }
+        }
+        out
+    }
+}
+
+/// The trajectory cost of a state sequence `xi(0..=h)` and total forces `U(0..h)` under `spec`'s
+/// weights (the part of the objective both leg strategies share).
+pub fn trajectory_cost(spec: &OptTrajSpec, states: &[[f64; 6]], forces: &[[f64; 2]]) -> f64 {
+    let w = &spec.weights;
+    let h = states.len() - 1;
+    let mut c = 0.0;
+    for i in 0..6 {
+        c += w.terminal[i] * (states[h][i] - spec.target[i]).powi(2);
+        for t in 1..=h {
+            c += w.smooth[i] * (states[t][i] - states[t - 1][i]).powi(2);
+        }
+    }
+    for (t, f) in forces.iter().enumerate() {
+        c += w.force * (f[0] * f[0] + f[1] * f[1]);
+        if t > 0 {
+            let p = forces[t - 1];
+            c += w.force_rate * ((f[0] - p[0]).powi(2) + (f[1] - p[1]).powi(2));
+        }
+    }
+    c
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::Polygon;
+    use crate::miqp::{solve, Settings, Status};
+
+    /// A double integrator (unit mass, no friction) with force on x and y, exact at step `dt`.
+    fn spec(h: usize, start: [f64; 6], target: [f64; 6], obstacles: Vec<ObstaclePart>) -> OptTrajSpec {
+        let dt = 0.5;
+        let mut a = SMatrix::<f64, 6, 6>::identity();
+        let mut b = SMatrix::<f64, 6, 2>::zeros();
+        for k in 0..3 {
+            a[(k, k + 3)] = dt;
+        }
+        b[(0, 0)] = 0.5 * dt * dt;
+        b[(1, 1)] = 0.5 * dt * dt;
+        b[(3, 0)] = dt;
+        b[(4, 1)] = dt;
+        OptTrajSpec {
+            dt,
+            start,
+            target,
+            a: vec![a; h],
+            d: vec![SVector::zeros(); h],
+            legs: vec![LegTerm {
+                leg: 0,
+                b: vec![b; h],
+                action_cost: 0.0,
+            }],
+            one_hot: false,
+            switch_cost: 0.0,
+            obstacles,
+            room_min: [-5.0, -5.0],
+            room_max: [5.0, 5.0],
+            v_max: 0.5,
+            omega_max: 1.0,
+            u_max: 2.0,
+            force_limit: ForceLimit::Round,
+            weights: Weights::default(),
+        }
+    }
+
+    #[test]
+    fn objective_equals_recomputed_costs_and_limits_hold() {
+        let s = spec(6, [0.0; 6], [1.0, 0.5, 0.0, 0.0, 0.0, 0.0], vec![]);
+        let ot = OptTraj::build(&s).unwrap();
+        let r = solve(&ot.problem, Settings::default()).unwrap();
+        assert_eq!(r.status, Status::Optimal);
+        let sol = ot.solution(r.x.as_ref().unwrap());
+        assert!((sol.total() - r.objective.unwrap()).abs() < 1e-6 * (1.0 + sol.total()));
+        // moved toward the target, within the speed and force limits
+        let end = sol.states[6];
+        assert!(end[0] > 0.5 && end[1] > 0.2, "{end:?}");
+        for w in sol.states.windows(2) {
+            assert!((w[1][0] - w[0][0]).abs() <= 0.25 + 1e-6);
+        }
+        for f in &sol.forces {
+            assert!(f[0].hypot(f[1]) <= 2.0 + 1e-6);
+        }
+    }
+
+    #[test]
+    fn segments_stay_outside_an_obstacle_in_the_way() {
+        let wall = Polygon::oriented_box([1.0, 0.0], [0.4, 1.0], 0.0);
+        let hp = HalfPlanes::from_convex(&wall);
+        let s = spec(
+            12,
+            [0.0; 6],
+            [2.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+            vec![ObstaclePart { id: 0, hp: hp.clone() }],
+        );
+        let ot = OptTraj::build(&s).unwrap();
+        let r = solve(&ot.problem, Settings::default()).unwrap();
+        assert_eq!(r.status, Status::Optimal);
+        let sol = ot.solution(r.x.as_ref().unwrap());
+        for w in sol.states.windows(2) {
+            let (p, q) = ([w[0][0], w[0][1]], [w[1][0], w[1][1]]);
+            assert!(hp.signed_distance(q) >= -1e-6, "{q:?} inside");
+            assert!(
+                !super::super::geometry::segment_hits_convex(p, q, &hp, 1e-5),
+                "{p:?} -> {q:?} crosses"
+            );
+        }
+        // without the obstacle the straight line is cheaper: the obstacle really constrained it
+        let free = OptTraj::build(&spec(12, [0.0; 6], [2.0, 0.0, 0.0, 0.0, 0.0, 0.0], vec![])).unwrap();
+        let rf = solve(&free.problem, Settings::default()).unwrap();
+        assert!(rf.objective.unwrap() < r.objective.unwrap() - 1e-3);
+    }
+
+    #[test]
+    fn big_m_is_tight_over_the_box() {
+        // the face a = (-1, 0), b = -1 (outside means x <= 1) over p in [0, 2]^2: max of x - 1 is 1
+        let m = big_m([-1.0, 0.0], -1.0, [0.0, 0.0], [2.0, 2.0]);
+        assert_eq!(m, 1.0);
+    }
+}
