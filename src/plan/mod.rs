@@ -1,10 +1,17 @@
-//! Planning: the hybrid manipulation planner's geometry and global reference path (the MIQP per
-//! MPC step lives on top of `crate::miqp`).
+//! Planning: the hybrid manipulation planner. Geometry and the global reference path
+//! ([`geometry`], [`nominal`]), the MIQP of one MPC step ([`opt_traj`], on [`crate::miqp`]), legs and the
+//! cost of action ([`legs`]), and the planner that ties them together ([`planner`]).
 
 pub mod geometry;
+pub mod legs;
 pub mod nominal;
 pub mod opt_traj;
+pub mod planner;
 
+pub use legs::{cost_of_action, grasp_pose, pregrasp_pose, push_or_pull, GraspApproach, PushPull};
 pub use opt_traj::{
     trajectory_cost, BinaryRole, ForceLimit, LegTerm, ObstaclePart, OptTraj, OptTrajSolution, OptTrajSpec, Weights,
+};
+pub use planner::{
+    CostParts, LegStrategy, MiqpStats, Plan, PlanStatus, Planner, PlannerSettings, PlannerSettingsBuilder, StepProblem,
 };

@@ -233,6 +233,7 @@ fn big_m(a: [f64; 2], b: f64, lo: [f64; 2], hi: [f64; 2]) -> f64 {
 
 impl OptTraj {
     /// Builds the MIQP; `Err` only when the engine rejects the data (for example a non-finite entry).
+    #[allow(clippy::needless_range_loop)] // matrix indices read best as indices
     pub fn build(spec: &OptTrajSpec) -> Result<Self> {
         let h = spec.a.len();
         assert!(h >= 1 && spec.d.len() == h, "one A and d per step");
@@ -534,6 +535,7 @@ impl OptTraj {
 
 /// The trajectory cost of a state sequence `xi(0..=h)` and total forces `U(0..h)` under `spec`'s
 /// weights (the part of the objective both leg strategies share).
+#[allow(clippy::needless_range_loop)]
 pub fn trajectory_cost(spec: &OptTrajSpec, states: &[[f64; 6]], forces: &[[f64; 2]]) -> f64 {
     let w = &spec.weights;
     let h = states.len() - 1;

@@ -1,0 +1,169 @@
+//! Legs and CostOfAction: where the robot stands to hold a leg, whether it pushes or pulls, and what it
+//! costs the robot to get there (paper, Algorithm 1).
+//!
+//! The robot holds a leg with its gripper `offset` ahead of its base centre and applies force along
+//! its heading. For the cost of action the robot's **pre-grasp pose** for a leg does not depend on the
+//! force: the base stands `offset` from the leg along the outward direction from the object's reference
+//! point through the leg, facing the leg. The cost of action of a leg is zero when the robot already
+//! holds it; otherwise it is `travel_weight` times the length of the robot's shortest path to the
+//! pre-grasp pose (around the scene's obstacles and the object's current footprint, grown by the robot's
+//! radius) plus `regrasp_cost`. Because it does not depend on the force, both leg strategies of the
+//! planner see the same number (one a constant, the other a linear cost on the leg's first binary).
+
+use super::nominal::{path_length, Workspace};
+use crate::describe::{Leg, RobotDesc, SceneDesc};
+use crate::geometry::{norm, sub, Point, Polygon};
+use crate::model::grasp_world;
+
+/// Whether the robot pushes (force toward the object's reference point) or pulls.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PushPull {
+    /// The force points into the object: the robot stands behind the leg and pushes.
+    Push,
+    /// The force points out of the object: the robot stands ahead of the leg and pulls.
+    Pull,
+}
+
+/// The robot's way to a leg and its cost.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GraspApproach {
+    /// The leg's index in the object's leg list.
+    pub leg: usize,
+    /// The pre-grasp pose `(x, y, heading)` of the robot's base.
+    pub pose: [f64; 3],
+    /// The robot's path from its position to the pre-grasp pose (one point when it already holds the leg).
+    pub path: Vec<Point>,
+    /// Length of that path (m).
+    pub travel: f64,
+    /// The cost of action: `travel_weight * travel + regrasp_cost`, zero for the held leg.
+    pub cost: f64,
+}
+
+/// The world position of a leg at object state `s`.
+pub fn leg_world(s: &[f64; 6], leg: &Leg) -> Point {
+    grasp_world(s, leg.at)
+}
+
+/// The object's footprint placed at state `s`.
+pub fn footprint_world(footprint: &Polygon, s: &[f64; 6]) -> Polygon {
+    let (st, ct) = (s[2].sin(), s[2].cos());
+    Polygon::new(
+        footprint
+            .vertices
+            .iter()
+            .map(|v| [s[0] + ct * v[0] - st * v[1], s[1] + st * v[0] + ct * v[1]])
+            .collect(),
+    )
+}
+
+fn outward(s: &[f64; 6], leg: &Leg) -> Point {
+    let d = sub(leg_world(s, leg), [s[0], s[1]]);
+    let n = norm(d);
+    if n < 1e-9 {
+        [s[2].cos(), s[2].sin()]
+    } else {
+        [d[0] / n, d[1] / n]
+    }
+}
+
+/// Push or pull for a force `u` applied at `leg`.
+pub fn push_or_pull(s: &[f64; 6], leg: &Leg, u: [f64; 2]) -> PushPull {
+    let o = outward(s, leg);
+    if o[0] * u[0] + o[1] * u[1] < 0.0 {
+        PushPull::Push
+    } else {
+        PushPull::Pull
+    }
+}
+
+/// The robot's base pose while it applies `u` at `leg`: heading along `u`, base `offset` behind the
+/// leg when pushing and ahead of it when pulling (so the base stays on the outer side). A zero force
+/// gives the pre-grasp pose.
+pub fn grasp_pose(s: &[f64; 6], leg: &Leg, offset: f64, u: [f64; 2]) -> [f64; 3] {
+    let g = leg_world(s, leg);
+    let n = u[0].hypot(u[1]);
+    if n < 1e-9 {
+        return pregrasp_pose(s, leg, offset);
+    }
+    let d = [u[0] / n, u[1] / n];
+    let heading = d[1].atan2(d[0]);
+    match push_or_pull(s, leg, u) {
+        PushPull::Push => [g[0] - offset * d[0], g[1] - offset * d[1], heading],
+        PushPull::Pull => [g[0] + offset * d[0], g[1] + offset * d[1], heading],
+    }
+}
+
+/// The force-independent pre-grasp pose (see the module docs).
+pub fn pregrasp_pose(s: &[f64; 6], leg: &Leg, offset: f64) -> [f64; 3] {
+    let g = leg_world(s, leg);
+    let o = outward(s, leg);
+    [g[0] + offset * o[0], g[1] + offset * o[1], (-o[1]).atan2(-o[0])]
+}
+
+/// The robot's workspace with the object's footprint at `s` added as an obstacle (it is the last
+/// obstacle, index `scene.obstacles.len()`).
+pub fn robot_workspace(scene: &SceneDesc, footprint: &Polygon, s: &[f64; 6], robot: &RobotDesc) -> Workspace {
+    let mut sc = scene.clone();
+    sc.obstacles.push(footprint_world(footprint, s));
+    Workspace::new(&sc, robot.file.base.radius)
+}
+
+/// CostOfAction for `leg` (index `index`): `None` when the pre-grasp pose collides with the scene or
+/// the robot cannot reach it. `ws` is [`robot_workspace`] of the same state.
+#[allow(clippy::too_many_arguments)]
+pub fn cost_of_action(
+    ws: &Workspace,
+    object_obstacle: usize,
+    robot: &RobotDesc,
+    s: &[f64; 6],
+    robot_pos: Point,
+    index: usize,
+    leg: &Leg,
+    grasped: Option<usize>,
+) -> Option<GraspApproach> {
+    let pose = pregrasp_pose(s, leg, robot.file.gripper.offset);
+    let p = [pose[0], pose[1]];
+    if grasped == Some(index) {
+        return Some(GraspApproach {
+            leg: index,
+            pose,
+            path: vec![robot_pos],
+            travel: 0.0,
+            cost: 0.0,
+        });
+    }
+    let in_room =
+        p[0] >= ws.min[0] - 1e-9 && p[0] <= ws.max[0] + 1e-9 && p[1] >= ws.min[1] - 1e-9 && p[1] <= ws.max[1] + 1e-9;
+    let clear_of_scene = ws
+        .parts
+        .iter()
+        .filter(|(_, _, i)| *i != object_obstacle)
+        .all(|(_, hp, _)| hp.signed_distance(p) >= -1e-9);
+    if !in_room || !clear_of_scene {
+        return None;
+    }
+    // the base may touch the grown object at the grasp: approach along the outward ray
+    let o = [p[0] - leg_world(s, leg)[0], p[1] - leg_world(s, leg)[1]];
+    let on = norm(o).max(1e-12);
+    let mut entry = None;
+    for k in 0..=100 {
+        let q = [p[0] + o[0] / on * 0.01 * k as f64, p[1] + o[1] / on * 0.01 * k as f64];
+        if ws.is_free(q) {
+            entry = Some(q);
+            break;
+        }
+    }
+    let entry = entry?;
+    let mut path = ws.shortest_path(robot_pos, entry)?;
+    if norm(sub(entry, p)) > 1e-12 {
+        path.push(p);
+    }
+    let travel = path_length(&path);
+    Some(GraspApproach {
+        leg: index,
+        pose,
+        path,
+        travel,
+        cost: robot.file.planning.travel_weight * travel + robot.file.planning.regrasp_cost,
+    })
+}

@@ -1,0 +1,704 @@
+//! The hybrid manipulation planner: one MPC step of the paper's Algorithm 1 with either leg strategy.
+//!
+//! Per call of [`Planner::plan`]:
+//! 1. **Nominal trajectory**: the shortest collision-free path of the object's disc (footprint radius
+//!    plus margin) to the goal ([`Workspace::shortest_path`]), resampled every `v_max dT`; headings go
+//!    linearly (by arc length) from the current heading to the goal's, velocities are differences. No
+//!    path means "stay put".
+//! 2. **Linearisation** about the nominal with zero nominal force (so `A_t`, `d_t` do not depend on the
+//!    leg): each MPC step is `ceil(dT / substep)` explicit-Euler model steps composed (the chain rule
+//!    along the unforced sub-step rollout), because one Euler step of `dT = 0.5 s` is unstable for
+//!    light, high-friction objects.
+//! 3. **Target**: the goal when the nominal path is no longer than the horizon's reach `h dT v_max`,
+//!    otherwise the nominal point at the horizon (its "carrot"), which keeps the horizon-limited MIQP
+//!    from being trapped behind obstacles.
+//! 4. **Obstacles**: the grown convex parts farther from the start than `sqrt 2 h dT v_max` (the reach
+//!    under the per-axis speed limit) get no binaries.
+//! 5. **Legs**: the graspable legs whose pre-grasp pose the robot can reach ([`cost_of_action`]).
+//!    `Enumerate` solves one [`OptTraj`] per leg (leg fixed over the horizon, its cost of action a
+//!    constant) and keeps the cheapest total; `Binaries` solves one with one-hot leg binaries, the costs
+//!    of action on the first step's binaries and a switching cost `regrasp_cost + travel_weight * d_min`
+//!    (`d_min` the shortest distance between two pre-grasp poses) per later change.
+//! 6. **Warm start**: the previous call's chosen solution (per leg for `Enumerate`) shifted by one step
+//!    gives the binaries of the first incumbent.
+//! 7. **Safety**: only `Optimal` or a limit with an incumbent is executed, and only when every predicted
+//!    position is outside every grown obstacle part; anything else is [`PlanStatus::StayPut`].
+
+use std::time::Duration;
+
+use nalgebra::{SMatrix, SVector};
+
+use super::geometry::distance_to_polygon;
+use super::legs::{cost_of_action, grasp_pose, push_or_pull, robot_workspace, GraspApproach, PushPull};
+use super::nominal::{path_length, resample, Workspace};
+use super::opt_traj::{ForceLimit, LegTerm, ObstaclePart, OptTraj, OptTrajSolution, OptTrajSpec, Weights};
+use crate::describe::{ObjectDesc, RobotDesc, SceneDesc};
+use crate::geometry::Point;
+use crate::miqp::{MiqpSolver, Settings, Status, WarmStart};
+use crate::model::{grasp_world, CompiledModel};
+
+/// How the leg is chosen.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LegStrategy {
+    /// One MIQP per graspable leg plus its cost of action (the paper's Algorithm 1).
+    Enumerate,
+    /// One MIQP with one-hot leg binaries per step (the default).
+    Binaries,
+}
+
+/// Planner settings; make them with [`PlannerSettings::default`] or [`PlannerSettingsBuilder`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlannerSettings {
+    /// MPC horizon `h` in steps. Default 10.
+    pub horizon: usize,
+    /// MPC step `dT` (s). Default 0.5.
+    pub dt: f64,
+    /// Model sub-step used to build each step's dynamics (s). Default 0.05.
+    pub substep: f64,
+    /// Cost weights. Default [`Weights::default`].
+    pub weights: Weights,
+    /// Leg strategy. Default [`LegStrategy::Binaries`].
+    pub strategy: LegStrategy,
+    /// Wall-clock limit of each MIQP. Default 0.5 s (the paper's).
+    pub time_limit: Duration,
+    /// Extra growth of the obstacles beyond the object's footprint radius (m). Default 0.05.
+    pub margin: f64,
+    /// Turn-rate limit of the object (rad/s). Default 1.0.
+    pub omega_max: f64,
+    /// Force-limit shape. Default [`ForceLimit::Round`].
+    pub force_limit: ForceLimit,
+    /// Use the previous call's solution as warm start. Default true.
+    pub warm_start: bool,
+}
+
+impl Default for PlannerSettings {
+    fn default() -> Self {
+        Self {
+            horizon: 10,
+            dt: 0.5,
+            substep: 0.05,
+            weights: Weights::default(),
+            strategy: LegStrategy::Binaries,
+            time_limit: Duration::from_millis(500),
+            margin: 0.05,
+            omega_max: 1.0,
+            force_limit: ForceLimit::Round,
+            warm_start: true,
+        }
+    }
+}
+
+/// Builds validated [`PlannerSettings`]; each method sets the field of the same name.
+#[derive(Debug, Clone, Default)]
+pub struct PlannerSettingsBuilder {
+    s: PlannerSettings,
+}
+
+impl PlannerSettingsBuilder {
+    /// Starts from the defaults.
+    pub fn new() -> Self {
+        Self::default()
+    }
+    /// Sets [`PlannerSettings::horizon`].
+    pub fn horizon(mut self, v: usize) -> Self {
+        self.s.horizon = v;
+        self
+    }
+    /// Sets [`PlannerSettings::dt`].
+    pub fn dt(mut self, v: f64) -> Self {
+        self.s.dt = v;
+        self
+    }
+    /// Sets [`PlannerSettings::substep`].
+    pub fn substep(mut self, v: f64) -> Self {
+        self.s.substep = v;
+        self
+    }
+    /// Sets [`PlannerSettings::weights`].
+    pub fn weights(mut self, v: Weights) -> Self {
+        self.s.weights = v;
+        self
+    }
+    /// Sets [`PlannerSettings::strategy`].
+    pub fn strategy(mut self, v: LegStrategy) -> Self {
+        self.s.strategy = v;
+        self
+    }
+    /// Sets [`PlannerSettings::time_limit`].
+    pub fn time_limit(mut self, v: Duration) -> Self {
+        self.s.time_limit = v;
+        self
+    }
+    /// Sets [`PlannerSettings::margin`].
+    pub fn margin(mut self, v: f64) -> Self {
+        self.s.margin = v;
+        self
+    }
+    /// Sets [`PlannerSettings::omega_max`].
+    pub fn omega_max(mut self, v: f64) -> Self {
+        self.s.omega_max = v;
+        self
+    }
+    /// Sets [`PlannerSettings::force_limit`].
+    pub fn force_limit(mut self, v: ForceLimit) -> Self {
+        self.s.force_limit = v;
+        self
+    }
+    /// Sets [`PlannerSettings::warm_start`].
+    pub fn warm_start(mut self, v: bool) -> Self {
+        self.s.warm_start = v;
+        self
+    }
+    /// Validates and returns the settings.
+    pub fn build(self) -> Result<PlannerSettings, String> {
+        let s = self.s;
+        if s.horizon == 0 || s.horizon > 200 {
+            return Err(format!("horizon {} must be in 1..=200", s.horizon));
+        }
+        for (name, v) in [("dt", s.dt), ("substep", s.substep), ("omega_max", s.omega_max)] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(format!("{name} = {v} must be finite and > 0"));
+            }
+        }
+        if !(s.margin.is_finite() && s.margin >= 0.0) {
+            return Err(format!("margin = {} must be finite and >= 0", s.margin));
+        }
+        let w = &s.weights;
+        if w.terminal
+            .iter()
+            .chain(&w.smooth)
+            .chain([&w.force_rate, &w.force])
+            .any(|v| !(v.is_finite() && *v >= 0.0))
+        {
+            return Err("weights must be finite and >= 0".into());
+        }
+        Ok(s)
+    }
+}
+
+/// Whether the plan may be executed.
+#[derive(Debug, Clone, PartialEq)]
+pub enum PlanStatus {
+    /// A proven-feasible plan (optimal, or the best incumbent at the time limit).
+    Ok,
+    /// No plan is proven feasible: apply no force.
+    StayPut {
+        /// Why.
+        reason: String,
+    },
+}
+
+/// One MIQP solve's statistics.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MiqpStats {
+    /// The leg (for `Enumerate`), `None` for the joint `Binaries` problem.
+    pub leg: Option<usize>,
+    /// How it ended.
+    pub status: Status,
+    /// Its objective, if it has an incumbent.
+    pub objective: Option<f64>,
+    /// Nodes solved.
+    pub nodes: u64,
+    /// Wall-clock time (s).
+    pub time_s: f64,
+    /// Variables and binaries.
+    pub size: (usize, usize),
+    /// Whether the warm start became the first incumbent.
+    pub warm_start_accepted: bool,
+}
+
+/// The cost parts of a plan.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct CostParts {
+    /// The trajectory cost (terminal, smoothness and force terms).
+    pub trajectory: f64,
+    /// The cost of action of the first step's leg.
+    pub action: f64,
+    /// Leg switches later in the horizon (`Binaries` only).
+    pub switching: f64,
+}
+
+impl CostParts {
+    /// The sum: the minimised objective.
+    pub fn total(&self) -> f64 {
+        self.trajectory + self.action + self.switching
+    }
+}
+
+/// The result of one planning step.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Plan {
+    /// Execute or stay put.
+    pub status: PlanStatus,
+    /// The leg to hold for the next step.
+    pub leg: Option<usize>,
+    /// Push or pull at that leg.
+    pub push_or_pull: Option<PushPull>,
+    /// The world-frame force for the next step (zero when staying put).
+    pub force: [f64; 2],
+    /// Forces over the horizon.
+    pub forces: Vec<[f64; 2]>,
+    /// The leg of each horizon step.
+    pub legs: Vec<usize>,
+    /// The predicted object states `xi(0..=h)`.
+    pub trajectory: Vec<[f64; 6]>,
+    /// The robot's path to the leg's pre-grasp pose.
+    pub robot_path: Vec<Point>,
+    /// The robot's base pose while applying `force`.
+    pub grasp_pose: Option<[f64; 3]>,
+    /// Cost parts of the chosen solution.
+    pub cost: CostParts,
+    /// Every MIQP solved for this step.
+    pub stats: Vec<MiqpStats>,
+}
+
+impl Plan {
+    fn stay(reason: impl Into<String>, stats: Vec<MiqpStats>) -> Self {
+        Plan {
+            status: PlanStatus::StayPut { reason: reason.into() },
+            leg: None,
+            push_or_pull: None,
+            force: [0.0; 2],
+            forces: Vec::new(),
+            legs: Vec::new(),
+            trajectory: Vec::new(),
+            robot_path: Vec::new(),
+            grasp_pose: None,
+            cost: CostParts::default(),
+            stats,
+        }
+    }
+
+    /// Whether the plan may be executed.
+    pub fn is_ok(&self) -> bool {
+        self.status == PlanStatus::Ok
+    }
+}
+
+#[derive(Debug, Clone)]
+struct Guess {
+    states: Vec<[f64; 6]>,
+    legs: Vec<usize>,
+}
+
+impl Guess {
+    fn shifted(&self, start: [f64; 6], h: usize) -> Guess {
+        let n = self.states.len();
+        let mut states = vec![start];
+        for t in 1..=h {
+            states.push(self.states[(t + 1).min(n - 1)]);
+        }
+        let m = self.legs.len();
+        let legs = (0..h).map(|t| self.legs[(t + 1).min(m - 1)]).collect();
+        Guess { states, legs }
+    }
+}
+
+/// One MPC step's problem data, shared by both strategies (exposed for tests and export).
+#[derive(Debug, Clone)]
+pub struct StepProblem {
+    /// The spec with every reachable graspable leg and their costs of action (`one_hot` set).
+    pub spec: OptTrajSpec,
+    /// The approach of each leg in `spec.legs`, same order.
+    pub approaches: Vec<GraspApproach>,
+}
+
+impl StepProblem {
+    /// The spec of the single-leg problem for `spec.legs[slot]` (the `Enumerate` strategy).
+    pub fn single_leg(&self, slot: usize) -> OptTrajSpec {
+        let mut s = self.spec.clone();
+        s.legs = vec![self.spec.legs[slot].clone()];
+        s.one_hot = false;
+        s.switch_cost = 0.0;
+        s
+    }
+}
+
+/// The planner (see the module docs).
+#[derive(Debug, Clone)]
+pub struct Planner {
+    model: CompiledModel,
+    theta: Vec<f64>,
+    robot: RobotDesc,
+    object: ObjectDesc,
+    scene: SceneDesc,
+    settings: PlannerSettings,
+    workspace: Workspace,
+    prev_joint: Option<Guess>,
+    prev_leg: Vec<Option<Guess>>,
+}
+
+fn wrap(a: f64) -> f64 {
+    let t = std::f64::consts::TAU;
+    (a + std::f64::consts::PI).rem_euclid(t) - std::f64::consts::PI
+}
+
+impl Planner {
+    /// A planner for `object` moved by `robot` in `scene` under `model` with parameters `theta`.
+    pub fn new(
+        model: CompiledModel,
+        theta: Vec<f64>,
+        robot: &RobotDesc,
+        object: &ObjectDesc,
+        scene: &SceneDesc,
+        settings: PlannerSettings,
+    ) -> Self {
+        let radius = object.footprint.radius_about_origin() + settings.margin;
+        Self {
+            workspace: Workspace::new(scene, radius),
+            prev_leg: vec![None; object.legs.len()],
+            model,
+            theta,
+            robot: robot.clone(),
+            object: object.clone(),
+            scene: scene.clone(),
+            settings,
+            prev_joint: None,
+        }
+    }
+
+    /// The settings.
+    pub fn settings(&self) -> &PlannerSettings {
+        &self.settings
+    }
+
+    /// The object's free space (obstacles grown by the footprint radius plus the margin).
+    pub fn workspace(&self) -> &Workspace {
+        &self.workspace
+    }
+
+    /// Forgets the warm-start memory.
+    pub fn reset(&mut self) {
+        self.prev_joint = None;
+        self.prev_leg.iter_mut().for_each(|p| *p = None);
+    }
+
+    /// Builds one MPC step's problem data, or the reason to stay put.
+    pub fn step_problem(
+        &self,
+        object_state: &[f64; 6],
+        robot_state: &[f64; 3],
+        grasped_leg: Option<usize>,
+    ) -> Result<StepProblem, String> {
+        let s0 = *object_state;
+        if s0.iter().chain(robot_state).any(|v| !v.is_finite()) {
+            return Err("the object or robot state is not finite".into());
+        }
+        let st = &self.settings;
+        let (h, dt) = (st.horizon, st.dt);
+        let vmax = self.robot.file.limits.max_speed;
+        let goal = self.scene.file.goal.pose;
+        let p0 = [s0[0], s0[1]];
+        let path = self.workspace.shortest_path(p0, [goal[0], goal[1]]).ok_or_else(|| {
+            "no collision-free path for the object to the goal (the goal is inside a grown obstacle, outside \
+             the room, or walled off)"
+                .to_string()
+        })?;
+        let length = path_length(&path);
+        let spacing = vmax * dt;
+        let pts = resample(&path, spacing, h + 1);
+        let th_goal = s0[2] + wrap(goal[2] - s0[2]);
+        let heading = |k: usize| {
+            let f = if length <= 1e-12 {
+                1.0
+            } else {
+                (k as f64 * spacing / length).min(1.0)
+            };
+            s0[2] + f * (th_goal - s0[2])
+        };
+        let mut nominal = vec![s0];
+        for k in 1..=h {
+            let n = (k + 1).min(h);
+            let (v, w) = if n > k {
+                (
+                    [(pts[n][0] - pts[k][0]) / dt, (pts[n][1] - pts[k][1]) / dt],
+                    (heading(n) - heading(k)) / dt,
+                )
+            } else {
+                ([0.0, 0.0], 0.0)
+            };
+            nominal.push([pts[k][0], pts[k][1], heading(k), v[0], v[1], w]);
+        }
+        let target = if length <= h as f64 * dt * vmax {
+            [goal[0], goal[1], th_goal, 0.0, 0.0, 0.0]
+        } else {
+            let e = nominal[h];
+            let d = [(pts[h][0] - pts[h - 1][0]) / dt, (pts[h][1] - pts[h - 1][1]) / dt];
+            [e[0], e[1], e[2], d[0], d[1], 0.0]
+        };
+
+        // legs and their costs of action
+        let obj_idx = self.scene.obstacles.len();
+        let rws = robot_workspace(&self.scene, &self.object.footprint, &s0, &self.robot);
+        let mut approaches = Vec::new();
+        for (i, leg) in self.object.legs.iter().enumerate() {
+            if !self.robot.can_grasp(leg) {
+                continue;
+            }
+            if let Some(a) = cost_of_action(
+                &rws,
+                obj_idx,
+                &self.robot,
+                &s0,
+                [robot_state[0], robot_state[1]],
+                i,
+                leg,
+                grasped_leg,
+            ) {
+                approaches.push(a);
+            }
+        }
+        if approaches.is_empty() {
+            return Err("the robot can reach no graspable leg".into());
+        }
+
+        // dynamics: composed unforced sub-steps about each nominal state
+        let n_sub = (dt / st.substep).ceil().max(1.0) as usize;
+        let sub = dt / n_sub as f64;
+        let mut a_t = Vec::with_capacity(h);
+        let mut d_t = Vec::with_capacity(h);
+        let mut b_t: Vec<Vec<SMatrix<f64, 6, 2>>> = vec![Vec::with_capacity(h); approaches.len()];
+        let err = |e: crate::model::ModelError| format!("linearisation failed: {e}");
+        for nom in nominal.iter().take(h) {
+            let mut states = vec![*nom];
+            for _ in 1..n_sub {
+                let s = *states.last().unwrap_or(nom);
+                let g = grasp_world(&s, [0.0, 0.0]);
+                states.push(self.model.step(&self.theta, &s, [0.0, 0.0], g, sub).map_err(err)?);
+            }
+            let zeros = vec![[0.0; 2]; n_sub];
+            for (slot, ap) in approaches.iter().enumerate() {
+                let leg = &self.object.legs[ap.leg];
+                let lin = self
+                    .model
+                    .linearize(&self.theta, &states, &zeros, leg.at, sub)
+                    .map_err(err)?;
+                let mut a = SMatrix::<f64, 6, 6>::identity();
+                let mut b = SMatrix::<f64, 6, 2>::zeros();
+                let mut d = SVector::<f64, 6>::zeros();
+                for l in &lin {
+                    a = l.a * a;
+                    b = l.a * b + l.b;
+                    d = l.a * d + l.d;
+                }
+                if slot == 0 {
+                    a_t.push(a);
+                    d_t.push(d);
+                }
+                b_t[slot].push(b);
+            }
+        }
+
+        // obstacles within reach
+        let reach = std::f64::consts::SQRT_2 * h as f64 * dt * vmax + 1e-6;
+        let obstacles = self
+            .workspace
+            .parts
+            .iter()
+            .enumerate()
+            .filter(|(_, (poly, _, _))| distance_to_polygon(p0, poly) <= reach)
+            .map(|(id, (_, hp, _))| ObstaclePart { id, hp: hp.clone() })
+            .collect();
+
+        let mut dmin = f64::INFINITY;
+        for (i, a) in approaches.iter().enumerate() {
+            for b in &approaches[i + 1..] {
+                dmin = dmin.min((a.pose[0] - b.pose[0]).hypot(a.pose[1] - b.pose[1]));
+            }
+        }
+        let planning = &self.robot.file.planning;
+        let switch_cost = planning.regrasp_cost + planning.travel_weight * if dmin.is_finite() { dmin } else { 0.0 };
+        let legs = approaches
+            .iter()
+            .zip(b_t)
+            .map(|(ap, b)| LegTerm {
+                leg: ap.leg,
+                b,
+                action_cost: ap.cost,
+            })
+            .collect();
+        let room = &self.workspace;
+        Ok(StepProblem {
+            spec: OptTrajSpec {
+                dt,
+                start: s0,
+                target,
+                a: a_t,
+                d: d_t,
+                legs,
+                one_hot: true,
+                switch_cost,
+                obstacles,
+                room_min: room.min,
+                room_max: room.max,
+                v_max: vmax,
+                omega_max: st.omega_max,
+                u_max: self.robot.file.limits.max_force,
+                force_limit: st.force_limit,
+                weights: st.weights,
+            },
+            approaches,
+        })
+    }
+
+    fn solve_one(
+        &self,
+        spec: &OptTrajSpec,
+        leg: Option<usize>,
+        guess: Option<&Guess>,
+    ) -> (Option<OptTrajSolution>, MiqpStats, String) {
+        let mut stats = MiqpStats {
+            leg,
+            status: Status::NumericalFailure,
+            objective: None,
+            nodes: 0,
+            time_s: 0.0,
+            size: (0, 0),
+            warm_start_accepted: false,
+        };
+        let ot = match OptTraj::build(spec) {
+            Ok(o) => o,
+            Err(e) => return (None, stats, format!("building the MIQP failed: {e}")),
+        };
+        stats.size = (ot.problem.num_vars(), ot.problem.binaries().len());
+        let settings = Settings {
+            time_limit: Some(self.settings.time_limit),
+            ..Settings::default()
+        };
+        let mut solver = match MiqpSolver::new(&ot.problem, settings) {
+            Ok(s) => s,
+            Err(e) => return (None, stats, format!("solver setup failed: {e}")),
+        };
+        if let Some(g) = guess {
+            if g.states.len() == spec.a.len() + 1 && !ot.problem.binaries().is_empty() {
+                solver = solver.with_warm_start(WarmStart::Binaries(ot.guess_binaries(&g.states, &g.legs)));
+            }
+        }
+        let r = match solver.solve() {
+            Ok(r) => r,
+            Err(e) => return (None, stats, format!("the MIQP solve failed: {e}")),
+        };
+        stats.status = r.status;
+        stats.objective = r.objective;
+        stats.nodes = r.nodes;
+        stats.time_s = r.time_s;
+        stats.warm_start_accepted = matches!(r.warm_start, crate::miqp::WarmStartOutcome::Accepted(_));
+        let usable = matches!(r.status, Status::Optimal | Status::LimitWithIncumbent { .. });
+        match (usable, r.x) {
+            (true, Some(x)) => {
+                let sol = ot.solution(&x);
+                // safety: every predicted position outside every grown part (all of them, kept or not)
+                let worst = sol
+                    .states
+                    .iter()
+                    .skip(1)
+                    .flat_map(|s| {
+                        self.workspace
+                            .parts
+                            .iter()
+                            .map(move |(_, hp, _)| hp.signed_distance([s[0], s[1]]))
+                    })
+                    .fold(f64::INFINITY, f64::min);
+                if worst < -1e-4 {
+                    return (
+                        None,
+                        stats,
+                        format!("the solution enters a grown obstacle by {:.2e} m", -worst),
+                    );
+                }
+                (Some(sol), stats, String::new())
+            }
+            _ => {
+                let why = format!("MIQP status {}", r.status);
+                (None, stats, why)
+            }
+        }
+    }
+
+    /// Plans one MPC step from the object's state `(x, y, theta, xdot, ydot, thetadot)`, the robot's pose
+    /// `(x, y, heading)` and the leg it holds, if any.
+    pub fn plan(&mut self, object_state: &[f64; 6], robot_state: &[f64; 3], grasped_leg: Option<usize>) -> Plan {
+        let step = match self.step_problem(object_state, robot_state, grasped_leg) {
+            Ok(s) => s,
+            Err(reason) => return Plan::stay(reason, Vec::new()),
+        };
+        let h = self.settings.horizon;
+        let warm = self.settings.warm_start;
+        let mut stats = Vec::new();
+        let mut reasons = Vec::new();
+        let mut best: Option<(OptTrajSolution, usize)> = None;
+        match self.settings.strategy {
+            LegStrategy::Enumerate => {
+                for slot in 0..step.spec.legs.len() {
+                    let leg = step.spec.legs[slot].leg;
+                    let guess = if warm {
+                        self.prev_leg[leg].as_ref().map(|g| g.shifted(*object_state, h))
+                    } else {
+                        None
+                    };
+                    let (sol, st, why) = self.solve_one(&step.single_leg(slot), Some(leg), guess.as_ref());
+                    stats.push(st);
+                    match sol {
+                        Some(sol) => {
+                            self.prev_leg[leg] = Some(Guess {
+                                states: sol.states.clone(),
+                                legs: sol.legs.clone(),
+                            });
+                            if best.as_ref().is_none_or(|(b, _)| sol.total() < b.total()) {
+                                best = Some((sol, slot));
+                            }
+                        }
+                        None => {
+                            self.prev_leg[leg] = None;
+                            reasons.push(format!("leg {leg}: {why}"));
+                        }
+                    }
+                }
+            }
+            LegStrategy::Binaries => {
+                let guess = if warm {
+                    self.prev_joint.as_ref().map(|g| g.shifted(*object_state, h))
+                } else {
+                    None
+                };
+                let (sol, st, why) = self.solve_one(&step.spec, None, guess.as_ref());
+                stats.push(st);
+                match sol {
+                    Some(sol) => {
+                        let slot = step.spec.legs.iter().position(|l| l.leg == sol.legs[0]).unwrap_or(0);
+                        best = Some((sol, slot));
+                    }
+                    None => reasons.push(why),
+                }
+            }
+        }
+        let Some((sol, slot)) = best else {
+            self.prev_joint = None;
+            return Plan::stay(format!("no feasible plan: {}", reasons.join("; ")), stats);
+        };
+        self.prev_joint = Some(Guess {
+            states: sol.states.clone(),
+            legs: sol.legs.clone(),
+        });
+        let leg_idx = sol.legs[0];
+        let leg = &self.object.legs[leg_idx];
+        let force = sol.forces[0];
+        Plan {
+            status: PlanStatus::Ok,
+            leg: Some(leg_idx),
+            push_or_pull: Some(push_or_pull(object_state, leg, force)),
+            force,
+            grasp_pose: Some(grasp_pose(object_state, leg, self.robot.file.gripper.offset, force)),
+            robot_path: step.approaches[slot].path.clone(),
+            cost: CostParts {
+                trajectory: sol.trajectory_cost,
+                action: sol.action_cost,
+                switching: sol.switching_cost,
+            },
+            forces: sol.forces,
+            legs: sol.legs,
+            trajectory: sol.states,
+            stats,
+        }
+    }
+}

@@ -1,0 +1,278 @@
+//! The hybrid manipulation planner on the walker with its true parameters: free-space pushes, obstacle
+//! clearance of the predicted trajectories, stay-put cases, the two leg strategies against each other,
+//! and a short closed loop.
+
+use std::path::PathBuf;
+use std::time::Duration;
+
+use pamkit::describe::{ObjectDesc, RobotDesc, SceneDesc};
+use pamkit::miqp::{solve, Settings, Status};
+use pamkit::model::{compile, grasp_world, CompileOptions, CompiledModel, Truth};
+use pamkit::plan::{LegStrategy, OptTraj, Plan, PlanStatus, Planner, PlannerSettings, PlannerSettingsBuilder};
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+struct Fixture {
+    model: CompiledModel,
+    theta: Vec<f64>,
+    robot: RobotDesc,
+    walker: ObjectDesc,
+}
+
+fn fixture() -> Fixture {
+    let walker = ObjectDesc::from_path(root().join("objects/walker.yaml")).unwrap();
+    let model = compile(&walker, &CompileOptions::default()).unwrap();
+    let text = std::fs::read_to_string(root().join("objects/walker.truth.yaml")).unwrap();
+    let truth = Truth::from_yaml_str(&text, "walker.truth.yaml").unwrap();
+    let theta = model.theta_from_map(&truth.params).unwrap();
+    let robot = RobotDesc::from_path(root().join("robots/pam.yaml")).unwrap();
+    Fixture {
+        model,
+        theta,
+        robot,
+        walker,
+    }
+}
+
+fn scene(yaml: &str) -> SceneDesc {
+    SceneDesc::from_yaml_str(yaml, "inline.yaml").unwrap()
+}
+
+const OPEN: &str = "name: open\nroom: {min: [0.0, 0.0], max: [5.0, 6.0]}\nobstacles: []\n\
+object: {start: [1.5, 1.5, 0.0]}\nrobot: {start: [0.8, 1.5, 0.0]}\n\
+goal: {pose: [3.0, 2.5, 0.0], tolerance: {position: 0.15, heading: 0.3}}\n";
+
+fn planner(f: &Fixture, sc: &SceneDesc, settings: PlannerSettings) -> Planner {
+    Planner::new(f.model.clone(), f.theta.clone(), &f.robot, &f.walker, sc, settings)
+}
+
+/// Applies the plan's first force at its leg for `dt` in model sub-steps of `sub`.
+fn apply(f: &Fixture, plan: &Plan, s: [f64; 6], dt: f64, sub: f64) -> [f64; 6] {
+    let leg = &f.walker.legs[plan.leg.unwrap()];
+    let n = (dt / sub).round() as usize;
+    let mut s = s;
+    for _ in 0..n {
+        let g = grasp_world(&s, leg.at);
+        s = f.model.step(&f.theta, &s, plan.force, g, dt / n as f64).unwrap();
+    }
+    s
+}
+
+fn dist(s: &[f64; 6], g: [f64; 3]) -> f64 {
+    (s[0] - g[0]).hypot(s[1] - g[1])
+}
+
+/// Every predicted position is outside every grown obstacle part, by the half-planes.
+fn assert_clear(p: &Planner, plan: &Plan) {
+    for s in &plan.trajectory {
+        for (_, hp, i) in &p.workspace().parts {
+            let d = hp.signed_distance([s[0], s[1]]);
+            assert!(d >= -1e-5, "predicted {s:?} is {d} inside grown obstacle {i}");
+        }
+    }
+}
+
+#[test]
+fn free_space_push_reduces_the_distance_to_the_goal() {
+    let f = fixture();
+    let sc = scene(OPEN);
+    for strategy in [LegStrategy::Binaries, LegStrategy::Enumerate] {
+        let mut p = planner(
+            &f,
+            &sc,
+            PlannerSettingsBuilder::new().strategy(strategy).build().unwrap(),
+        );
+        let s0 = [1.5, 1.5, 0.0, 0.0, 0.0, 0.0];
+        let plan = p.plan(&s0, &[0.8, 1.5, 0.0], None);
+        assert_eq!(plan.status, PlanStatus::Ok, "{strategy:?}");
+        let goal = sc.file.goal.pose;
+        let end = plan.trajectory.last().unwrap();
+        assert!(
+            dist(end, goal) < dist(&s0, goal) - 0.5,
+            "{strategy:?}: predicted end {end:?}"
+        );
+        assert!(plan.force[0].hypot(plan.force[1]) > 0.1);
+        assert!(plan.force[0].hypot(plan.force[1]) <= f.robot.file.limits.max_force + 1e-6);
+        let s1 = apply(&f, &plan, s0, 0.5, 0.01);
+        assert!(dist(&s1, goal) < dist(&s0, goal), "{strategy:?}: moved to {s1:?}");
+        // the cost parts add up to the solver's objective
+        let obj: f64 = plan
+            .stats
+            .iter()
+            .filter_map(|s| s.objective)
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            (plan.cost.total() - obj).abs() < 1e-5 * (1.0 + obj),
+            "{:?} vs {obj}",
+            plan.cost
+        );
+        assert!(plan.grasp_pose.is_some() && !plan.robot_path.is_empty());
+    }
+}
+
+#[test]
+fn unreachable_goals_stay_put_with_a_reason() {
+    let f = fixture();
+    let inside = r#"name: inside
+room: {min: [0.0, 0.0], max: [5.0, 6.0]}
+obstacles:
+  - {name: bed, box: {center: [3.0, 3.0], size: [2.0, 1.0], yaw: 0.0}}
+object: {start: [1.0, 1.0, 0.0]}
+robot: {start: [0.5, 0.5, 0.0]}
+goal: {pose: [3.0, 3.0, 0.0], tolerance: {position: 0.15, heading: 0.3}}
+"#;
+    // a closed square of walls around the goal
+    let walled = r#"name: walled
+room: {min: [0.0, 0.0], max: [5.0, 6.0]}
+obstacles:
+  - {name: south, box: {center: [3.5, 2.5], size: [2.2, 0.2], yaw: 0.0}}
+  - {name: north, box: {center: [3.5, 4.5], size: [2.2, 0.2], yaw: 0.0}}
+  - {name: west, box: {center: [2.5, 3.5], size: [0.2, 2.2], yaw: 0.0}}
+  - {name: east, box: {center: [4.5, 3.5], size: [0.2, 2.2], yaw: 0.0}}
+object: {start: [1.0, 1.0, 0.0]}
+robot: {start: [0.5, 0.5, 0.0]}
+goal: {pose: [3.5, 3.5, 0.0], tolerance: {position: 0.15, heading: 0.3}}
+"#;
+    for yaml in [inside, walled] {
+        let sc = scene(yaml);
+        let mut p = planner(&f, &sc, PlannerSettings::default());
+        let plan = p.plan(&[1.0, 1.0, 0.0, 0.0, 0.0, 0.0], &[0.5, 0.5, 0.0], None);
+        match &plan.status {
+            PlanStatus::StayPut { reason } => assert!(reason.contains("no collision-free path"), "{reason}"),
+            s => panic!("{}: expected stay put, got {s:?}", sc.file.name),
+        }
+        assert_eq!(plan.force, [0.0, 0.0]);
+        assert!(plan.leg.is_none());
+    }
+}
+
+#[test]
+fn a_time_limit_without_incumbent_stays_put() {
+    let f = fixture();
+    let sc = SceneDesc::from_path(root().join("scenes/simple.yaml")).unwrap();
+    for strategy in [LegStrategy::Binaries, LegStrategy::Enumerate] {
+        let settings = PlannerSettingsBuilder::new()
+            .strategy(strategy)
+            .time_limit(Duration::from_nanos(1))
+            .build()
+            .unwrap();
+        let mut p = planner(&f, &sc, settings);
+        let s = sc.file.object.start;
+        let plan = p.plan(&[s[0], s[1], s[2], 0.0, 0.0, 0.0], &sc.file.robot.start, None);
+        match &plan.status {
+            PlanStatus::StayPut { reason } => assert!(reason.contains("time_limit (no incumbent)"), "{reason}"),
+            s => panic!("expected stay put, got {s:?}"),
+        }
+        assert!(plan
+            .stats
+            .iter()
+            .all(|s| matches!(s.status, Status::LimitNoIncumbent { .. })));
+    }
+}
+
+/// The comparable quantity is the **total** objective: trajectory cost + cost of action of the first
+/// step's leg + switching costs. Both strategies minimise it over the same linearised dynamics, limits,
+/// obstacle constraints and weights; `Enumerate` restricts the leg to be constant over the horizon, which
+/// is a feasible choice of the `Binaries` problem with zero switching cost and the same value, so the
+/// `Binaries` optimum can only be lower or equal (up to the gap tolerance). The trajectory cost alone is
+/// not comparable: `Binaries` may trade a worse trajectory for a cheaper leg.
+#[test]
+fn binaries_are_never_worse_than_the_best_enumerated_leg_on_recorded_steps() {
+    let f = fixture();
+    let sc = SceneDesc::from_path(root().join("scenes/simple.yaml")).unwrap();
+    let settings = PlannerSettingsBuilder::new()
+        .strategy(LegStrategy::Enumerate)
+        .time_limit(Duration::from_secs(20))
+        .build()
+        .unwrap();
+    let mut p = planner(&f, &sc, settings);
+    let st = sc.file.object.start;
+    let mut s = [st[0], st[1], st[2], 0.0, 0.0, 0.0];
+    let mut grasped: Option<usize> = None;
+    let mut compared = 0;
+    let mut with_binaries = 0;
+    for step in 0..8 {
+        let robot = [s[0] - 0.5, s[1] - 0.3, 0.0];
+        let sp = p.step_problem(&s, &robot, grasped).unwrap();
+        let joint = OptTraj::build(&sp.spec).unwrap();
+        let rj = solve(&joint.problem, Settings::default()).unwrap();
+        assert_eq!(rj.status, Status::Optimal, "step {step}");
+        let mut best = f64::INFINITY;
+        for slot in 0..sp.spec.legs.len() {
+            let one = OptTraj::build(&sp.single_leg(slot)).unwrap();
+            let r = solve(&one.problem, Settings::default()).unwrap();
+            if r.status == Status::Optimal {
+                best = best.min(r.objective.unwrap());
+            }
+        }
+        let bj = rj.objective.unwrap();
+        assert!(best.is_finite());
+        assert!(
+            bj <= best + 1e-6 * best.abs() + 1e-6,
+            "step {step}: binaries {bj} > enumerate {best}"
+        );
+        with_binaries += usize::from(!sp.spec.obstacles.is_empty());
+        compared += 1;
+        let plan = p.plan(&s, &robot, grasped);
+        assert!(plan.is_ok(), "{:?}", plan.status);
+        assert!((plan.cost.total() - best).abs() <= 1e-5 * (1.0 + best.abs()));
+        grasped = plan.leg;
+        s = apply(&f, &plan, s, 0.5, 0.01);
+    }
+    assert_eq!(compared, 8);
+    assert!(with_binaries > 0, "no recorded step had an obstacle in reach");
+}
+
+fn closed_loop(f: &Fixture, sc: &SceneDesc, strategy: LegStrategy, max_steps: usize) -> (bool, Vec<f64>) {
+    let mut p = planner(f, sc, PlannerSettingsBuilder::new().strategy(strategy).build().unwrap());
+    let st = sc.file.object.start;
+    let mut s = [st[0], st[1], st[2], 0.0, 0.0, 0.0];
+    let mut robot = sc.file.robot.start;
+    let mut grasped = None;
+    let goal = sc.file.goal.pose;
+    let tol = &sc.file.goal.tolerance;
+    let radius = f.walker.footprint.radius_about_origin();
+    let mut times = Vec::new();
+    for _ in 0..max_steps {
+        let plan = p.plan(&s, &robot, grasped);
+        times.extend(plan.stats.iter().map(|x| x.time_s * 1e3));
+        assert!(plan.is_ok(), "{:?} at {s:?}", plan.status);
+        assert_clear(&p, &plan);
+        grasped = plan.leg;
+        robot = plan.grasp_pose.unwrap();
+        s = apply(f, &plan, s, 0.5, 0.01);
+        // the true footprint's disc never touches an obstacle (the scene's outlines, not grown)
+        for o in &sc.obstacles {
+            let d = pamkit::plan::geometry::distance_to_polygon([s[0], s[1]], o);
+            assert!(d >= radius - 1e-3, "collision: {s:?} is {d} from an obstacle");
+        }
+        let dh = (s[2] - goal[2] + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
+        if dist(&s, goal) <= tol.position && dh.abs() <= tol.heading {
+            return (true, times);
+        }
+    }
+    (false, times)
+}
+
+fn percentile(v: &mut [f64], q: f64) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[((v.len() - 1) as f64 * q).round() as usize]
+}
+
+#[test]
+fn receding_horizon_reaches_the_goal_in_an_open_room() {
+    let f = fixture();
+    let sc = scene(OPEN);
+    for strategy in [LegStrategy::Binaries, LegStrategy::Enumerate] {
+        let (reached, mut t) = closed_loop(&f, &sc, strategy, 20);
+        assert!(reached, "{strategy:?} did not reach the goal in 20 steps");
+        eprintln!(
+            "open room {strategy:?}: {} MIQPs, median {:.2} ms, p99 {:.2} ms",
+            t.len(),
+            percentile(&mut t, 0.5),
+            percentile(&mut t, 0.99)
+        );
+    }
+}
