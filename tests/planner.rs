@@ -248,6 +248,11 @@ fn closed_loop(f: &Fixture, sc: &SceneDesc, strategy: LegStrategy, max_steps: us
             let d = pamkit::plan::geometry::distance_to_polygon([s[0], s[1]], o);
             assert!(d >= radius - 1e-3, "collision: {s:?} is {d} from an obstacle");
         }
+        let room = &sc.file.room;
+        for v in &pamkit::plan::legs::footprint_world(&f.walker.footprint, &s).vertices {
+            let inside = v[0] >= room.min[0] && v[0] <= room.max[0] && v[1] >= room.min[1] && v[1] <= room.max[1];
+            assert!(inside, "the footprint corner {v:?} is outside the room");
+        }
         let dh = (s[2] - goal[2] + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
         if dist(&s, goal) <= tol.position && dh.abs() <= tol.heading {
             return (true, times);
@@ -274,5 +279,25 @@ fn receding_horizon_reaches_the_goal_in_an_open_room() {
             percentile(&mut t, 0.5),
             percentile(&mut t, 0.99)
         );
+    }
+}
+
+/// On the shipped simple scene (a bed between the walker and its goal): at every step of the closed
+/// loop the predicted trajectory stays outside every grown obstacle and the walker itself never
+/// touches one; it reaches the goal region. Prints the MIQP times per step.
+#[test]
+fn simple_scene_closed_loop_keeps_clear_and_reaches_the_goal() {
+    let f = fixture();
+    let sc = SceneDesc::from_path(root().join("scenes/simple.yaml")).unwrap();
+    for strategy in [LegStrategy::Enumerate, LegStrategy::Binaries] {
+        let (reached, mut t) = closed_loop(&f, &sc, strategy, 60);
+        eprintln!(
+            "simple scene {strategy:?}: {} MIQPs, median {:.2} ms, p99 {:.2} ms, max {:.2} ms",
+            t.len(),
+            percentile(&mut t, 0.5),
+            percentile(&mut t, 0.99),
+            percentile(&mut t, 1.0)
+        );
+        assert!(reached, "{strategy:?} did not reach the goal in 60 steps");
     }
 }
