@@ -226,6 +226,7 @@ fn binaries_are_never_worse_than_the_best_enumerated_leg_on_recorded_steps() {
 }
 
 fn closed_loop(f: &Fixture, sc: &SceneDesc, strategy: LegStrategy, max_steps: usize) -> (bool, Vec<f64>) {
+    let mut warm = (0usize, 0usize);
     let mut p = planner(f, sc, PlannerSettingsBuilder::new().strategy(strategy).build().unwrap());
     let st = sc.file.object.start;
     let mut s = [st[0], st[1], st[2], 0.0, 0.0, 0.0];
@@ -238,6 +239,8 @@ fn closed_loop(f: &Fixture, sc: &SceneDesc, strategy: LegStrategy, max_steps: us
     for _ in 0..max_steps {
         let plan = p.plan(&s, &robot, grasped);
         times.extend(plan.stats.iter().map(|x| x.time_s * 1e3));
+        warm.0 += plan.stats.iter().filter(|x| x.warm_start_accepted).count();
+        warm.1 += plan.stats.len();
         assert!(plan.is_ok(), "{:?} at {s:?}", plan.status);
         assert_clear(&p, &plan);
         grasped = plan.leg;
@@ -255,6 +258,7 @@ fn closed_loop(f: &Fixture, sc: &SceneDesc, strategy: LegStrategy, max_steps: us
         }
         let dh = (s[2] - goal[2] + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
         if dist(&s, goal) <= tol.position && dh.abs() <= tol.heading {
+            eprintln!("{strategy:?}: warm start accepted in {} of {} MIQPs", warm.0, warm.1);
             return (true, times);
         }
     }
@@ -299,5 +303,41 @@ fn simple_scene_closed_loop_keeps_clear_and_reaches_the_goal() {
             percentile(&mut t, 1.0)
         );
         assert!(reached, "{strategy:?} did not reach the goal in 60 steps");
+    }
+}
+
+/// One MPC step's MIQPs written as MPS, read back and solved, give the planner's own optimum.
+#[test]
+fn one_step_exports_to_mps_and_solves_the_same() {
+    let f = fixture();
+    let sc = SceneDesc::from_path(root().join("scenes/simple.yaml")).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let st = sc.file.object.start;
+    // near the bed, so obstacle binaries are present
+    let s = [1.0, 2.0, st[2], 0.0, 0.0, 0.0];
+    for strategy in [LegStrategy::Binaries, LegStrategy::Enumerate] {
+        let settings = PlannerSettingsBuilder::new()
+            .strategy(strategy)
+            .time_limit(Duration::from_secs(30))
+            .build()
+            .unwrap();
+        let mut p = planner(&f, &sc, settings);
+        let paths = pamkit::plan::write_step_mps(&p, &s, &sc.file.robot.start, None, dir.path()).unwrap();
+        assert_eq!(paths.len(), if strategy == LegStrategy::Binaries { 1 } else { 4 });
+        let mut best = f64::INFINITY;
+        for path in &paths {
+            let m = pamkit::miqp::mps::read_file(path).unwrap();
+            assert!(!m.problem.binaries().is_empty(), "{}", path.display());
+            let r = solve(&m.problem, Settings::default()).unwrap();
+            assert_eq!(r.status, Status::Optimal, "{}", path.display());
+            best = best.min(m.file_objective(r.objective.unwrap()));
+        }
+        let plan = p.plan(&s, &sc.file.robot.start, None);
+        assert!(plan.is_ok());
+        assert!(
+            (plan.cost.total() - best).abs() <= 1e-5 * (1.0 + best.abs()),
+            "{strategy:?}: plan {} vs MPS {best}",
+            plan.cost.total()
+        );
     }
 }

@@ -1,13 +1,16 @@
 //! Planning: the hybrid manipulation planner. Geometry and the global reference path
 //! ([`geometry`], [`nominal`]), the MIQP of one MPC step ([`opt_traj`], on [`crate::miqp`]), legs and the
-//! cost of action ([`legs`]), and the planner that ties them together ([`planner`]).
+//! cost of action ([`legs`]), the planner that ties them together ([`planner`]), and MPS export of one
+//! step's problems ([`export`]).
 
+pub mod export;
 pub mod geometry;
 pub mod legs;
 pub mod nominal;
 pub mod opt_traj;
 pub mod planner;
 
+pub use export::{step_models, write_step_mps};
 pub use legs::{cost_of_action, grasp_pose, pregrasp_pose, push_or_pull, GraspApproach, PushPull};
 pub use opt_traj::{
     trajectory_cost, BinaryRole, ForceLimit, LegTerm, ObstaclePart, OptTraj, OptTrajSolution, OptTrajSpec, Weights,
