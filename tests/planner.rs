@@ -225,6 +225,8 @@ fn binaries_are_never_worse_than_the_best_enumerated_leg_on_recorded_steps() {
     assert!(with_binaries > 0, "no recorded step had an obstacle in reach");
 }
 
+/// Runs the loop; returns whether the goal was reached and the MIQP time of each step (ms, all of a
+/// step's MIQPs together).
 fn closed_loop(f: &Fixture, sc: &SceneDesc, strategy: LegStrategy, max_steps: usize) -> (bool, Vec<f64>) {
     let mut warm = (0usize, 0usize);
     let mut p = planner(f, sc, PlannerSettingsBuilder::new().strategy(strategy).build().unwrap());
@@ -238,7 +240,7 @@ fn closed_loop(f: &Fixture, sc: &SceneDesc, strategy: LegStrategy, max_steps: us
     let mut times = Vec::new();
     for _ in 0..max_steps {
         let plan = p.plan(&s, &robot, grasped);
-        times.extend(plan.stats.iter().map(|x| x.time_s * 1e3));
+        times.push(plan.stats.iter().map(|x| x.time_s * 1e3).sum());
         warm.0 += plan.stats.iter().filter(|x| x.warm_start_accepted).count();
         warm.1 += plan.stats.len();
         assert!(plan.is_ok(), "{:?} at {s:?}", plan.status);
@@ -278,7 +280,7 @@ fn receding_horizon_reaches_the_goal_in_an_open_room() {
         let (reached, mut t) = closed_loop(&f, &sc, strategy, 20);
         assert!(reached, "{strategy:?} did not reach the goal in 20 steps");
         eprintln!(
-            "open room {strategy:?}: {} MIQPs, median {:.2} ms, p99 {:.2} ms",
+            "open room {strategy:?}: {} steps, MIQP time per step median {:.2} ms, p99 {:.2} ms",
             t.len(),
             percentile(&mut t, 0.5),
             percentile(&mut t, 0.99)
@@ -296,7 +298,7 @@ fn simple_scene_closed_loop_keeps_clear_and_reaches_the_goal() {
     for strategy in [LegStrategy::Enumerate, LegStrategy::Binaries] {
         let (reached, mut t) = closed_loop(&f, &sc, strategy, 60);
         eprintln!(
-            "simple scene {strategy:?}: {} MIQPs, median {:.2} ms, p99 {:.2} ms, max {:.2} ms",
+            "simple scene {strategy:?}: {} steps, MIQP time per step median {:.2} ms, p99 {:.2} ms, max {:.2} ms",
             t.len(),
             percentile(&mut t, 0.5),
             percentile(&mut t, 0.99),

@@ -151,7 +151,15 @@ impl PlannerSettingsBuilder {
     }
     /// Validates and returns the settings.
     pub fn build(self) -> Result<PlannerSettings, String> {
-        let s = self.s;
+        self.s.validate()?;
+        Ok(self.s)
+    }
+}
+
+impl PlannerSettings {
+    /// Checks every field's range (the planner stays put with this reason when a field is out of range).
+    pub fn validate(&self) -> Result<(), String> {
+        let s = self;
         if s.horizon == 0 || s.horizon > 200 {
             return Err(format!("horizon {} must be in 1..=200", s.horizon));
         }
@@ -172,7 +180,7 @@ impl PlannerSettingsBuilder {
         {
             return Err("weights must be finite and >= 0".into());
         }
-        Ok(s)
+        Ok(())
     }
 }
 
@@ -385,6 +393,7 @@ impl Planner {
             return Err("the object or robot state is not finite".into());
         }
         let st = &self.settings;
+        st.validate().map_err(|e| format!("invalid planner settings: {e}"))?;
         let (h, dt) = (st.horizon, st.dt);
         let vmax = self.robot.file.limits.max_speed;
         let goal = self.scene.file.goal.pose;
