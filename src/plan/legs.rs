@@ -76,9 +76,10 @@ pub fn push_or_pull(s: &[f64; 6], leg: &Leg, u: [f64; 2]) -> PushPull {
     }
 }
 
-/// The robot's base pose while it applies `u` at `leg`: heading along `u`, base `offset` behind the
-/// leg when pushing and ahead of it when pulling (so the base stays on the outer side). A zero force
-/// gives the pre-grasp pose.
+/// The robot's base pose while it applies `u` at `leg`, always facing the leg with the gripper on it:
+/// when pushing the base is `offset` behind the leg and heads along `u` (driving forward); when pulling
+/// it is `offset` ahead of the leg and heads against `u` (driving backward), so the base stays on the
+/// outer side. A zero force gives the pre-grasp pose.
 pub fn grasp_pose(s: &[f64; 6], leg: &Leg, offset: f64, u: [f64; 2]) -> [f64; 3] {
     let g = leg_world(s, leg);
     let n = u[0].hypot(u[1]);
@@ -86,10 +87,9 @@ pub fn grasp_pose(s: &[f64; 6], leg: &Leg, offset: f64, u: [f64; 2]) -> [f64; 3]
         return pregrasp_pose(s, leg, offset);
     }
     let d = [u[0] / n, u[1] / n];
-    let heading = d[1].atan2(d[0]);
     match push_or_pull(s, leg, u) {
-        PushPull::Push => [g[0] - offset * d[0], g[1] - offset * d[1], heading],
-        PushPull::Pull => [g[0] + offset * d[0], g[1] + offset * d[1], heading],
+        PushPull::Push => [g[0] - offset * d[0], g[1] - offset * d[1], d[1].atan2(d[0])],
+        PushPull::Pull => [g[0] + offset * d[0], g[1] + offset * d[1], (-d[1]).atan2(-d[0])],
     }
 }
 
@@ -166,4 +166,54 @@ pub fn cost_of_action(
         travel,
         cost: robot.file.planning.travel_weight * travel + robot.file.planning.regrasp_cost,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::describe::Contact;
+
+    fn leg(at: [f64; 2]) -> Leg {
+        Leg {
+            name: "l".into(),
+            at,
+            diameter: 0.03,
+            contact: Contact::Glide,
+            wheel: None,
+        }
+    }
+
+    #[test]
+    fn push_stands_behind_and_pull_ahead_outside_the_object() {
+        let s = [1.0, 2.0, 0.5, 0.0, 0.0, 0.0];
+        let l = leg([0.178, 0.273]);
+        let g = leg_world(&s, &l);
+        let fp = footprint_world(&Polygon::centered_box([0.4, 0.6]), &s);
+        let c = [s[0], s[1]];
+        // a force toward the centre is a push, away from it a pull
+        let into = [c[0] - g[0], c[1] - g[1]];
+        assert_eq!(push_or_pull(&s, &l, into), PushPull::Push);
+        assert_eq!(push_or_pull(&s, &l, [-into[0], -into[1]]), PushPull::Pull);
+        for u in [into, [-into[0], -into[1]], [3.0, 0.0], [0.0, -2.0]] {
+            let pose = grasp_pose(&s, &l, 0.26, u);
+            let p = [pose[0], pose[1]];
+            assert!(!fp.contains(p, 0.0), "{u:?}: base {p:?} inside the footprint");
+            // the gripper (offset ahead of the base along the heading) is at the leg
+            let tip = [p[0] + 0.26 * pose[2].cos(), p[1] + 0.26 * pose[2].sin()];
+            assert!(norm(sub(tip, g)) < 1e-9, "{u:?}: gripper at {tip:?}, leg at {g:?}");
+            // and the heading is along the force when pushing, against it when pulling
+            let n = u[0].hypot(u[1]);
+            let sign = if push_or_pull(&s, &l, u) == PushPull::Push {
+                1.0
+            } else {
+                -1.0
+            };
+            assert!((pose[2].cos() - sign * u[0] / n).abs() < 1e-9);
+            assert!((pose[2].sin() - sign * u[1] / n).abs() < 1e-9);
+        }
+        let pre = pregrasp_pose(&s, &l, 0.26);
+        let tip = [pre[0] + 0.26 * pre[2].cos(), pre[1] + 0.26 * pre[2].sin()];
+        assert!(norm(sub(tip, g)) < 1e-9);
+        assert!(!fp.contains([pre[0], pre[1]], 0.0));
+    }
 }
