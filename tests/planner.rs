@@ -64,9 +64,10 @@ fn dist(s: &[f64; 6], g: [f64; 3]) -> f64 {
     (s[0] - g[0]).hypot(s[1] - g[1])
 }
 
-/// Every predicted position is outside every grown obstacle part, by the half-planes.
+/// Every predicted position `xi(1..=h)` is outside every grown obstacle part, by the half-planes
+/// (`xi(0)` is the measured state, which model error may put a little into the margin).
 fn assert_clear(p: &Planner, plan: &Plan) {
-    for s in &plan.trajectory {
+    for s in plan.trajectory.iter().skip(1) {
         for (_, hp, i) in &p.workspace().parts {
             let d = hp.signed_distance([s[0], s[1]]);
             assert!(d >= -1e-5, "predicted {s:?} is {d} inside grown obstacle {i}");
