@@ -182,10 +182,20 @@ impl LogDensity for Target<'_> {
 
 /// Learn the posterior of `model` from `trials`.
 pub fn fit(model: &CompiledModel, trials: &[PreparedTrial], settings: &LearnSettings) -> Result<Fit> {
+    fit_with_progress(model, trials, settings, None)
+}
+
+/// [`fit`], counting the sampler's iterations (all chains together) in `progress` for a progress bar.
+pub fn fit_with_progress(
+    model: &CompiledModel,
+    trials: &[PreparedTrial],
+    settings: &LearnSettings,
+    progress: Option<&AtomicUsize>,
+) -> Result<Fit> {
     let t0 = Instant::now();
     let density = model.density_with(trials, settings.path)?;
     let precompute_s = t0.elapsed().as_secs_f64();
-    let mut f = fit_density(&density, settings, None, None)?;
+    let mut f = fit_density(&density, settings, None, progress)?;
     f.precompute_s = precompute_s;
     Ok(f)
 }

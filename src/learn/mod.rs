@@ -8,5 +8,5 @@ pub mod output;
 pub mod posterior;
 pub mod predict;
 
-pub use fit::{fit, fit_density, Fit, Init, LearnError, LearnSettings, OnlineLearner, Result};
+pub use fit::{fit, fit_density, fit_with_progress, Fit, Init, LearnError, LearnSettings, OnlineLearner, Result};
 pub use predict::{predict, rollout, PredictError, PredictOptions, PredictReport, Prediction};

@@ -11,7 +11,7 @@ use clap::{Args as ClapArgs, ValueEnum};
 use pamkit::data::{LowPass, PrepareOptions, TrialLog};
 use pamkit::describe::{ObjectDesc, RobotDesc};
 use pamkit::learn::output::{sha256_file, write_outputs, DataInfo, PosteriorFile};
-use pamkit::learn::{fit_density, Init, LearnSettings};
+use pamkit::learn::{fit_with_progress, Init, LearnSettings};
 use pamkit::model::{compile, CompileOptions, EvalPath};
 
 /// Which log-likelihood evaluation path to use.
@@ -112,21 +112,17 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         },
         ..LearnSettings::default()
     };
-    let t0 = Instant::now();
-    let density = model.density_with(&trials, settings.path)?;
-    let precompute_s = t0.elapsed().as_secs_f64();
     let counter = AtomicUsize::new(0);
     let done = AtomicBool::new(false);
     let total = settings.chains.max(1) * (settings.tune + settings.draws);
-    let mut fit = std::thread::scope(|s| {
+    let fit = std::thread::scope(|s| {
         if std::io::stderr().is_terminal() {
             s.spawn(|| progress_bar(&counter, &done, total));
         }
-        let r = fit_density(&density, &settings, None, Some(&counter));
+        let r = fit_with_progress(&model, &trials, &settings, Some(&counter));
         done.store(true, Ordering::Relaxed);
         r
     })?;
-    fit.precompute_s = precompute_s;
     let wall_s = start.elapsed().as_secs_f64();
     let data = DataInfo {
         file: args.data.display().to_string(),
