@@ -99,6 +99,23 @@ pub fn detect_kind(path: &Path, text: &str) -> Result<Kind> {
 }
 
 /// Read any description file, recognising its kind from the content.
+///
+/// ```
+/// use std::path::Path;
+/// use pamkit::describe::{load, Description};
+///
+/// let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+/// let Description::Object(walker) = load(root.join("objects/walker.yaml"))? else {
+///     panic!("an object file")
+/// };
+/// assert_eq!(walker.legs.len(), 4);
+/// assert!(matches!(load(root.join("robots/pam.yaml"))?, Description::Robot(_)));
+/// assert!(matches!(load(root.join("scenes/bedside.yaml"))?, Description::Scene(_)));
+/// // a missing file is an error that names it
+/// let err = load(root.join("objects/no_such_object.yaml")).unwrap_err();
+/// assert!(err.to_string().contains("no_such_object.yaml"), "{err}");
+/// # Ok::<(), pamkit::describe::DescribeError>(())
+/// ```
 pub fn load(path: impl AsRef<Path>) -> Result<Description> {
     let path = path.as_ref();
     let text = yaml::read_text(path)?;

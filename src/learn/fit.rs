@@ -181,6 +181,33 @@ impl LogDensity for Target<'_> {
 }
 
 /// Learn the posterior of `model` from `trials`.
+///
+/// ```
+/// use std::path::Path;
+/// use pamkit::describe::{ObjectDesc, RobotDesc};
+/// use pamkit::learn::{fit, LearnSettings};
+/// use pamkit::model::{compile, simulate_trials, CompileOptions, SimOptions, Truth};
+///
+/// let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+/// let walker = ObjectDesc::from_path(root.join("objects/walker.yaml"))?;
+/// let pam = RobotDesc::from_path(root.join("robots/pam.yaml"))?;
+/// let model = compile(&walker, &CompileOptions::default())?;
+/// let truth_file = root.join("objects/walker.truth_process.yaml");
+/// let truth = Truth::from_path(&truth_file)?;
+/// let options = SimOptions { trials: 8, seed: 3, ..SimOptions::default() };
+/// let sim = simulate_trials(&model, &walker, &pam, &truth, &truth_file, &options)?;
+///
+/// // short settings; the default is 4 chains x (1000 warm-up + 5000 draws)
+/// let settings = LearnSettings { chains: 2, tune: 200, draws: 200, seed: 3, ..LearnSettings::default() };
+/// let posterior = fit(&model, &sim.prepared, &settings)?;
+/// assert_eq!(posterior.draws.len(), 2 * 200);
+/// for p in &posterior.summary {
+///     println!("{:<12} {:9.4} +- {:.4}  R-hat {:.3}", p.name, p.mean, p.sd, p.rhat);
+/// }
+/// // the same seed gives the same draws
+/// assert_eq!(fit(&model, &sim.prepared, &settings)?.mean_theta(), posterior.mean_theta());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn fit(model: &CompiledModel, trials: &[PreparedTrial], settings: &LearnSettings) -> Result<Fit> {
     fit_with_progress(model, trials, settings, None)
 }

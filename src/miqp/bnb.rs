@@ -50,6 +50,33 @@ pub enum WarmStart {
 }
 
 /// The branch-and-bound solver. The problem and settings are separate values, as in Clarabel.rs.
+///
+/// ```
+/// use std::time::Duration;
+/// use pamkit::miqp::{MiqpSolver, ProblemBuilder, SettingsBuilder, Status, WarmStart, WarmStartOutcome};
+///
+/// // min (x - 2.6)^2 + (y - 1.2)^2 + b1 + b2  s.t.  x <= 3 b1,  y <= 2 b2,  x, y >= 0, b1, b2 binary.
+/// let mut pb = ProblemBuilder::new(0);
+/// let (x, y) = (pb.add_var("x", 0.0, 10.0), pb.add_var("y", 0.0, 10.0));
+/// let (b1, b2) = (pb.add_binary("b1"), pb.add_binary("b2"));
+/// pb.quadratic(x, x, 2.0).linear(x, -5.2).constant(2.6 * 2.6).linear(b1, 1.0);
+/// pb.quadratic(y, y, 2.0).linear(y, -2.4).constant(1.2 * 1.2).linear(b2, 1.0);
+/// pb.le(&[(x, 1.0), (b1, -3.0)], 0.0);
+/// pb.le(&[(y, 1.0), (b2, -2.0)], 0.0);
+/// let problem = pb.build()?;
+///
+/// let settings = SettingsBuilder::new().time_limit(Duration::from_millis(500)).rel_gap(1e-6).build()?;
+/// // a warm start gives the first incumbent: here the binaries (b1, b2) = (1, 0)
+/// let result = MiqpSolver::new(&problem, settings)?
+///     .with_warm_start(WarmStart::Binaries(vec![1.0, 0.0]))
+///     .solve()?;
+/// assert!(matches!(result.warm_start, WarmStartOutcome::Accepted(_)));
+/// assert_eq!(result.status, Status::Optimal);
+/// // b2 = 1 costs 1 and saves 1.44, so the optimum sets both binaries
+/// assert!((result.objective.unwrap() - 2.0).abs() < 1e-6);
+/// assert_eq!((result.x.as_ref().unwrap()[b1], result.x.as_ref().unwrap()[b2]), (1.0, 1.0));
+/// # Ok::<(), pamkit::miqp::MiqpError>(())
+/// ```
 #[derive(Debug)]
 pub struct MiqpSolver<'a> {
     problem: &'a MiqpProblem,

@@ -323,6 +323,36 @@ impl StepProblem {
 }
 
 /// The planner (see the module docs).
+///
+/// ```
+/// use std::path::Path;
+/// use pamkit::describe::{ObjectDesc, RobotDesc, SceneDesc};
+/// use pamkit::model::{compile, CompileOptions, Truth};
+/// use pamkit::plan::{LegStrategy, PlanStatus, Planner, PlannerSettingsBuilder};
+///
+/// let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+/// let walker = ObjectDesc::from_path(root.join("objects/walker.yaml"))?;
+/// let pam = RobotDesc::from_path(root.join("robots/pam.yaml"))?;
+/// let room = SceneDesc::from_path(root.join("scenes/simple.yaml"))?;
+/// let model = compile(&walker, &CompileOptions::default())?;
+/// // any parameter vector in the layout's order: the truth, a posterior mean, the prior's centre
+/// let theta = model.theta_from_map(&Truth::from_path(root.join("objects/walker.truth.yaml"))?.params)?;
+///
+/// let settings = PlannerSettingsBuilder::new().horizon(10).strategy(LegStrategy::Enumerate).build()?;
+/// let mut planner = Planner::new(model, theta, &pam, &walker, &room, settings);
+/// let [x, y, heading] = room.file.object.start;
+/// let plan = planner.plan(&[x, y, heading, 0.0, 0.0, 0.0], &room.file.robot.start, None);
+/// match &plan.status {
+///     PlanStatus::Ok => {
+///         let leg = &walker.legs[plan.leg.unwrap()];
+///         println!("{:?} `{}` with {:?} N", plan.push_or_pull, leg.name, plan.force);
+///         println!("the robot drives {} waypoints to {:?}", plan.robot_path.len(), plan.grasp_pose);
+///         assert_eq!(plan.trajectory.len(), 10 + 1);
+///     }
+///     PlanStatus::StayPut { reason } => panic!("stay put: {reason}"),
+/// }
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone)]
 pub struct Planner {
     model: CompiledModel,
