@@ -10,7 +10,8 @@
 //! # Data flow
 //!
 //! The data flows one way: **files -> descriptions -> compiled model -> posterior -> plan -> robot**.
-//! Each module depends only on the ones before it:
+//! Each stage uses only the stages before it ([`plot`], [`geometry`] and [`atomic`] are helpers any
+//! stage may use):
 //!
 //! - [`describe`]: the object, robot and scene files (YAML, URDF for object geometry), validated with
 //!   errors that name file, key and line: [`describe::load`], [`describe::ObjectDesc`],
