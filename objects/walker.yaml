@@ -25,3 +25,9 @@ priors:
   wheel_angle: {fixed: 0.0}                      # the fixed wheels roll along x
   noise_v:     {half_normal: 0.05}
   noise_w:     {half_normal: 0.2}
+# Learn from every 2nd logged row, velocities differenced over the ~0.2 s step. The logged ~10 Hz
+# velocities carry timing jitter (object and robot displacements alternate 3 mm / 11 mm per 0.1 s at a
+# steady pull), which biases a one-row fit to mass 26 / high friction. 2 was chosen by 3-fold
+# cross-validation over the TRAINING trials (bench/walker_cv.sh; BENCHMARKS.md, "Prediction").
+learning:
+  decimate: 2

@@ -109,6 +109,7 @@ fn object_strategy() -> impl Strategy<Value = ObjectFile> {
                         ..Default::default()
                     },
                     priors,
+                    learning: None,
                 }
             },
         )

@@ -11,7 +11,7 @@ use super::error::{LogError, Result};
 use super::filter;
 use super::log::{LogRow, Trial, TrialLog};
 use super::prepared::PreparedTrial;
-use crate::describe::RobotDesc;
+use crate::describe::{ObjectDesc, RobotDesc};
 
 use std::f64::consts::PI;
 
@@ -96,6 +96,14 @@ pub struct PrepareOptions {
     pub rest_speed: f64,
     /// Object heading rate (rad/s) up to which a row counts as at rest. Default 1e-3.
     pub rest_rate: f64,
+    /// Keep every `decimate`-th row of each trial (after the low-pass and the rest trimming) and
+    /// recompute the object velocities of the kept rows as backward differences of the poses over the
+    /// new step (the logged velocities' own convention, at the lower rate; the first kept row keeps its
+    /// logged velocity). Finite differences of motion-capture poses over one ~0.1 s step are noisy, and
+    /// that noise appears with opposite signs in a row's velocity and in its velocity change, which
+    /// biases the learned friction up and the mass down (errors in variables); a longer step shrinks the
+    /// velocity noise and grows the signal. Default 1 (every row, velocities as logged). Must be >= 1.
+    pub decimate: usize,
 }
 
 impl Default for PrepareOptions {
@@ -110,6 +118,7 @@ impl Default for PrepareOptions {
             drop_rest_rows: false,
             rest_speed: 1e-3,
             rest_rate: 1e-3,
+            decimate: 1,
         }
     }
 }
@@ -177,6 +186,20 @@ impl PrepareOptions {
         self
     }
 
+    /// Apply an object file's `learning:` block (today: `decimate`); keys it leaves out keep their value.
+    pub fn for_learning(self, object: &ObjectDesc) -> Self {
+        match object.file.learning.and_then(|l| l.decimate) {
+            Some(k) => self.decimate(k),
+            None => self,
+        }
+    }
+
+    /// Set [`PrepareOptions::decimate`].
+    pub fn decimate(mut self, every: usize) -> Self {
+        self.decimate = every;
+        self
+    }
+
     /// Check the options; `trial` names the trial in the error.
     fn check(&self, trial: usize) -> Result<()> {
         let bad = |message: String| Err(LogError::Prepare { trial, message });
@@ -188,6 +211,9 @@ impl PrepareOptions {
         }
         if !self.force_scale.is_finite() {
             return bad(format!("force scale {} is not finite", self.force_scale));
+        }
+        if self.decimate == 0 {
+            return bad("decimate 0: keep every row with 1, every k-th with k >= 2".into());
         }
         if self.force_sign != 1.0 && self.force_sign != -1.0 {
             return bad(format!("force sign {} must be -1 or 1", self.force_sign));
@@ -306,10 +332,22 @@ pub fn prepare_trial(trial: &Trial, opts: &PrepareOptions) -> Result<PreparedTri
         grasp: Vec::with_capacity(n),
     };
     let k = opts.force_sign * opts.force_scale;
-    for (row, f) in clean.rows.iter().zip(&force).skip(start) {
+    let mut prev: Option<&LogRow> = None;
+    for (row, f) in clean.rows.iter().zip(&force).skip(start).step_by(opts.decimate) {
         let (s, c) = row.robot[2].sin_cos();
+        let mut state = row.object;
+        if let (Some(p), true) = (prev, opts.decimate > 1) {
+            let dt = row.time - p.time;
+            let d = |j: usize| row.object[j] - p.object[j];
+            // The heading step as the nearest turn, whether or not the heading was unwrapped.
+            let dphi = (d(2) + PI).rem_euclid(2.0 * PI) - PI;
+            state[3] = d(0) / dt;
+            state[4] = d(1) / dt;
+            state[5] = dphi / dt;
+        }
+        prev = Some(row);
         out.time.push(row.time);
-        out.state.push(row.object);
+        out.state.push(state);
         out.force.push([k * f * c, k * f * s]);
         out.grasp.push([
             row.robot[0] + opts.grasp_offset * c,
@@ -418,6 +456,57 @@ mod tests {
                 .len(),
             3
         );
+    }
+
+    #[test]
+    fn decimation_keeps_every_kth_row_and_differences_the_poses_over_the_new_step() {
+        // Poses on a known path with a wrap of the heading between rows 1 and 2; logged rates are junk.
+        let rows: Vec<LogRow> = (0..9)
+            .map(|i| {
+                let t = 0.1 * i as f64 + if i % 2 == 1 { 0.01 } else { 0.0 };
+                let mut r = row(t, 0.3, 0.0, 99.0, i as f64);
+                r.object[0] = 2.0 * t * t;
+                r.object[1] = -t;
+                r.object[2] = (3.0 + 0.1 * i as f64 + PI).rem_euclid(2.0 * PI) - PI;
+                r.object[3] = 99.0;
+                r
+            })
+            .collect();
+        let trial = Trial { index: 3, rows };
+        let every = prepare_trial(&trial, &PrepareOptions::default()).unwrap();
+        let p = prepare_trial(&trial, &PrepareOptions::default().decimate(3)).unwrap();
+        assert_eq!(p.len(), 3);
+        for (j, i) in [0usize, 3, 6].into_iter().enumerate() {
+            assert_eq!(p.time[j], every.time[i]);
+            assert_eq!(p.force[j], every.force[i]);
+            assert_eq!(p.grasp[j], every.grasp[i]);
+            assert_eq!(p.state[j][..3], every.state[i][..3]);
+        }
+        // The first kept row keeps its logged velocity; the others difference the poses over 3 rows.
+        assert_eq!(p.state[0][3..], every.state[0][3..]);
+        for j in 1..3 {
+            let (a, b) = (&trial.rows[3 * (j - 1)], &trial.rows[3 * j]);
+            let dt = b.time - a.time;
+            assert!((p.state[j][3] - (b.object[0] - a.object[0]) / dt).abs() < 1e-12);
+            assert!((p.state[j][4] + 1.0).abs() < 1e-12);
+            assert!(
+                (p.state[j][5] - 0.3 / dt).abs() < 1e-9,
+                "{} across the wrap",
+                p.state[j][5]
+            );
+        }
+        // The same across the wrap when the heading is kept as logged.
+        let raw = prepare_trial(&trial, &PrepareOptions::default().decimate(3).unwrap_heading(false)).unwrap();
+        for j in 1..3 {
+            assert!((raw.state[j][5] - p.state[j][5]).abs() < 1e-9);
+        }
+        // decimate 1 is the identity, 0 an error naming the trial.
+        assert_eq!(
+            prepare_trial(&trial, &PrepareOptions::default().decimate(1)).unwrap(),
+            every
+        );
+        let e = prepare_trial(&trial, &PrepareOptions::default().decimate(0)).unwrap_err();
+        assert!(e.to_string().starts_with("trial 3: decimate 0"), "{e}");
     }
 
     #[test]

@@ -27,7 +27,7 @@ use std::path::Path;
 
 pub use error::{DescribeError, Location, Problem, Result};
 pub use family::{Kinematics, ModelFamily, ParamInfo, ParamRole};
-pub use object::{Contact, Footprint, Leg, ModelSpec, ObjectDesc, ObjectFile, ParamPrior, Wheel};
+pub use object::{Contact, Footprint, LearningSpec, Leg, ModelSpec, ObjectDesc, ObjectFile, ParamPrior, Wheel};
 pub use params::ParamsDesc;
 pub use prior::{Prior, PriorSpec};
 pub use robot::{

@@ -81,6 +81,16 @@ pub struct ModelSpec {
     pub kinematics: Kinematics,
 }
 
+/// How `pamkit learn` prepares this object's trial logs (FORMATS.md, `learning:`). Every key is optional.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LearningSpec {
+    /// Keep every k-th logged row and recompute the velocities over the longer step
+    /// (`data::PrepareOptions::decimate`); absent or 1: every row, velocities as logged.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub decimate: Option<usize>,
+}
+
 /// An object file exactly as written (the contract of FORMATS.md).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -111,6 +121,9 @@ pub struct ObjectFile {
     /// Priors by parameter name; parameters not listed take their family's default.
     #[serde(default)]
     pub priors: BTreeMap<String, PriorSpec>,
+    /// How learning prepares the trial logs.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub learning: Option<LearningSpec>,
 }
 
 /// A parameter with its resolved prior.
@@ -207,6 +220,12 @@ impl ObjectDesc {
         // a `urdf:` that failed is reported once, not again as missing legs and footprint
         let urdf_failed = file.urdf.is_some() && urdf.is_none();
         ck.require(!file.name.trim().is_empty(), "name", "must not be empty");
+        if let Some(LearningSpec { decimate: Some(0) }) = file.learning {
+            ck.fail(
+                "learning.decimate",
+                "must be at least 1 (1 keeps every row, k keeps every k-th)",
+            );
+        }
         if let Some(h) = file.height {
             ck.positive("height", h);
         }
@@ -272,6 +291,7 @@ impl ObjectDesc {
             legs: Some(u.legs.clone()),
             model: ModelSpec::default(),
             priors: BTreeMap::new(),
+            learning: None,
         };
         Self::from_parts(file, "", path, Some(u))
     }

@@ -68,6 +68,11 @@ pub struct Args {
     /// (the PyMC baseline's preparation).
     #[arg(long)]
     raw_headings: bool,
+    /// Keep every K-th row of each trial and recompute the velocities over the new step (see
+    /// `PrepareOptions::decimate`); 1 keeps every row. Default: the object file's `learning.decimate`,
+    /// else 1.
+    #[arg(long)]
+    decimate: Option<usize>,
     /// Where chains start: `wide` (Stan: uniform on (-2, 2) unconstrained, exposes several modes)
     /// or `prior` (PyMC: the prior's centre with a jitter of 1).
     #[arg(long, value_enum, default_value_t = InitArg::Wide)]
@@ -93,7 +98,12 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let prepare = PrepareOptions::from_robot(&robot)
         .lowpass(lowpass)
         .unwrap_heading(!args.raw_headings)
-        .recompute_phidot_at_wraps(!args.raw_headings);
+        .recompute_phidot_at_wraps(!args.raw_headings)
+        .for_learning(&object);
+    let prepare = match args.decimate {
+        Some(k) => prepare.decimate(k),
+        None => prepare,
+    };
     let trials = log.prepare(&prepare)?;
     let model = compile(&object, &CompileOptions::default())?;
     let settings = LearnSettings {
