@@ -190,14 +190,28 @@ fn cli_predicts_the_held_out_walker_trials() {
         &d("post/posterior.yaml"),
         "--data",
         "data/walker_test.csv",
+        "--baseline-params",
+        "objects/walker.authors.params.yaml",
+        "--baseline-kinematics",
+        "lumped",
         "--out",
         &d("learned"),
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("baseline objects/walker.authors.params.yaml (lumped)"));
     let l = report(&dir.path().join("learned"));
     assert_eq!(l["kinematics"], "rigid");
     let (open, fb) = (mean_error(&l, "open_loop"), mean_error(&l, "feedback"));
     assert!(fb.is_finite() && fb > 0.0 && fb < open && fb < 0.1, "{fb} vs {open}");
+    // the baseline in the same report is the authors' run above, number for number
+    let b = &l["baseline"];
+    assert_eq!(b["kinematics"], "lumped");
+    assert_eq!(b["overall"], a["overall"]);
+    // Issue 4's acceptance line: with feedback every 2 s the posterior learned with the object file's
+    // preparation (`learning: {decimate: 2}`, chosen by cross-validation on the training trials only)
+    // predicts the held-out trials no worse than the authors' published parameters.
+    let authors_fb = b["overall"]["feedback"]["position"]["mean"].as_f64().unwrap();
+    assert!(fb <= authors_fb, "learned {fb} m vs the authors' {authors_fb} m");
 
     // open loop only
     let o = pamkit(&[

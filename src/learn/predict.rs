@@ -443,6 +443,43 @@ pub struct PredictSettings {
     pub prepare: crate::data::PrepareOptions,
 }
 
+/// A second parameter set scored on the same trials with the same settings (`pamkit predict
+/// --baseline-params`), so one report carries both numbers.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BaselineReport {
+    /// The baseline's parameter file.
+    pub params_source: String,
+    /// Its kinematics (`rigid` or `lumped`).
+    pub kinematics: String,
+    /// Its parameters, by name, physical units.
+    pub params: BTreeMap<String, f64>,
+    /// Its errors pooled over all rows of all trials.
+    pub overall: OverallReport,
+}
+
+impl BaselineReport {
+    /// The baseline `prediction` made by `model` with `theta` from `params_source`.
+    pub fn new(model: &CompiledModel, theta: &[f64], prediction: &Prediction, params_source: String) -> Self {
+        let r = PredictReport::new(
+            model,
+            theta,
+            prediction,
+            PredictSettings {
+                feedback_every_s: None,
+                data: String::new(),
+                params_source: params_source.clone(),
+                prepare: crate::data::PrepareOptions::default(),
+            },
+        );
+        Self {
+            params_source,
+            kinematics: r.kinematics,
+            params: r.params,
+            overall: r.overall,
+        }
+    }
+}
+
 /// The contents of `report.json` written by `pamkit predict`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct PredictReport {
@@ -460,6 +497,9 @@ pub struct PredictReport {
     pub overall: OverallReport,
     /// Errors per trial.
     pub trials: Vec<TrialReport>,
+    /// A baseline parameter set on the same trials (absent unless asked for).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub baseline: Option<BaselineReport>,
 }
 
 impl PredictReport {
@@ -494,6 +534,7 @@ impl PredictReport {
                     resets: t.feedback.as_ref().map_or(0, |f| f.resets.len()),
                 })
                 .collect(),
+            baseline: None,
         }
     }
 }

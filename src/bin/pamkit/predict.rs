@@ -10,7 +10,7 @@ use clap::{Args as ClapArgs, ValueEnum};
 use pamkit::data::{LowPass, PrepareOptions, TrialLog};
 use pamkit::describe::{Kinematics, ModelFamily, ObjectDesc, ParamRole, RobotDesc};
 use pamkit::learn::output::PosteriorFile;
-use pamkit::learn::predict::{errors_svg, paths_svg, ErrorStats, PredictSettings};
+use pamkit::learn::predict::{errors_svg, paths_svg, BaselineReport, ErrorStats, PredictSettings};
 use pamkit::learn::{predict, PredictOptions, PredictReport};
 use pamkit::model::{compile, CompileOptions, CompiledModel};
 
@@ -57,6 +57,13 @@ pub struct Args {
     /// Kinematics of point_mass_on_wheel, overriding the object file's.
     #[arg(long, value_enum)]
     kinematics: Option<KinematicsArg>,
+    /// Also score this parameter file (same format as `--params`) on the same trials and settings, and
+    /// report both (e.g. the authors' published walker parameters).
+    #[arg(long)]
+    baseline_params: Option<PathBuf>,
+    /// Kinematics for `--baseline-params`, overriding the object file's.
+    #[arg(long, value_enum, requires = "baseline_params")]
+    baseline_kinematics: Option<KinematicsArg>,
     /// Trials drawn in the plots (spread over the log).
     #[arg(long, default_value_t = 6)]
     plot_trials: usize,
@@ -108,6 +115,31 @@ fn theta_for(model: &CompiledModel, mut map: BTreeMap<String, f64>, source: &Pat
     Ok(theta)
 }
 
+/// Compile `object` (read from `path`), with its kinematics overridden if `kinematics` is given
+/// (`flag` names the option in the error for a family without kinematics).
+fn compile_with(
+    object: &ObjectDesc,
+    path: &Path,
+    kinematics: Option<KinematicsArg>,
+    flag: &str,
+) -> anyhow::Result<CompiledModel> {
+    let mut object = object.clone();
+    if let Some(k) = kinematics {
+        if object.file.model.family != ModelFamily::PointMassOnWheel {
+            bail!(
+                "{flag} applies to point_mass_on_wheel only; {} is {}",
+                path.display(),
+                object.file.model.family.name()
+            );
+        }
+        object.file.model.kinematics = match k {
+            KinematicsArg::Rigid => Kinematics::Rigid,
+            KinematicsArg::Lumped => Kinematics::Lumped,
+        };
+    }
+    Ok(compile(&object, &CompileOptions::default())?)
+}
+
 fn stats_line(label: &str, s: &ErrorStats) -> String {
     format!(
         "{label:<22} {:>9.4} {:>9.4} {:>9.4} {:>9.4} {:>9.4} {:>9.4}\n",
@@ -126,22 +158,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     if !(args.lowpass_hz.is_finite() && args.lowpass_hz >= 0.0) {
         bail!("--lowpass-hz must be a finite number >= 0, got {}", args.lowpass_hz);
     }
-    let mut object = ObjectDesc::from_path(&args.object)?;
-    if let Some(k) = args.kinematics {
-        if object.file.model.family != ModelFamily::PointMassOnWheel {
-            bail!(
-                "--kinematics applies to point_mass_on_wheel only; {} is {}",
-                args.object.display(),
-                object.file.model.family.name()
-            );
-        }
-        object.file.model.kinematics = match k {
-            KinematicsArg::Rigid => Kinematics::Rigid,
-            KinematicsArg::Lumped => Kinematics::Lumped,
-        };
-    }
+    let object = ObjectDesc::from_path(&args.object)?;
     let robot = RobotDesc::from_path(&args.robot)?;
-    let model = compile(&object, &CompileOptions::default())?;
+    let model = compile_with(&object, &args.object, args.kinematics, "--kinematics")?;
     let kinematics = format!("{:?}", model.spec().kinematics).to_lowercase();
     let (map, source) = match (&args.posterior, &args.params) {
         (Some(p), None) => {
@@ -183,7 +202,14 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         params_source: source.display().to_string(),
         prepare,
     };
-    let report = PredictReport::new(&model, &theta, &prediction, settings);
+    let mut report = PredictReport::new(&model, &theta, &prediction, settings);
+    if let Some(p) = &args.baseline_params {
+        let base = compile_with(&object, &args.object, args.baseline_kinematics, "--baseline-kinematics")?;
+        let theta = theta_for(&base, read_params(p)?, p)?;
+        let prediction = predict(&base, &theta, &trials, &PredictOptions { feedback_every })
+            .with_context(|| format!("predicting {} with {}", args.data.display(), p.display()))?;
+        report.baseline = Some(BaselineReport::new(&base, &theta, &prediction, p.display().to_string()));
+    }
     std::fs::create_dir_all(&args.out).with_context(|| format!("cannot create {}", args.out.display()))?;
     let json = serde_json::to_string_pretty(&report).context("serialising the report")?;
     for (name, bytes) in [
@@ -214,6 +240,13 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     table.push_str(&stats_line("open loop", &report.overall.open_loop));
     if let (Some(f), Some(e)) = (&report.overall.feedback, feedback_every) {
         table.push_str(&stats_line(&format!("feedback every {e} s"), f));
+    }
+    if let Some(b) = &report.baseline {
+        table.push_str(&format!("baseline {} ({}):\n", b.params_source, b.kinematics));
+        table.push_str(&stats_line("open loop", &b.overall.open_loop));
+        if let (Some(f), Some(e)) = (&b.overall.feedback, feedback_every) {
+            table.push_str(&stats_line(&format!("feedback every {e} s"), f));
+        }
     }
     table.push_str(&format!("wrote {}\n", args.out.display()));
     crate::out::print(&table);
