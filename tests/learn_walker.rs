@@ -1,6 +1,7 @@
 //! Learning from the real PAM walker trials (`data/walker_train.csv`) with the settings:
 //! 4 chains x (1000 warm-up + 5000 draws), fixed seed. Convergence thresholds are the issue's:
-//! max R-hat <= 1.01, min bulk ESS >= 1000, divergences <= 0.1 % of draws.
+//! max R-hat <= 1.01, min bulk ESS >= 1000, divergences <= 0.1 % of draws. The trials are prepared as
+//! `pamkit learn` prepares them for objects/walker.yaml (its `learning.decimate`).
 
 use std::path::Path;
 use std::process::Command;
@@ -20,7 +21,11 @@ fn real_walker_log_converges() {
     let robot = RobotDesc::from_path(root().join("robots/pam.yaml")).unwrap();
     let log = TrialLog::read(root().join("data/walker_train.csv")).unwrap();
     let trials = log
-        .prepare(&PrepareOptions::from_robot(&robot).lowpass(PrepareOptions::authors().lowpass))
+        .prepare(
+            &PrepareOptions::from_robot(&robot)
+                .lowpass(PrepareOptions::authors().lowpass)
+                .for_learning(&object),
+        )
         .unwrap();
     let model = compile(&object, &CompileOptions::default()).unwrap();
     let f = fit(
@@ -100,6 +105,7 @@ fn learn_command_writes_every_output() {
     assert_eq!(post.data.sha256.len(), 64);
     assert_eq!(post.parameters.len(), 8);
     assert_eq!(post.fixed.get("wheel_angle"), Some(&0.0));
+    assert_eq!(post.settings.prepare.decimate, 2, "the object file's learning.decimate");
     // the posterior, written as priors, is a valid object file's `priors:` section
     let mut object = ObjectDesc::from_path(root().join("objects/walker.yaml")).unwrap();
     object.file.priors = post.priors.clone();
