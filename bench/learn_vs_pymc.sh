@@ -12,7 +12,9 @@ echo "commit: $(git rev-parse --short HEAD)"
 for run in 1 2 3; do
   echo "--- run $run"
   ./target/release/pamkit learn --object objects/walker.yaml --data "$csv" --out "$tmp/shipped" > /dev/null
-  echo "pamkit, objects/walker.yaml (wheel angle fixed, wraps repaired, 1 Hz low-pass): $(tr -d '\n ' < "$tmp/shipped/report.json")"
+  echo "pamkit, objects/walker.yaml (wheel angle fixed, wraps repaired, 1 Hz low-pass, its learning.decimate 2): $(tr -d '\n ' < "$tmp/shipped/report.json")"
+  ./target/release/pamkit learn --object objects/walker.yaml --data "$csv" --decimate 1 --out "$tmp/every" > /dev/null
+  echo "pamkit, objects/walker.yaml with --decimate 1 (every row, as PyMC): $(tr -d '\n ' < "$tmp/every/report.json")"
   ./target/release/pamkit learn --object bench/peers/walker_peer.yaml --data "$csv" --lowpass-hz 0 --raw-headings --init prior --out "$tmp/peer" > /dev/null 2>&1
   echo "pamkit, the peer's model (bench/peers/walker_peer.yaml, raw headings, no filter, PyMC-style init): $(tr -d '\n ' < "$tmp/peer/report.json")"
 done
