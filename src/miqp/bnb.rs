@@ -17,7 +17,8 @@
 //!   tightening** of binaries in one-sided rows from the propagated bounds
 //!   ([`tighten`](super::tighten)), before the relaxation is laid out.
 //! * **Pruning**: a node whose bound is `>= incumbent - max(abs_gap, rel_gap |incumbent|)` is
-//!   discarded, and its bound is remembered so the reported bound stays valid.
+//!   discarded (with `Settings::cutoff`, the smaller of the incumbent and the cutoff; candidates not
+//!   below the cutoff are not accepted), and its bound is remembered so the reported bound stays valid.
 //! * **Failures**: a node whose relaxation cannot be solved (after the retries of `relax`) is branched on
 //!   with its parent's bound if it still has free binaries; a leaf that fails is lost, and the search then
 //!   ends with [`Status::NumericalFailure`] instead of claiming optimality or infeasibility.
@@ -54,7 +55,7 @@ pub enum WarmStart {
 pub struct MiqpSolver<'a> {
     problem: &'a MiqpProblem,
     settings: Settings,
-    warm_start: Option<WarmStart>,
+    warm_start: Vec<WarmStart>,
 }
 
 struct Incumbent {
@@ -69,13 +70,14 @@ impl<'a> MiqpSolver<'a> {
         Ok(MiqpSolver {
             problem,
             settings,
-            warm_start: None,
+            warm_start: Vec::new(),
         })
     }
 
-    /// Supplies a starting incumbent (checked for feasibility when solving).
+    /// Supplies a starting incumbent (checked for feasibility when solving). May be called more than
+    /// once: every candidate is checked and the best feasible one becomes the first incumbent.
     pub fn with_warm_start(mut self, warm_start: WarmStart) -> Self {
-        self.warm_start = Some(warm_start);
+        self.warm_start.push(warm_start);
         self
     }
 
@@ -87,7 +89,7 @@ impl<'a> MiqpSolver<'a> {
         let itol = s.integrality_tol;
         let bins = prob.binaries();
         let nb = bins.len();
-        if let Some(ws) = &self.warm_start {
+        for ws in &self.warm_start {
             let (len, want, vals) = match ws {
                 WarmStart::Point(x) => (x.len(), prob.num_vars(), x),
                 WarmStart::Binaries(v) => (v.len(), nb, v),
@@ -112,9 +114,10 @@ impl<'a> MiqpSolver<'a> {
             nodes: 0,
             relaxations: 0,
             time_s: 0.0,
-            warm_start: match self.warm_start {
-                None => WarmStartOutcome::None,
-                Some(_) => WarmStartOutcome::Rejected("not examined".into()),
+            warm_start: if self.warm_start.is_empty() {
+                WarmStartOutcome::None
+            } else {
+                WarmStartOutcome::Rejected("not examined".into())
             },
         };
 
@@ -181,6 +184,9 @@ impl<'a> MiqpSolver<'a> {
                 return None;
             }
             let f = prob.objective(&xs);
+            if s.cutoff.is_some_and(|c| f >= c) {
+                return None; // not better than the caller's known solution
+            }
             if inc.as_ref().is_none_or(|i| f < i.f) {
                 *inc = Some(Incumbent { x: xs, f });
             }
@@ -211,7 +217,7 @@ impl<'a> MiqpSolver<'a> {
             }
             let f = prob.objective(&xs);
             let feasible = prob.max_violation(&xs) <= s.feasibility_tol;
-            if feasible && inc.as_ref().is_some_and(|i| f >= i.f) {
+            if feasible && (inc.as_ref().is_some_and(|i| f >= i.f) || s.cutoff.is_some_and(|c| f >= c)) {
                 return true;
             }
             if let Some(xf) = fixed_solve(&bvals, relax) {
@@ -222,38 +228,50 @@ impl<'a> MiqpSolver<'a> {
             consider(&xs, inc).is_some()
         };
 
-        match &self.warm_start {
-            None => {}
-            Some(WarmStart::Point(x)) => {
-                result.warm_start = match consider(x, &mut inc) {
-                    Some(f) => WarmStartOutcome::Accepted(f),
-                    None => WarmStartOutcome::Rejected("binaries not integral or constraints violated".into()),
-                }
-            }
-            Some(WarmStart::Binaries(v)) => {
-                let in_domain = v
-                    .iter()
-                    .enumerate()
-                    .all(|(k, &b)| b.round() >= root_lo[k] && b.round() <= root_hi[k]);
-                result.warm_start = if !in_domain {
-                    WarmStartOutcome::Rejected("assignment outside the binaries' bounds".into())
-                } else {
-                    match fixed_solve(v, &mut relax) {
-                        Some(x) => match consider(&x, &mut inc) {
-                            Some(f) => WarmStartOutcome::Accepted(f),
-                            None => {
-                                WarmStartOutcome::Rejected("the fixed convex solution violates the constraints".into())
+        let mut rejected = Vec::new();
+        for ws in &self.warm_start {
+            let outcome = match ws {
+                WarmStart::Point(x) => match consider(x, &mut inc) {
+                    Some(f) => Ok(f),
+                    None => Err("binaries not integral or constraints violated"),
+                },
+                WarmStart::Binaries(v) => {
+                    let in_domain = v
+                        .iter()
+                        .enumerate()
+                        .all(|(k, &b)| b.round() >= root_lo[k] && b.round() <= root_hi[k]);
+                    if !in_domain {
+                        Err("assignment outside the binaries' bounds")
+                    } else {
+                        match fixed_solve(v, &mut relax) {
+                            Some(x) => {
+                                consider(&x, &mut inc).ok_or("the fixed convex solution violates the constraints")
                             }
-                        },
-                        None => {
-                            WarmStartOutcome::Rejected("the convex problem with these binaries has no solution".into())
+                            None => Err("the convex problem with these binaries has no solution"),
                         }
                     }
-                };
+                }
+            };
+            if let Err(why) = outcome {
+                rejected.push(why);
             }
+        }
+        if !self.warm_start.is_empty() {
+            result.warm_start = match (&inc, rejected.len() < self.warm_start.len()) {
+                (Some(i), true) => WarmStartOutcome::Accepted(i.f),
+                _ => WarmStartOutcome::Rejected(rejected.join("; ")),
+            };
         }
 
         let cutoff = |f: f64| f - s.abs_gap.max(s.rel_gap * f.abs());
+        // the pruning threshold: the incumbent's objective or the caller's cutoff, less the gaps
+        let prune_at = |inc: &Option<Incumbent>| -> Option<f64> {
+            match (inc.as_ref().map(|i| i.f), s.cutoff) {
+                (Some(f), Some(c)) => Some(cutoff(f.min(c))),
+                (Some(f), None) | (None, Some(f)) => Some(cutoff(f)),
+                (None, None) => None,
+            }
+        };
         let mut open = Open {
             stack: Vec::new(),
             heap: BinaryHeap::new(),
@@ -267,15 +285,15 @@ impl<'a> MiqpSolver<'a> {
             depth: 0,
             branched: None,
         });
-        let mut pseudo = PseudoCosts::new(nb);
+        let mut pseudo = PseudoCosts::new(nb, s.strong_branching);
         let mut closed_bound = f64::INFINITY; // min bound over nodes closed other than by infeasibility
         let mut lost = false;
         let mut limit: Option<Limit> = None;
         let mut unbounded = false;
 
         while let Some(node) = open.pop() {
-            if let Some(i) = &inc {
-                if node.bound >= cutoff(i.f) {
+            if let Some(c) = prune_at(&inc) {
+                if node.bound >= c {
                     closed_bound = closed_bound.min(node.bound);
                     continue;
                 }
@@ -332,8 +350,8 @@ impl<'a> MiqpSolver<'a> {
                     pseudo.record(k, up, dist, nbound - node.bound);
                 }
             }
-            if let Some(i) = &inc {
-                if nbound >= cutoff(i.f) {
+            if let Some(c) = prune_at(&inc) {
+                if nbound >= c {
                     closed_bound = closed_bound.min(nbound);
                     continue;
                 }
@@ -368,7 +386,7 @@ impl<'a> MiqpSolver<'a> {
                 }
                 let mut closed = false;
                 if repaired && try_candidate(&xr, &mut relax, &mut inc) {
-                    closed = inc.as_ref().is_some_and(|i| nbound >= cutoff(i.f));
+                    closed = prune_at(&inc).is_some_and(|c| nbound >= c);
                 }
                 if !closed
                     && s.rounding_frequency > 0
@@ -376,7 +394,7 @@ impl<'a> MiqpSolver<'a> {
                 {
                     if let Some(xf) = fixed_solve(&vals, &mut relax) {
                         consider(&xf, &mut inc);
-                        closed = inc.as_ref().is_some_and(|i| nbound >= cutoff(i.f));
+                        closed = prune_at(&inc).is_some_and(|c| nbound >= c);
                     }
                 }
                 if closed {
@@ -553,11 +571,46 @@ mod tests {
             .solve()
             .unwrap();
         assert!(matches!(r.warm_start, WarmStartOutcome::Accepted(_)));
+        // several candidates: an infeasible one and a feasible one; the feasible one is taken
+        let r = MiqpSolver::new(&p, Settings::default())
+            .unwrap()
+            .with_warm_start(WarmStart::Point(
+                (0..n).map(|j| if j % 2 == 1 { 0.0 } else { 1.0 }).collect(),
+            ))
+            .with_warm_start(WarmStart::Point(vec![0.0; n]))
+            .solve()
+            .unwrap();
+        assert_eq!(r.warm_start, WarmStartOutcome::Accepted(p.objective(&vec![0.0; n])));
+        assert!((r.objective.unwrap() - best).abs() < 1e-6);
         let bad = MiqpSolver::new(&p, Settings::default())
             .unwrap()
             .with_warm_start(WarmStart::Binaries(vec![1.0; 5]))
             .solve();
         assert!(matches!(bad, Err(MiqpError::InvalidWarmStart { .. })));
+    }
+
+    #[test]
+    fn a_cutoff_prunes_what_is_not_better() {
+        let (p, best) = separable();
+        for sb in [0, 8] {
+            let s = SettingsBuilder::new()
+                .cutoff(best + 0.5)
+                .strong_branching(sb)
+                .build()
+                .unwrap();
+            let r = solve(&p, s).unwrap();
+            assert_eq!(r.status, Status::Optimal);
+            assert!((r.objective.unwrap() - best).abs() < 1e-6);
+            // nothing is below a cutoff under the optimum
+            let s = SettingsBuilder::new()
+                .cutoff(best - 0.1)
+                .strong_branching(sb)
+                .build()
+                .unwrap();
+            let r = solve(&p, s).unwrap();
+            assert_eq!(r.status, Status::Infeasible);
+            assert!(r.x.is_none());
+        }
     }
 
     #[test]

@@ -4,14 +4,12 @@
 //! moved when branching that way. The candidate chosen maximises the product of the estimated gains
 //! down and up (`max(pc_down f, 1e-6) * max(pc_up (1 - f), 1e-6)`). Candidates never branched on
 //! in a direction are first initialised by solving both children (strong branching), at most
-//! [`STRONG_PER_NODE`] per node and [`STRONG_BUDGET`] per search; a candidate with an infeasible
+//! `Settings::strong_branching` per node and [`STRONG_BUDGET`] per search; a candidate with an infeasible
 //! child is chosen at once, since branching on it prunes that child immediately. The averages of the
 //! known pseudocosts stand in for the unknown ones.
 
 use super::relax::{RelaxOutcome, Relaxation};
 
-/// Candidates strong-branched at one node.
-pub(crate) const STRONG_PER_NODE: usize = 8;
 /// Candidates strong-branched in a whole search.
 pub(crate) const STRONG_BUDGET: usize = 100;
 
@@ -20,15 +18,17 @@ pub(crate) struct PseudoCosts {
     sum: [Vec<f64>; 2],
     count: [Vec<u32>; 2],
     strong_left: usize,
+    per_node: usize,
 }
 
 impl PseudoCosts {
-    /// Empty statistics for `nb` binaries.
-    pub(crate) fn new(nb: usize) -> Self {
+    /// Empty statistics for `nb` binaries, strong-branching at most `per_node` candidates per node.
+    pub(crate) fn new(nb: usize, per_node: usize) -> Self {
         PseudoCosts {
             sum: [vec![0.0; nb], vec![0.0; nb]],
             count: [vec![0; nb], vec![0; nb]],
             strong_left: STRONG_BUDGET,
+            per_node,
         }
     }
 
@@ -77,7 +77,7 @@ impl PseudoCosts {
         order.sort_by(|&a, &b| frac(b).total_cmp(&frac(a)));
         let mut evaluated = 0;
         for &k in &order {
-            if evaluated >= STRONG_PER_NODE || self.strong_left == 0 {
+            if evaluated >= self.per_node || self.strong_left == 0 {
                 break;
             }
             if self.count[0][k] > 0 && self.count[1][k] > 0 {
@@ -127,7 +127,7 @@ mod tests {
 
     #[test]
     fn records_average_gains_per_unit() {
-        let mut pc = PseudoCosts::new(2);
+        let mut pc = PseudoCosts::new(2, 8);
         pc.record(0, true, 0.5, 1.0);
         pc.record(0, true, 0.25, 1.0);
         pc.record(1, false, 0.0, 5.0); // no distance: ignored

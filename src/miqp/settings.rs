@@ -56,6 +56,14 @@ pub struct Settings {
     pub branching: Branching,
     /// 0 silent (default), 1 a summary line, 2 one line per node, 3 also clarabel's own output.
     pub verbosity: u8,
+    /// Candidates strong-branched at one node by [`Branching::PseudoCost`] (each costs two relaxations;
+    /// 0 disables strong branching, averages then stand in for untried candidates). Default 8.
+    pub strong_branching: usize,
+    /// A known upper bound on the optimum (for example the objective of a solution found elsewhere):
+    /// nodes whose bound is not below it (less the gaps) are pruned. When no point below it exists the
+    /// search ends with [`Status::Infeasible`](super::Status::Infeasible), which then means "nothing
+    /// better than the cutoff". Default `None`.
+    pub cutoff: Option<f64>,
 }
 
 impl Default for Settings {
@@ -74,6 +82,8 @@ impl Default for Settings {
             node_selection: NodeSelection::DepthFirstThenBestBound,
             branching: Branching::PseudoCost,
             verbosity: 0,
+            strong_branching: 8,
+            cutoff: None,
         }
     }
 }
@@ -100,6 +110,11 @@ impl Settings {
         }
         if !(self.relaxation_tol > 0.0 && self.relaxation_tol <= 1e-4) {
             return Err(bad("relaxation_tol", self.relaxation_tol, "must be in (0, 1e-4]"));
+        }
+        if let Some(c) = self.cutoff {
+            if c.is_nan() {
+                return Err(bad("cutoff", c, "must not be NaN"));
+            }
         }
         if self.node_limit == 0 {
             return Err(MiqpError::InvalidSetting {
@@ -195,6 +210,16 @@ impl SettingsBuilder {
         self.s.verbosity = v;
         self
     }
+    /// Sets [`Settings::strong_branching`].
+    pub fn strong_branching(mut self, v: usize) -> Self {
+        self.s.strong_branching = v;
+        self
+    }
+    /// Sets [`Settings::cutoff`].
+    pub fn cutoff(mut self, v: f64) -> Self {
+        self.s.cutoff = Some(v);
+        self
+    }
     /// Validates and returns the settings.
     pub fn build(self) -> Result<Settings> {
         self.s.validate()?;
@@ -215,6 +240,8 @@ mod tests {
         assert_eq!(s.time_limit, None);
         assert_eq!(s.node_selection, NodeSelection::DepthFirstThenBestBound);
         assert_eq!(s.branching, Branching::PseudoCost);
+        assert_eq!(s.strong_branching, 8);
+        assert_eq!(s.cutoff, None);
     }
 
     #[test]
@@ -224,6 +251,7 @@ mod tests {
         assert!(SettingsBuilder::new().integrality_tol(0.5).build().is_err());
         assert!(SettingsBuilder::new().node_limit(0).build().is_err());
         assert!(SettingsBuilder::new().verbosity(9).build().is_err());
+        assert!(SettingsBuilder::new().cutoff(f64::NAN).build().is_err());
         let e = SettingsBuilder::new().relaxation_tol(1.0).build().unwrap_err();
         assert!(e.to_string().contains("relaxation_tol"));
     }
