@@ -498,6 +498,38 @@ impl OptTraj {
         }
     }
 
+    /// The point of this (joint, [`OptTrajSpec::one_hot`]) problem that holds `spec.legs[slot]` over the
+    /// whole horizon and otherwise equals the point `x` of `single`, the single-leg problem of that leg
+    /// built from the same spec ([`OptTraj::build`] of it with only that leg): the states and that leg's
+    /// forces are copied, the other legs' forces are zero, no switch is paid, and every face binary takes
+    /// the value of the same face and step in `single`. It is feasible whenever `x` is, with the same
+    /// objective, so the `Enumerate` solution of a leg seeds the `Binaries` search.
+    pub fn embed_single_leg(&self, single: &OptTraj, x: &[f64], slot: usize) -> Vec<f64> {
+        let h = self.horizon;
+        let mut out = vec![0.0; self.problem.num_vars()];
+        for t in 1..=h {
+            for i in 0..6 {
+                out[self.state[t][i]] = x[single.state[t][i]];
+            }
+        }
+        if self.spec.one_hot {
+            for t in 0..h {
+                for c in 0..2 {
+                    out[self.force[slot][t][c]] = x[single.force[0][t][c]];
+                }
+                out[self.leg_bin[slot][t]] = 1.0;
+            }
+        }
+        for &(j, role) in &self.binaries {
+            if let BinaryRole::Face { .. } = role {
+                if let Some(&(k, _)) = single.binaries.iter().find(|(_, r)| *r == role) {
+                    out[j] = x[k];
+                }
+            }
+        }
+        out
+    }
+
     /// Binary values for a warm start from a guessed trajectory (`states` with `h + 1` entries starting
     /// at the measured state, and one leg per step): for each obstacle part and step, the face that
     /// separates the guessed segment best is set, and the guessed leg's binary.
@@ -643,6 +675,38 @@ mod tests {
         let free = OptTraj::build(&spec(12, [0.0; 6], [2.0, 0.0, 0.0, 0.0, 0.0, 0.0], vec![])).unwrap();
         let rf = solve(&free.problem, Settings::default()).unwrap();
         assert!(rf.objective.unwrap() < r.objective.unwrap() - 1e-3);
+    }
+
+    #[test]
+    fn a_single_leg_solution_embeds_as_a_joint_point_of_equal_cost() {
+        let wall = Polygon::oriented_box([1.0, 0.0], [0.4, 1.0], 0.0);
+        let hp = HalfPlanes::from_convex(&wall);
+        let mut joint = spec(
+            8,
+            [0.0; 6],
+            [2.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+            vec![ObstaclePart { id: 0, hp }],
+        );
+        let mut other = joint.legs[0].clone();
+        other.leg = 1;
+        other.action_cost = 0.3;
+        joint.legs[0].action_cost = 0.1;
+        joint.legs.push(other);
+        joint.one_hot = true;
+        joint.switch_cost = 0.2;
+        let j = OptTraj::build(&joint).unwrap();
+        for slot in 0..2 {
+            let mut one = joint.clone();
+            one.legs = vec![joint.legs[slot].clone()];
+            one.one_hot = false;
+            let o = OptTraj::build(&one).unwrap();
+            let r = solve(&o.problem, Settings::default()).unwrap();
+            let x = r.x.unwrap();
+            let e = j.embed_single_leg(&o, &x, slot);
+            assert!(j.problem.max_violation(&e) <= 1e-7, "slot {slot}");
+            let (fo, fj) = (o.problem.objective(&x), j.problem.objective(&e));
+            assert!((fo - fj).abs() <= 1e-9 * (1.0 + fo.abs()), "slot {slot}: {fo} vs {fj}");
+        }
     }
 
     #[test]

@@ -69,6 +69,12 @@ pub struct PlannerSettings {
     pub force_limit: ForceLimit,
     /// Use the previous call's solution as warm start. Default true.
     pub warm_start: bool,
+    /// Candidates strong-branched per B&B node ([`crate::miqp::Settings::strong_branching`]). Default 8.
+    pub strong_branching: usize,
+    /// `Binaries` only: first solve the single-leg problem of the held leg (or, holding none, of the
+    /// leg cheapest to reach) and give its solution to the joint search as a starting incumbent, so the
+    /// joint problem always has one when that leg's problem is feasible. Default true.
+    pub seed_binaries: bool,
 }
 
 impl Default for PlannerSettings {
@@ -84,6 +90,8 @@ impl Default for PlannerSettings {
             omega_max: 1.0,
             force_limit: ForceLimit::Round,
             warm_start: true,
+            strong_branching: 8,
+            seed_binaries: true,
         }
     }
 }
@@ -147,6 +155,16 @@ impl PlannerSettingsBuilder {
     /// Sets [`PlannerSettings::warm_start`].
     pub fn warm_start(mut self, v: bool) -> Self {
         self.s.warm_start = v;
+        self
+    }
+    /// Sets [`PlannerSettings::strong_branching`].
+    pub fn strong_branching(mut self, v: usize) -> Self {
+        self.s.strong_branching = v;
+        self
+    }
+    /// Sets [`PlannerSettings::seed_binaries`].
+    pub fn seed_binaries(mut self, v: bool) -> Self {
+        self.s.seed_binaries = v;
         self
     }
     /// Validates and returns the settings.
@@ -281,6 +299,13 @@ impl Plan {
     pub fn is_ok(&self) -> bool {
         self.status == PlanStatus::Ok
     }
+}
+
+/// A usable solution with its problem and point.
+struct Solved {
+    sol: OptTrajSolution,
+    ot: OptTraj,
+    x: Vec<f64>,
 }
 
 #[derive(Debug, Clone)]
@@ -550,12 +575,17 @@ impl Planner {
         })
     }
 
+    /// Builds and solves one OptTraj; `seeds` are extra starting incumbents and `cutoff` a known better
+    /// total (then `Infeasible` means "nothing cheaper"). Returns the solution with the problem and its
+    /// point (for seeding), the statistics and, without a solution, why.
     fn solve_one(
         &self,
         spec: &OptTrajSpec,
         leg: Option<usize>,
         guess: Option<&Guess>,
-    ) -> (Option<OptTrajSolution>, MiqpStats, String) {
+        seeds: Vec<WarmStart>,
+        cutoff: Option<f64>,
+    ) -> (Option<Solved>, MiqpStats, String) {
         let mut stats = MiqpStats {
             leg,
             status: Status::NumericalFailure,
@@ -572,6 +602,8 @@ impl Planner {
         stats.size = (ot.problem.num_vars(), ot.problem.binaries().len());
         let settings = Settings {
             time_limit: Some(self.settings.time_limit),
+            strong_branching: self.settings.strong_branching,
+            cutoff,
             ..Settings::default()
         };
         let mut solver = match MiqpSolver::new(&ot.problem, settings) {
@@ -582,6 +614,9 @@ impl Planner {
             if g.states.len() == spec.a.len() + 1 && !ot.problem.binaries().is_empty() {
                 solver = solver.with_warm_start(WarmStart::Binaries(ot.guess_binaries(&g.states, &g.legs)));
             }
+        }
+        for seed in seeds {
+            solver = solver.with_warm_start(seed);
         }
         let r = match solver.solve() {
             Ok(r) => r,
@@ -615,11 +650,62 @@ impl Planner {
                         format!("the solution enters a grown obstacle by {:.2e} m", -worst),
                     );
                 }
-                (Some(sol), stats, String::new())
+                (Some(Solved { sol, ot, x }), stats, String::new())
+            }
+            _ if cutoff.is_some() && r.status == Status::Infeasible => {
+                (None, stats, "nothing cheaper than a leg solved before".into())
             }
             _ => {
                 let why = format!("MIQP status {}", r.status);
                 (None, stats, why)
+            }
+        }
+    }
+
+    /// Solves the single-leg problems of `slots`, cheapest cost of action first, keeping the cheapest
+    /// total in `best`: a leg whose cost of action alone reaches the best total so far cannot win (the
+    /// trajectory cost is a sum of squares) and is skipped, the others are searched with that total as
+    /// cutoff.
+    fn enumerate_legs(
+        &mut self,
+        step: &StepProblem,
+        slots: &[usize],
+        object_state: &[f64; 6],
+        best: &mut Option<(OptTrajSolution, usize)>,
+        stats: &mut Vec<MiqpStats>,
+        reasons: &mut Vec<String>,
+    ) {
+        let h = self.settings.horizon;
+        let mut order = slots.to_vec();
+        order.sort_by(|&a, &b| step.spec.legs[a].action_cost.total_cmp(&step.spec.legs[b].action_cost));
+        for slot in order {
+            let leg = step.spec.legs[slot].leg;
+            let cutoff = best.as_ref().map(|(b, _)| b.total());
+            if cutoff.is_some_and(|c| step.spec.legs[slot].action_cost >= c) {
+                self.prev_leg[leg] = None;
+                continue;
+            }
+            let guess = if self.settings.warm_start {
+                self.prev_leg[leg].as_ref().map(|g| g.shifted(*object_state, h))
+            } else {
+                None
+            };
+            let (sol, st, why) = self.solve_one(&step.single_leg(slot), Some(leg), guess.as_ref(), Vec::new(), cutoff);
+            stats.push(st);
+            match sol {
+                Some(Solved { sol, .. }) => {
+                    self.prev_leg[leg] = Some(Guess {
+                        states: sol.states.clone(),
+                        legs: sol.legs.clone(),
+                    });
+                    if best.as_ref().is_none_or(|(b, _)| sol.total() < b.total()) {
+                        *best = Some((sol, slot));
+                    }
+                }
+                None => {
+                    self.prev_leg[leg] = None;
+                    reasons.push(format!("leg {leg}: {why}"));
+                }
             }
         }
     }
@@ -638,46 +724,81 @@ impl Planner {
         let mut best: Option<(OptTrajSolution, usize)> = None;
         match self.settings.strategy {
             LegStrategy::Enumerate => {
-                for slot in 0..step.spec.legs.len() {
-                    let leg = step.spec.legs[slot].leg;
+                let all: Vec<usize> = (0..step.spec.legs.len()).collect();
+                self.enumerate_legs(&step, &all, object_state, &mut best, &mut stats, &mut reasons);
+            }
+            LegStrategy::Binaries => {
+                let mut seeds = Vec::new();
+                let mut seed_why = None;
+                let legs = &step.spec.legs;
+                let held = grasped_leg.and_then(|g| legs.iter().position(|l| l.leg == g));
+                let seed_slot = held.unwrap_or_else(|| {
+                    (0..legs.len())
+                        .min_by(|&a, &b| legs[a].action_cost.total_cmp(&legs[b].action_cost))
+                        .unwrap_or(0)
+                });
+                let mut seed_total = None;
+                if self.settings.seed_binaries {
+                    let leg = legs[seed_slot].leg;
                     let guess = if warm {
                         self.prev_leg[leg].as_ref().map(|g| g.shifted(*object_state, h))
                     } else {
                         None
                     };
-                    let (sol, st, why) = self.solve_one(&step.single_leg(slot), Some(leg), guess.as_ref());
+                    let one = step.single_leg(seed_slot);
+                    let (sol, st, why) = self.solve_one(&one, Some(leg), guess.as_ref(), Vec::new(), None);
                     stats.push(st);
                     match sol {
-                        Some(sol) => {
+                        Some(Solved { sol, ot, x }) => {
                             self.prev_leg[leg] = Some(Guess {
                                 states: sol.states.clone(),
                                 legs: sol.legs.clone(),
                             });
-                            if best.as_ref().is_none_or(|(b, _)| sol.total() < b.total()) {
-                                best = Some((sol, slot));
+                            seed_total = Some(sol.total());
+                            match OptTraj::build(&step.spec) {
+                                Ok(joint) => {
+                                    seeds.push(WarmStart::Point(joint.embed_single_leg(&ot, &x, seed_slot)));
+                                }
+                                Err(e) => {
+                                    seed_why = Some(format!("seed leg {leg}: building the joint MIQP failed: {e}"));
+                                }
                             }
+                            best = Some((sol, seed_slot));
                         }
                         None => {
                             self.prev_leg[leg] = None;
-                            reasons.push(format!("leg {leg}: {why}"));
+                            seed_why = Some(format!("seed leg {leg}: {why}"));
                         }
                     }
                 }
-            }
-            LegStrategy::Binaries => {
-                let guess = if warm {
-                    self.prev_joint.as_ref().map(|g| g.shifted(*object_state, h))
+                if seed_total.is_some_and(|t| step.spec.switch_cost >= t) {
+                    // Every joint point with a leg switch costs at least `switch_cost` (the other
+                    // terms are >= 0), so none beats the seed: the joint optimum holds one leg over the
+                    // horizon, and the joint problem restricted to one leg is that leg's single-leg
+                    // problem with the same objective. It is solved exactly as the other legs'
+                    // single-leg problems with the best total so far as cutoff.
+                    let others: Vec<usize> = (0..step.spec.legs.len()).filter(|&k| k != seed_slot).collect();
+                    self.enumerate_legs(&step, &others, object_state, &mut best, &mut stats, &mut reasons);
                 } else {
-                    None
-                };
-                let (sol, st, why) = self.solve_one(&step.spec, None, guess.as_ref());
-                stats.push(st);
-                match sol {
-                    Some(sol) => {
-                        let slot = step.spec.legs.iter().position(|l| l.leg == sol.legs[0]).unwrap_or(0);
-                        best = Some((sol, slot));
+                    // the joint search starts from the seed; should it end without a solution the
+                    // seed, already proven feasible, stays the plan
+                    let guess = if warm {
+                        self.prev_joint.as_ref().map(|g| g.shifted(*object_state, h))
+                    } else {
+                        None
+                    };
+                    let (sol, st, why) = self.solve_one(&step.spec, None, guess.as_ref(), seeds, None);
+                    stats.push(st);
+                    match sol {
+                        Some(Solved { sol, .. }) => {
+                            let slot = step.spec.legs.iter().position(|l| l.leg == sol.legs[0]).unwrap_or(0);
+                            best = Some((sol, slot));
+                        }
+                        None => {
+                            reasons.extend(seed_why);
+                            reasons.push(why);
+                        }
                     }
-                    None => reasons.push(why),
                 }
             }
         }

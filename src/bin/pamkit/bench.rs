@@ -1,4 +1,5 @@
-//! `pamkit bench model`: time the log-density paths on simulated data and print a Markdown table.
+//! `pamkit bench model`: time the log-density paths on simulated data and print a Markdown table;
+//! `pamkit bench planner`: the planner's MIQP time per MPC step in closed loop ([`crate::bench_planner`]).
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -7,12 +8,26 @@ use clap::{Args as ClapArgs, ValueEnum};
 use pamkit::describe::{ObjectDesc, RobotDesc};
 use pamkit::model::bench::bench_model;
 use pamkit::model::{compile, simulate_trials, CompileOptions, EvalPath, SimOptions, Truth};
+use pamkit::plan::LegStrategy;
 
 /// What to benchmark.
 #[derive(ValueEnum, Clone, Copy, Debug)]
 enum What {
     /// The model compiler's log-density paths.
     Model,
+    /// The planner's MIQP time per MPC step in closed loop on a scene.
+    Planner,
+}
+
+/// The leg strategies `bench planner` runs.
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+enum Strategy {
+    /// `binaries`.
+    Binaries,
+    /// `enumerate`.
+    Enumerate,
+    /// Both, `enumerate` first.
+    Both,
 }
 
 /// Arguments of `bench`.
@@ -38,11 +53,31 @@ pub struct Args {
     /// Seed of the simulated data.
     #[arg(long, default_value_t = 1)]
     seed: u64,
+    /// `planner`: the scene file.
+    #[arg(long, default_value = "scenes/simple.yaml")]
+    scene: PathBuf,
+    /// `planner`: the leg strategy.
+    #[arg(long, value_enum, default_value = "both")]
+    strategy: Strategy,
+    /// `planner`: the MPC horizon.
+    #[arg(long, default_value_t = 10)]
+    horizon: usize,
+    /// `planner`: the most MPC steps per closed loop.
+    #[arg(long, default_value_t = 120)]
+    max_steps: usize,
+    /// `planner`: override the candidates strong-branched per node.
+    #[arg(long)]
+    strong_branching: Option<usize>,
+    /// `planner`: override whether `binaries` is seeded by the held leg's solution.
+    #[arg(long)]
+    seed_binaries: Option<bool>,
 }
 
 /// Run the command.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let What::Model = args.what;
+    if let What::Planner = args.what {
+        return run_planner(&args);
+    }
     let object = ObjectDesc::from_path(&args.object)?;
     let robot = RobotDesc::from_path(&args.robot)?;
     let truth = Truth::from_path(&args.truth)?;
@@ -90,5 +125,34 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             r.rows, r.path, r.precompute_ms, r.eval_us, cpu, ratio
         );
     }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn run_planner(args: &Args) -> anyhow::Result<ExitCode> {
+    let object = ObjectDesc::from_path(&args.object)?;
+    let robot = RobotDesc::from_path(&args.robot)?;
+    let truth = Truth::from_path(&args.truth)?;
+    let model = compile(&object, &CompileOptions::default())?;
+    let theta = truth.theta(&model, &args.truth)?;
+    let strategies = match args.strategy {
+        Strategy::Binaries => vec![LegStrategy::Binaries],
+        Strategy::Enumerate => vec![LegStrategy::Enumerate],
+        Strategy::Both => vec![LegStrategy::Enumerate, LegStrategy::Binaries],
+    };
+    crate::bench_planner::report(
+        &model,
+        &theta,
+        &robot,
+        &object,
+        &args.scene,
+        &strategies,
+        args.horizon,
+        args.max_steps,
+        args.runs.max(1),
+        &crate::bench_planner::Tune {
+            strong_branching: args.strong_branching,
+            seed_binaries: args.seed_binaries,
+        },
+    )?;
     Ok(ExitCode::SUCCESS)
 }

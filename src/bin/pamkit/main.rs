@@ -5,6 +5,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 mod bench;
+mod bench_planner;
 mod check;
 mod emulate;
 mod learn;
@@ -31,7 +32,7 @@ enum Command {
     Learn(learn::Args),
     /// Predict held-out trials with fixed parameters, open loop and with feedback resets.
     Predict(predict::Args),
-    /// Benchmarks (`pamkit bench model`).
+    /// Benchmarks (`pamkit bench model`, `pamkit bench planner`).
     Bench(bench::Args),
     /// Run a device emulator on a pseudo-terminal and print the path to connect to.
     #[command(subcommand)]
