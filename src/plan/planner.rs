@@ -16,11 +16,19 @@
 //!    under the per-axis speed limit) get no binaries.
 //! 5. **Legs**: the graspable legs whose pre-grasp pose the robot can reach ([`cost_of_action`]).
 //!    `Enumerate` solves one [`OptTraj`] per leg (leg fixed over the horizon, its cost of action a
-//!    constant) and keeps the cheapest total; `Binaries` solves one with one-hot leg binaries, the costs
-//!    of action on the first step's binaries and a switching cost `regrasp_cost + travel_weight * d_min`
-//!    (`d_min` the shortest distance between two pre-grasp poses) per later change.
+//!    constant) and keeps the cheapest total, cheapest cost of action first: a leg whose cost of action
+//!    alone reaches the best total so far is skipped (the trajectory cost is a sum of squares) and the
+//!    others get that total as the MIQP's cutoff. `Binaries` solves one with one-hot leg binaries, the
+//!    costs of action on the first step's binaries and a switching cost `regrasp_cost + travel_weight *
+//!    d_min` (`d_min` the shortest distance between two pre-grasp poses) per later change. It is first
+//!    seeded by the single-leg problem of the held leg (holding none, the leg cheapest to reach), whose
+//!    solution, embedded in the joint problem, is its first incumbent; when one switch costs at least that
+//!    seed's total no switching point can beat it, so the joint optimum holds one leg and is found
+//!    exactly as the other legs' single-leg problems with cutoff (the same objective), without the
+//!    joint MIQP.
 //! 6. **Warm start**: the previous call's chosen solution (per leg for `Enumerate`) shifted by one step
-//!    gives the binaries of the first incumbent.
+//!    gives the binaries of the first incumbent; a leg without one of its own tries the previous plan's
+//!    path and the nominal path.
 //! 7. **Safety**: only `Optimal` or a limit with an incumbent is executed, and only when every predicted
 //!    position is outside every grown obstacle part; anything else is [`PlanStatus::StayPut`].
 
@@ -69,7 +77,9 @@ pub struct PlannerSettings {
     pub force_limit: ForceLimit,
     /// Use the previous call's solution as warm start. Default true.
     pub warm_start: bool,
-    /// Candidates strong-branched per B&B node ([`crate::miqp::Settings::strong_branching`]). Default 8.
+    /// Candidates strong-branched per B&B node ([`crate::miqp::Settings::strong_branching`]). Default 0:
+    /// on the shipped scenes each strong-branching relaxation costs as much as a node and the
+    /// pseudocost averages branch about as well (BENCHMARKS.md, planner section).
     pub strong_branching: usize,
     /// `Binaries` only: first solve the single-leg problem of the held leg (or, holding none, of the
     /// leg cheapest to reach) and give its solution to the joint search as a starting incumbent, so the
@@ -90,7 +100,7 @@ impl Default for PlannerSettings {
             omega_max: 1.0,
             force_limit: ForceLimit::Round,
             warm_start: true,
-            strong_branching: 8,
+            strong_branching: 0,
             seed_binaries: true,
         }
     }
@@ -334,6 +344,8 @@ pub struct StepProblem {
     pub spec: OptTrajSpec,
     /// The approach of each leg in `spec.legs`, same order.
     pub approaches: Vec<GraspApproach>,
+    /// The nominal trajectory `xi(0..=h)` the dynamics are linearised about (collision-free positions).
+    pub nominal: Vec<[f64; 6]>,
 }
 
 impl StepProblem {
@@ -572,6 +584,7 @@ impl Planner {
                 weights: st.weights,
             },
             approaches,
+            nominal,
         })
     }
 
@@ -582,7 +595,7 @@ impl Planner {
         &self,
         spec: &OptTrajSpec,
         leg: Option<usize>,
-        guess: Option<&Guess>,
+        guesses: &[Guess],
         seeds: Vec<WarmStart>,
         cutoff: Option<f64>,
     ) -> (Option<Solved>, MiqpStats, String) {
@@ -610,7 +623,7 @@ impl Planner {
             Ok(s) => s,
             Err(e) => return (None, stats, format!("solver setup failed: {e}")),
         };
-        if let Some(g) = guess {
+        for g in guesses {
             if g.states.len() == spec.a.len() + 1 && !ot.problem.binaries().is_empty() {
                 solver = solver.with_warm_start(WarmStart::Binaries(ot.guess_binaries(&g.states, &g.legs)));
             }
@@ -662,6 +675,32 @@ impl Planner {
         }
     }
 
+    /// Warm-start guesses for a single-leg problem of `leg`: its own previous solution shifted by one
+    /// step, or without one (say the leg was skipped last step) the previous plan's shifted path and the
+    /// collision-free nominal path, both held at this leg.
+    fn guesses(&self, step: &StepProblem, own: Option<&Guess>, leg: usize, object_state: &[f64; 6]) -> Vec<Guess> {
+        let h = self.settings.horizon;
+        if !self.settings.warm_start {
+            return Vec::new();
+        }
+        if let Some(g) = own {
+            return vec![g.shifted(*object_state, h)];
+        }
+        let mut out: Vec<Guess> = self
+            .prev_joint
+            .iter()
+            .map(|g| Guess {
+                legs: vec![leg; h],
+                ..g.shifted(*object_state, h)
+            })
+            .collect();
+        out.push(Guess {
+            states: step.nominal.clone(),
+            legs: vec![leg; h],
+        });
+        out
+    }
+
     /// Solves the single-leg problems of `slots`, cheapest cost of action first, keeping the cheapest
     /// total in `best`: a leg whose cost of action alone reaches the best total so far cannot win (the
     /// trajectory cost is a sum of squares) and is skipped, the others are searched with that total as
@@ -675,7 +714,6 @@ impl Planner {
         stats: &mut Vec<MiqpStats>,
         reasons: &mut Vec<String>,
     ) {
-        let h = self.settings.horizon;
         let mut order = slots.to_vec();
         order.sort_by(|&a, &b| step.spec.legs[a].action_cost.total_cmp(&step.spec.legs[b].action_cost));
         for slot in order {
@@ -685,12 +723,8 @@ impl Planner {
                 self.prev_leg[leg] = None;
                 continue;
             }
-            let guess = if self.settings.warm_start {
-                self.prev_leg[leg].as_ref().map(|g| g.shifted(*object_state, h))
-            } else {
-                None
-            };
-            let (sol, st, why) = self.solve_one(&step.single_leg(slot), Some(leg), guess.as_ref(), Vec::new(), cutoff);
+            let guesses = self.guesses(step, self.prev_leg[leg].as_ref(), leg, object_state);
+            let (sol, st, why) = self.solve_one(&step.single_leg(slot), Some(leg), &guesses, Vec::new(), cutoff);
             stats.push(st);
             match sol {
                 Some(Solved { sol, .. }) => {
@@ -740,13 +774,9 @@ impl Planner {
                 let mut seed_total = None;
                 if self.settings.seed_binaries {
                     let leg = legs[seed_slot].leg;
-                    let guess = if warm {
-                        self.prev_leg[leg].as_ref().map(|g| g.shifted(*object_state, h))
-                    } else {
-                        None
-                    };
+                    let guesses = self.guesses(&step, self.prev_leg[leg].as_ref(), leg, object_state);
                     let one = step.single_leg(seed_slot);
-                    let (sol, st, why) = self.solve_one(&one, Some(leg), guess.as_ref(), Vec::new(), None);
+                    let (sol, st, why) = self.solve_one(&one, Some(leg), &guesses, Vec::new(), None);
                     stats.push(st);
                     match sol {
                         Some(Solved { sol, ot, x }) => {
@@ -782,12 +812,12 @@ impl Planner {
                 } else {
                     // the joint search starts from the seed; should it end without a solution the
                     // seed, already proven feasible, stays the plan
-                    let guess = if warm {
-                        self.prev_joint.as_ref().map(|g| g.shifted(*object_state, h))
+                    let guesses: Vec<Guess> = if warm {
+                        self.prev_joint.iter().map(|g| g.shifted(*object_state, h)).collect()
                     } else {
-                        None
+                        Vec::new()
                     };
-                    let (sol, st, why) = self.solve_one(&step.spec, None, guess.as_ref(), seeds, None);
+                    let (sol, st, why) = self.solve_one(&step.spec, None, &guesses, seeds, None);
                     stats.push(st);
                     match sol {
                         Some(Solved { sol, .. }) => {
