@@ -75,7 +75,9 @@ impl<'a> MiqpSolver<'a> {
     }
 
     /// Supplies a starting incumbent (checked for feasibility when solving). May be called more than
-    /// once: every candidate is checked and the best feasible one becomes the first incumbent.
+    /// once: every [`WarmStart::Point`] is checked and the best feasible one becomes the first
+    /// incumbent; without a feasible point, the [`WarmStart::Binaries`] are tried in the order given
+    /// until one is accepted (each costs a convex solve).
     pub fn with_warm_start(mut self, warm_start: WarmStart) -> Self {
         self.warm_start.push(warm_start);
         self
@@ -229,7 +231,18 @@ impl<'a> MiqpSolver<'a> {
         };
 
         let mut rejected = Vec::new();
-        for ws in &self.warm_start {
+        // full points first (a feasibility check each), then binary assignments (a convex solve
+        // each) in the order given, until one is accepted
+        let mut order: Vec<&WarmStart> = self
+            .warm_start
+            .iter()
+            .filter(|w| matches!(w, WarmStart::Point(_)))
+            .collect();
+        order.extend(self.warm_start.iter().filter(|w| matches!(w, WarmStart::Binaries(_))));
+        for ws in order {
+            if inc.is_some() && matches!(ws, WarmStart::Binaries(_)) {
+                break;
+            }
             let outcome = match ws {
                 WarmStart::Point(x) => match consider(x, &mut inc) {
                     Some(f) => Ok(f),

@@ -27,8 +27,8 @@
 //!    exactly as the other legs' single-leg problems with cutoff (the same objective), without the
 //!    joint MIQP.
 //! 6. **Warm start**: the previous call's chosen solution (per leg for `Enumerate`) shifted by one step
-//!    gives the binaries of the first incumbent; a leg without one of its own tries the previous plan's
-//!    path and the nominal path.
+//!    gives the binaries of the first incumbent; should it not be feasible (or a leg have none of its
+//!    own), the previous plan's path and then the nominal path are tried.
 //! 7. **Safety**: only `Optimal` or a limit with an incumbent is executed, and only when every predicted
 //!    position is outside every grown obstacle part; anything else is [`PlanStatus::StayPut`].
 
@@ -675,25 +675,19 @@ impl Planner {
         }
     }
 
-    /// Warm-start guesses for a single-leg problem of `leg`: its own previous solution shifted by one
-    /// step, or without one (say the leg was skipped last step) the previous plan's shifted path and the
+    /// Warm-start guesses for a single-leg problem of `leg`, tried in this order until one is accepted:
+    /// its own previous solution shifted by one step, the previous plan's shifted path and the
     /// collision-free nominal path, both held at this leg.
     fn guesses(&self, step: &StepProblem, own: Option<&Guess>, leg: usize, object_state: &[f64; 6]) -> Vec<Guess> {
         let h = self.settings.horizon;
         if !self.settings.warm_start {
             return Vec::new();
         }
-        if let Some(g) = own {
-            return vec![g.shifted(*object_state, h)];
-        }
-        let mut out: Vec<Guess> = self
-            .prev_joint
-            .iter()
-            .map(|g| Guess {
-                legs: vec![leg; h],
-                ..g.shifted(*object_state, h)
-            })
-            .collect();
+        let mut out: Vec<Guess> = own.iter().map(|g| g.shifted(*object_state, h)).collect();
+        out.extend(self.prev_joint.iter().map(|g| Guess {
+            legs: vec![leg; h],
+            ..g.shifted(*object_state, h)
+        }));
         out.push(Guess {
             states: step.nominal.clone(),
             legs: vec![leg; h],

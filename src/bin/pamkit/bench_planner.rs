@@ -32,6 +32,8 @@ pub struct LoopRun {
     pub nodes: Vec<u64>,
     /// Steps whose MIQP hit a limit.
     pub limits: usize,
+    /// Why the planner stayed put, per such step (step index, reason).
+    pub stay_reasons: Vec<(usize, String)>,
 }
 
 /// `q`-quantile of `v` by the nearest rank.
@@ -80,8 +82,9 @@ pub fn closed_loop(
         plan_ms: Vec::new(),
         nodes: Vec::new(),
         limits: 0,
+        stay_reasons: Vec::new(),
     };
-    for _ in 0..max_steps {
+    for k in 0..max_steps {
         let t0 = Instant::now();
         let plan = p.plan(&s, &rpose, grasped);
         run.plan_ms.push(t0.elapsed().as_secs_f64() * 1e3);
@@ -95,6 +98,9 @@ pub fn closed_loop(
         }));
         let Some(leg_idx) = plan.leg.filter(|_| plan.is_ok()) else {
             run.stay_puts += 1;
+            if let pamkit::plan::PlanStatus::StayPut { reason } = &plan.status {
+                run.stay_reasons.push((k, reason.clone()));
+            }
             // staying put: the object coasts with zero force
             let n = 50;
             for _ in 0..n {
@@ -172,6 +178,9 @@ pub fn report(
                 quantile(&nodes, 0.5),
                 quantile(&nodes, 1.0),
             );
+            for (k, why) in &run.stay_reasons {
+                eprintln!("{strategy:?} run {}: stayed put at step {k}: {why}", r + 1);
+            }
             med.push(a);
             p99.push(b);
             max.push(c);
