@@ -154,6 +154,8 @@ fn a_time_limit_without_incumbent_stays_put() {
     let f = fixture();
     let sc = SceneDesc::from_path(root().join("scenes/simple.yaml")).unwrap();
     for strategy in [LegStrategy::Binaries, LegStrategy::Enumerate] {
+        // with warm starts (the nominal path's faces) the solver has an incumbent before it looks at
+        // the clock: that plan is proven feasible and may be executed
         let settings = PlannerSettingsBuilder::new()
             .strategy(strategy)
             .time_limit(Duration::from_nanos(1))
@@ -161,6 +163,23 @@ fn a_time_limit_without_incumbent_stays_put() {
             .unwrap();
         let mut p = planner(&f, &sc, settings);
         let s = sc.file.object.start;
+        let plan = p.plan(&[s[0], s[1], s[2], 0.0, 0.0, 0.0], &sc.file.robot.start, None);
+        if plan.is_ok() {
+            assert_clear(&p, &plan);
+            assert!(plan
+                .stats
+                .iter()
+                .any(|s| matches!(s.status, Status::LimitWithIncumbent { .. }) && s.warm_start_accepted));
+        }
+        // without any warm start there is no incumbent at the limit: stay put
+        let settings = PlannerSettingsBuilder::new()
+            .strategy(strategy)
+            .time_limit(Duration::from_nanos(1))
+            .warm_start(false)
+            .seed_binaries(false)
+            .build()
+            .unwrap();
+        let mut p = planner(&f, &sc, settings);
         let plan = p.plan(&[s[0], s[1], s[2], 0.0, 0.0, 0.0], &sc.file.robot.start, None);
         match &plan.status {
             PlanStatus::StayPut { reason } => assert!(reason.contains("time_limit (no incumbent)"), "{reason}"),
