@@ -16,11 +16,19 @@
 //!    under the per-axis speed limit) get no binaries.
 //! 5. **Legs**: the graspable legs whose pre-grasp pose the robot can reach ([`cost_of_action`]).
 //!    `Enumerate` solves one [`OptTraj`] per leg (leg fixed over the horizon, its cost of action a
-//!    constant) and keeps the cheapest total; `Binaries` solves one with one-hot leg binaries, the costs
-//!    of action on the first step's binaries and a switching cost `regrasp_cost + travel_weight * d_min`
-//!    (`d_min` the shortest distance between two pre-grasp poses) per later change.
+//!    constant) and keeps the cheapest total, cheapest cost of action first: a leg whose cost of action
+//!    alone reaches the best total so far is skipped (the trajectory cost is a sum of squares) and the
+//!    others get that total as the MIQP's cutoff. `Binaries` solves one with one-hot leg binaries, the
+//!    costs of action on the first step's binaries and a switching cost `regrasp_cost + travel_weight *
+//!    d_min` (`d_min` the shortest distance between two pre-grasp poses) per later change. It is first
+//!    seeded by the single-leg problem of the held leg (holding none, the leg cheapest to reach), whose
+//!    solution, embedded in the joint problem, is its first incumbent; when one switch costs at least that
+//!    seed's total no switching point can beat it, so the joint optimum holds one leg and is found
+//!    exactly as the other legs' single-leg problems with cutoff (the same objective), without the
+//!    joint MIQP.
 //! 6. **Warm start**: the previous call's chosen solution (per leg for `Enumerate`) shifted by one step
-//!    gives the binaries of the first incumbent.
+//!    gives the binaries of the first incumbent; should it not be feasible (or a leg have none of its
+//!    own), the previous plan's path and then the nominal path are tried.
 //! 7. **Safety**: only `Optimal` or a limit with an incumbent is executed, and only when every predicted
 //!    position is outside every grown obstacle part; anything else is [`PlanStatus::StayPut`].
 
@@ -69,6 +77,14 @@ pub struct PlannerSettings {
     pub force_limit: ForceLimit,
     /// Use the previous call's solution as warm start. Default true.
     pub warm_start: bool,
+    /// Candidates strong-branched per B&B node ([`crate::miqp::Settings::strong_branching`]). Default 0:
+    /// on the shipped scenes each strong-branching relaxation costs as much as a node and the
+    /// pseudocost averages branch about as well (BENCHMARKS.md, planner section).
+    pub strong_branching: usize,
+    /// `Binaries` only: first solve the single-leg problem of the held leg (or, holding none, of the
+    /// leg cheapest to reach) and give its solution to the joint search as a starting incumbent, so the
+    /// joint problem always has one when that leg's problem is feasible. Default true.
+    pub seed_binaries: bool,
 }
 
 impl Default for PlannerSettings {
@@ -84,6 +100,8 @@ impl Default for PlannerSettings {
             omega_max: 1.0,
             force_limit: ForceLimit::Round,
             warm_start: true,
+            strong_branching: 0,
+            seed_binaries: true,
         }
     }
 }
@@ -147,6 +165,16 @@ impl PlannerSettingsBuilder {
     /// Sets [`PlannerSettings::warm_start`].
     pub fn warm_start(mut self, v: bool) -> Self {
         self.s.warm_start = v;
+        self
+    }
+    /// Sets [`PlannerSettings::strong_branching`].
+    pub fn strong_branching(mut self, v: usize) -> Self {
+        self.s.strong_branching = v;
+        self
+    }
+    /// Sets [`PlannerSettings::seed_binaries`].
+    pub fn seed_binaries(mut self, v: bool) -> Self {
+        self.s.seed_binaries = v;
         self
     }
     /// Validates and returns the settings.
@@ -283,6 +311,13 @@ impl Plan {
     }
 }
 
+/// A usable solution with its problem and point.
+struct Solved {
+    sol: OptTrajSolution,
+    ot: OptTraj,
+    x: Vec<f64>,
+}
+
 #[derive(Debug, Clone)]
 struct Guess {
     states: Vec<[f64; 6]>,
@@ -309,6 +344,8 @@ pub struct StepProblem {
     pub spec: OptTrajSpec,
     /// The approach of each leg in `spec.legs`, same order.
     pub approaches: Vec<GraspApproach>,
+    /// The nominal trajectory `xi(0..=h)` the dynamics are linearised about (collision-free positions).
+    pub nominal: Vec<[f64; 6]>,
 }
 
 impl StepProblem {
@@ -577,15 +614,21 @@ impl Planner {
                 weights: st.weights,
             },
             approaches,
+            nominal,
         })
     }
 
+    /// Builds and solves one OptTraj; `seeds` are extra starting incumbents and `cutoff` a known better
+    /// total (then `Infeasible` means "nothing cheaper"). Returns the solution with the problem and its
+    /// point (for seeding), the statistics and, without a solution, why.
     fn solve_one(
         &self,
         spec: &OptTrajSpec,
         leg: Option<usize>,
-        guess: Option<&Guess>,
-    ) -> (Option<OptTrajSolution>, MiqpStats, String) {
+        guesses: &[Guess],
+        seeds: Vec<WarmStart>,
+        cutoff: Option<f64>,
+    ) -> (Option<Solved>, MiqpStats, String) {
         let mut stats = MiqpStats {
             leg,
             status: Status::NumericalFailure,
@@ -602,16 +645,21 @@ impl Planner {
         stats.size = (ot.problem.num_vars(), ot.problem.binaries().len());
         let settings = Settings {
             time_limit: Some(self.settings.time_limit),
+            strong_branching: self.settings.strong_branching,
+            cutoff,
             ..Settings::default()
         };
         let mut solver = match MiqpSolver::new(&ot.problem, settings) {
             Ok(s) => s,
             Err(e) => return (None, stats, format!("solver setup failed: {e}")),
         };
-        if let Some(g) = guess {
+        for g in guesses {
             if g.states.len() == spec.a.len() + 1 && !ot.problem.binaries().is_empty() {
                 solver = solver.with_warm_start(WarmStart::Binaries(ot.guess_binaries(&g.states, &g.legs)));
             }
+        }
+        for seed in seeds {
+            solver = solver.with_warm_start(seed);
         }
         let r = match solver.solve() {
             Ok(r) => r,
@@ -645,11 +693,77 @@ impl Planner {
                         format!("the solution enters a grown obstacle by {:.2e} m", -worst),
                     );
                 }
-                (Some(sol), stats, String::new())
+                (Some(Solved { sol, ot, x }), stats, String::new())
+            }
+            _ if cutoff.is_some() && r.status == Status::Infeasible => {
+                (None, stats, "nothing cheaper than a leg solved before".into())
             }
             _ => {
                 let why = format!("MIQP status {}", r.status);
                 (None, stats, why)
+            }
+        }
+    }
+
+    /// Warm-start guesses for a single-leg problem of `leg`, tried in this order until one is accepted:
+    /// its own previous solution shifted by one step, the previous plan's shifted path and the
+    /// collision-free nominal path, both held at this leg.
+    fn guesses(&self, step: &StepProblem, own: Option<&Guess>, leg: usize, object_state: &[f64; 6]) -> Vec<Guess> {
+        let h = self.settings.horizon;
+        if !self.settings.warm_start {
+            return Vec::new();
+        }
+        let mut out: Vec<Guess> = own.iter().map(|g| g.shifted(*object_state, h)).collect();
+        out.extend(self.prev_joint.iter().map(|g| Guess {
+            legs: vec![leg; h],
+            ..g.shifted(*object_state, h)
+        }));
+        out.push(Guess {
+            states: step.nominal.clone(),
+            legs: vec![leg; h],
+        });
+        out
+    }
+
+    /// Solves the single-leg problems of `slots`, cheapest cost of action first, keeping the cheapest
+    /// total in `best`: a leg whose cost of action alone reaches the best total so far cannot win (the
+    /// trajectory cost is a sum of squares) and is skipped, the others are searched with that total as
+    /// cutoff.
+    fn enumerate_legs(
+        &mut self,
+        step: &StepProblem,
+        slots: &[usize],
+        object_state: &[f64; 6],
+        best: &mut Option<(OptTrajSolution, usize)>,
+        stats: &mut Vec<MiqpStats>,
+        reasons: &mut Vec<String>,
+    ) {
+        let mut order = slots.to_vec();
+        order.sort_by(|&a, &b| step.spec.legs[a].action_cost.total_cmp(&step.spec.legs[b].action_cost));
+        for slot in order {
+            let leg = step.spec.legs[slot].leg;
+            let cutoff = best.as_ref().map(|(b, _)| b.total());
+            if cutoff.is_some_and(|c| step.spec.legs[slot].action_cost >= c) {
+                self.prev_leg[leg] = None;
+                continue;
+            }
+            let guesses = self.guesses(step, self.prev_leg[leg].as_ref(), leg, object_state);
+            let (sol, st, why) = self.solve_one(&step.single_leg(slot), Some(leg), &guesses, Vec::new(), cutoff);
+            stats.push(st);
+            match sol {
+                Some(Solved { sol, .. }) => {
+                    self.prev_leg[leg] = Some(Guess {
+                        states: sol.states.clone(),
+                        legs: sol.legs.clone(),
+                    });
+                    if best.as_ref().is_none_or(|(b, _)| sol.total() < b.total()) {
+                        *best = Some((sol, slot));
+                    }
+                }
+                None => {
+                    self.prev_leg[leg] = None;
+                    reasons.push(format!("leg {leg}: {why}"));
+                }
             }
         }
     }
@@ -668,46 +782,77 @@ impl Planner {
         let mut best: Option<(OptTrajSolution, usize)> = None;
         match self.settings.strategy {
             LegStrategy::Enumerate => {
-                for slot in 0..step.spec.legs.len() {
-                    let leg = step.spec.legs[slot].leg;
-                    let guess = if warm {
-                        self.prev_leg[leg].as_ref().map(|g| g.shifted(*object_state, h))
-                    } else {
-                        None
-                    };
-                    let (sol, st, why) = self.solve_one(&step.single_leg(slot), Some(leg), guess.as_ref());
+                let all: Vec<usize> = (0..step.spec.legs.len()).collect();
+                self.enumerate_legs(&step, &all, object_state, &mut best, &mut stats, &mut reasons);
+            }
+            LegStrategy::Binaries => {
+                let mut seeds = Vec::new();
+                let mut seed_why = None;
+                let legs = &step.spec.legs;
+                let held = grasped_leg.and_then(|g| legs.iter().position(|l| l.leg == g));
+                let seed_slot = held.unwrap_or_else(|| {
+                    (0..legs.len())
+                        .min_by(|&a, &b| legs[a].action_cost.total_cmp(&legs[b].action_cost))
+                        .unwrap_or(0)
+                });
+                let mut seed_total = None;
+                if self.settings.seed_binaries {
+                    let leg = legs[seed_slot].leg;
+                    let guesses = self.guesses(&step, self.prev_leg[leg].as_ref(), leg, object_state);
+                    let one = step.single_leg(seed_slot);
+                    let (sol, st, why) = self.solve_one(&one, Some(leg), &guesses, Vec::new(), None);
                     stats.push(st);
                     match sol {
-                        Some(sol) => {
+                        Some(Solved { sol, ot, x }) => {
                             self.prev_leg[leg] = Some(Guess {
                                 states: sol.states.clone(),
                                 legs: sol.legs.clone(),
                             });
-                            if best.as_ref().is_none_or(|(b, _)| sol.total() < b.total()) {
-                                best = Some((sol, slot));
+                            seed_total = Some(sol.total());
+                            match OptTraj::build(&step.spec) {
+                                Ok(joint) => {
+                                    seeds.push(WarmStart::Point(joint.embed_single_leg(&ot, &x, seed_slot)));
+                                }
+                                Err(e) => {
+                                    seed_why = Some(format!("seed leg {leg}: building the joint MIQP failed: {e}"));
+                                }
                             }
+                            best = Some((sol, seed_slot));
                         }
                         None => {
                             self.prev_leg[leg] = None;
-                            reasons.push(format!("leg {leg}: {why}"));
+                            seed_why = Some(format!("seed leg {leg}: {why}"));
                         }
                     }
                 }
-            }
-            LegStrategy::Binaries => {
-                let guess = if warm {
-                    self.prev_joint.as_ref().map(|g| g.shifted(*object_state, h))
+                if seed_total.is_some_and(|t| step.spec.switch_cost >= t) {
+                    // Every joint point with a leg switch costs at least `switch_cost` (the other
+                    // terms are >= 0), so none beats the seed: the joint optimum holds one leg over the
+                    // horizon, and the joint problem restricted to one leg is that leg's single-leg
+                    // problem with the same objective. It is solved exactly as the other legs'
+                    // single-leg problems with the best total so far as cutoff.
+                    let others: Vec<usize> = (0..step.spec.legs.len()).filter(|&k| k != seed_slot).collect();
+                    self.enumerate_legs(&step, &others, object_state, &mut best, &mut stats, &mut reasons);
                 } else {
-                    None
-                };
-                let (sol, st, why) = self.solve_one(&step.spec, None, guess.as_ref());
-                stats.push(st);
-                match sol {
-                    Some(sol) => {
-                        let slot = step.spec.legs.iter().position(|l| l.leg == sol.legs[0]).unwrap_or(0);
-                        best = Some((sol, slot));
+                    // the joint search starts from the seed; should it end without a solution the
+                    // seed, already proven feasible, stays the plan
+                    let guesses: Vec<Guess> = if warm {
+                        self.prev_joint.iter().map(|g| g.shifted(*object_state, h)).collect()
+                    } else {
+                        Vec::new()
+                    };
+                    let (sol, st, why) = self.solve_one(&step.spec, None, &guesses, seeds, None);
+                    stats.push(st);
+                    match sol {
+                        Some(Solved { sol, .. }) => {
+                            let slot = step.spec.legs.iter().position(|l| l.leg == sol.legs[0]).unwrap_or(0);
+                            best = Some((sol, slot));
+                        }
+                        None => {
+                            reasons.extend(seed_why);
+                            reasons.push(why);
+                        }
                     }
-                    None => reasons.push(why),
                 }
             }
         }
