@@ -14,3 +14,4 @@ pub mod model;
 pub mod plan;
 pub mod plot;
 pub mod robot;
+pub mod sim;

@@ -11,6 +11,7 @@ mod learn;
 mod miqp;
 mod out;
 mod predict;
+mod sim;
 mod simulate;
 
 /// pamkit: learn how legged objects move when pushed, and plan pushes and pulls that deliver them.
@@ -31,6 +32,8 @@ enum Command {
     Learn(learn::Args),
     /// Predict held-out trials with fixed parameters, open loop and with feedback resets.
     Predict(predict::Args),
+    /// Closed-loop simulation of the planner: report.json and one SVG per seed, or a horizon sweep.
+    Sim(sim::Args),
     /// Benchmarks (`pamkit bench model`).
     Bench(bench::Args),
     /// Run a device emulator on a pseudo-terminal and print the path to connect to.
@@ -50,6 +53,7 @@ fn main() -> ExitCode {
         Command::SimulateTrials(a) => simulate::run(a),
         Command::Learn(a) => learn::run(a),
         Command::Predict(a) => predict::run(a),
+        Command::Sim(a) => sim::run(a),
         Command::Bench(a) => bench::run(a),
         Command::Emulate(cmd) => emulate::run(cmd),
         Command::Miqp { cmd } => miqp::run(cmd),

@@ -42,6 +42,21 @@ pub enum MiqpCommand {
         #[arg(long, default_value_t = 10)]
         horizon: usize,
     },
+    /// Run the closed loop (as `pamkit sim`, one seed) to MPC step K and write that step's MIQP as MPS
+    /// (`Enumerate`: one file per reachable leg, `FILE_leg{L}.mps`).
+    Export {
+        #[command(flatten)]
+        common: crate::sim::Common,
+        /// The MPC step (0 is the first).
+        #[arg(long)]
+        step: usize,
+        /// The seed of the run.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// The MPS file to write.
+        #[arg(long)]
+        out: PathBuf,
+    },
 }
 
 fn json_num(v: Option<f64>) -> String {
@@ -120,5 +135,74 @@ pub fn run(cmd: MiqpCommand) -> anyhow::Result<ExitCode> {
             eprintln!("wrote {count} instances to {}", out.display());
             Ok(ExitCode::SUCCESS)
         }
+        MiqpCommand::Export {
+            common,
+            step,
+            seed,
+            out,
+        } => export(&common, step, seed, &out),
     }
+}
+
+/// Stops the loop before step `k` and keeps what the planner saw there.
+struct StopAt {
+    k: usize,
+    seen: Option<([f64; 6], [f64; 3], Option<usize>)>,
+}
+
+impl pamkit::sim::Observer for StopAt {
+    fn before_step(
+        &mut self,
+        k: usize,
+        observed: &[f64; 6],
+        robot: &[f64; 3],
+        grasped: Option<usize>,
+    ) -> std::ops::ControlFlow<()> {
+        if k == self.k {
+            self.seen = Some((*observed, *robot, grasped));
+            return std::ops::ControlFlow::Break(());
+        }
+        std::ops::ControlFlow::Continue(())
+    }
+}
+
+fn export(common: &crate::sim::Common, step: usize, seed: u64, out: &std::path::Path) -> anyhow::Result<ExitCode> {
+    let choice = pamkit::sim::ModelChoice::parse(&common.model);
+    let mut setup = common.setup(common.horizon, &choice)?;
+    let mut stop = StopAt { k: step, seen: None };
+    let run = setup.sim.run(&mut setup.planner, &mut stop, seed)?;
+    let Some((s, robot, grasped)) = stop.seen else {
+        anyhow::bail!(
+            "--step {step}: the run ended after {} steps ({}) before reaching it",
+            run.steps.len(),
+            run.stop.name()
+        );
+    };
+    let models = pamkit::plan::step_models(&setup.planner, &s, &robot, grasped)
+        .map_err(|e| anyhow::anyhow!("step {step} has no MIQP to export: {e}"))?;
+    let mut paths = Vec::new();
+    for m in &models {
+        let path = if models.len() == 1 {
+            out.to_path_buf()
+        } else {
+            let stem = out
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_default();
+            let leg = m.name.trim_start_matches("step_");
+            out.with_file_name(format!("{stem}_{leg}.mps"))
+        };
+        mps::write_file(m, &path).with_context(|| format!("writing {}", path.display()))?;
+        paths.push(path);
+    }
+    let plan = setup.planner.plan(&s, &robot, grasped);
+    let objective = plan.is_ok().then(|| plan.cost.total());
+    crate::out::println(&format!(
+        "{{\"step\": {step}, \"files\": {}, \"planner_objective\": {}, \"state\": {}, \"grasped\": {}}}",
+        serde_json::to_string(&paths.iter().map(|p| p.display().to_string()).collect::<Vec<_>>())?,
+        json_num(objective),
+        serde_json::to_string(&s)?,
+        grasped.map_or("null".into(), |g| g.to_string())
+    ));
+    Ok(ExitCode::SUCCESS)
 }

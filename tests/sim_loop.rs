@@ -1,0 +1,127 @@
+//! The closed-loop simulator: it detects a collision it must detect (the walker pushed into a wall),
+//! a planner run on the shipped simple scene reaches the goal without the walker touching anything, and
+//! in an open room neither the walker nor the robot touches anything.
+
+use std::path::PathBuf;
+
+use pamkit::describe::{ObjectDesc, RobotDesc, SceneDesc};
+use pamkit::model::{compile, CompileOptions, CompiledModel, Truth};
+use pamkit::plan::{LegStrategy, Planner, PlannerSettingsBuilder};
+use pamkit::sim::{Action, Controller, NoObserver, SimSettings, Simulator, StopReason};
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+struct Fixture {
+    model: CompiledModel,
+    theta: Vec<f64>,
+    robot: RobotDesc,
+    walker: ObjectDesc,
+}
+
+fn fixture() -> Fixture {
+    let walker = ObjectDesc::from_path(root().join("objects/walker.yaml")).unwrap();
+    let model = compile(&walker, &CompileOptions::default()).unwrap();
+    let path = root().join("objects/walker.truth.yaml");
+    let theta = Truth::from_path(&path).unwrap().theta(&model, &path).unwrap();
+    let robot = RobotDesc::from_path(root().join("robots/pam.yaml")).unwrap();
+    Fixture {
+        model,
+        theta,
+        robot,
+        walker,
+    }
+}
+
+const OPEN: &str = "name: open\nroom: {min: [0.0, 0.0], max: [5.0, 6.0]}\nobstacles: []\n\
+object: {start: [2.0, 2.0, 0.0]}\nrobot: {start: [1.3, 2.0, 0.0]}\n\
+goal: {pose: [3.0, 3.0, 0.0], tolerance: {position: 0.2, heading: 0.3}}\n";
+
+fn sim(f: &Fixture, sc: &SceneDesc, max_time: f64) -> Simulator {
+    let settings = SimSettings {
+        max_time,
+        ..SimSettings::default()
+    };
+    Simulator::new(sc, &f.walker, &f.robot, f.model.clone(), f.theta.clone(), settings).unwrap()
+}
+
+/// Holds the front-left leg with a constant world force from the start.
+struct Constant([f64; 2]);
+impl Controller for Constant {
+    fn act(&mut self, _: &[f64; 6], _: &[f64; 3], _: Option<usize>) -> Action {
+        Action {
+            leg: Some(0),
+            force: self.0,
+            robot_path: vec![[1.5, 2.5]],
+            ..Action::default()
+        }
+    }
+}
+
+#[test]
+fn pushing_the_walker_into_a_wall_is_a_collision_and_resting_is_not() {
+    let f = fixture();
+    let sc = SceneDesc::from_yaml_str(OPEN, "open.yaml").unwrap();
+    let s = sim(&f, &sc, 12.0);
+    // 40 N along +x: the walker (6 kg, 5 N s/m along its wheels) tends to 8 m/s with a 1.2 s time
+    // constant, so it crosses the 2.8 m to the east wall (x = 5) well within 12 s
+    let run = s.run(&mut Constant([40.0, 0.0]), &mut NoObserver, 7).unwrap();
+    assert!(
+        run.object_collisions >= 1,
+        "no collision detected: {:?}",
+        run.trace.last()
+    );
+    assert!(run.collision_steps > 0);
+    assert_eq!(run.min_clearance, 0.0);
+    let first = run.trace.iter().find(|p| s.world().object(&p.state).collides).unwrap();
+    // the footprint's corner reaches the wall while the centre is at most the half-diagonal away
+    let half_diag = 0.2f64.hypot(0.3);
+    assert!(
+        first.state[0] >= 5.0 - half_diag - 0.05,
+        "collision reported at {:?}",
+        first.state
+    );
+    assert_eq!(run.stop, StopReason::TimeLimit);
+    // the same run without force: process noise alone does not reach a wall 2 m away
+    let rest = s.run(&mut Constant([0.0, 0.0]), &mut NoObserver, 7).unwrap();
+    assert_eq!(rest.collisions(), 0);
+    assert!(rest.min_clearance > 1.0, "{}", rest.min_clearance);
+}
+
+fn planner(f: &Fixture, sc: &SceneDesc, strategy: LegStrategy) -> Planner {
+    let settings = PlannerSettingsBuilder::new().strategy(strategy).build().unwrap();
+    Planner::new(f.model.clone(), f.theta.clone(), &f.robot, &f.walker, sc, settings)
+}
+
+#[test]
+fn the_planner_delivers_the_walker_in_an_open_room_without_any_collision() {
+    let f = fixture();
+    let sc = SceneDesc::from_yaml_str(OPEN, "open.yaml").unwrap();
+    let s = sim(&f, &sc, 60.0);
+    let mut p = planner(&f, &sc, LegStrategy::Binaries);
+    let run = s.run(&mut p, &mut NoObserver, 3).unwrap();
+    assert!(run.reached(), "{:?} after {} steps", run.stop, run.steps.len());
+    assert_eq!(run.collisions(), 0);
+    assert!(s.in_goal(&run.trace.last().unwrap().state));
+    // every step records its MIQPs
+    assert!(run.steps.iter().all(|r| !r.solves.is_empty() && r.solve_ms > 0.0));
+    // path length is the sum of the fine steps, at least the straight line
+    let d = 2f64.sqrt() - 0.2 - 0.05;
+    assert!(run.path_length >= d, "{}", run.path_length);
+}
+
+/// The walker never touches an obstacle or a wall on the shipped simple scene and reaches the goal.
+/// (The robot's disc is not part of the planner's constraints; its collisions are reported by
+/// `pamkit sim`, see BENCHMARKS.md.)
+#[test]
+fn simple_scene_reaches_the_goal_without_the_walker_touching_anything() {
+    let f = fixture();
+    let sc = SceneDesc::from_path(root().join("scenes/simple.yaml")).unwrap();
+    let s = sim(&f, &sc, 120.0);
+    let mut p = planner(&f, &sc, LegStrategy::Binaries);
+    let run = s.run(&mut p, &mut NoObserver, 0).unwrap();
+    assert!(run.reached(), "{:?} after {} steps", run.stop, run.steps.len());
+    assert_eq!(run.object_collisions, 0);
+    assert!(run.min_clearance > 0.0);
+}
