@@ -1,0 +1,224 @@
+//! `pamkit sim` and `pamkit miqp export` end to end on tiny runs: the report's schema, the horizon
+//! sweep's table, clear errors for bad flags and files, and an exported MPC step that the in-crate
+//! MIQP engine reads back and solves to the planner's optimum.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use pamkit::miqp::{mps, solve, Settings, Status};
+use serde_json::Value;
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn pamkit(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_pamkit"))
+        .current_dir(root())
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+const TINY: &str = "name: tiny\nroom: {min: [0.0, 0.0], max: [4.0, 4.0]}\nobstacles:\n\
+  - {name: box, box: {center: [3.3, 0.8], size: [0.5, 0.5]}}\n\
+object: {start: [2.0, 2.0, 0.0]}\nrobot: {start: [1.3, 2.0, 0.0]}\n\
+goal: {pose: [2.6, 2.5, 0.0], tolerance: {position: 0.2, heading: 0.3}}\n";
+
+fn tiny_scene(dir: &Path) -> String {
+    let p = dir.join("tiny.yaml");
+    std::fs::write(&p, TINY).unwrap();
+    p.display().to_string()
+}
+
+const BASE: [&str; 6] = [
+    "--object",
+    "objects/walker.yaml",
+    "--truth",
+    "objects/walker.truth.yaml",
+    "--max-time",
+    "30",
+];
+
+fn sim(scene: &str, out: &str, extra: &[&str]) -> Output {
+    let mut a = vec!["sim", "--scene", scene, "--out", out];
+    a.extend(BASE);
+    a.extend(extra);
+    pamkit(&a)
+}
+
+#[test]
+fn report_json_has_every_field_and_consistent_totals() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = tiny_scene(dir.path());
+    let out = dir.path().join("out");
+    let o = sim(
+        &scene,
+        out.to_str().unwrap(),
+        &["--seeds", "2", "--jobs", "2", "--horizon", "6"],
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let r: Value = serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
+    for k in [
+        "success_rate",
+        "collisions",
+        "seeds",
+        "horizon",
+        "strategy",
+        "model",
+        "solve_ms",
+        "per_seed",
+    ] {
+        assert!(r.get(k).is_some(), "report.json lacks `{k}`");
+    }
+    assert_eq!(r["strategy"], "binaries");
+    assert_eq!(r["horizon"], 6);
+    let per = r["per_seed"].as_array().unwrap();
+    assert_eq!(per.len(), 2);
+    let mut reached = 0;
+    let mut collisions = 0;
+    for s in per {
+        for k in [
+            "reached",
+            "collisions",
+            "steps",
+            "time_s",
+            "steps_1s",
+            "path_length",
+            "path_ratio",
+            "shortest_path",
+            "min_clearance",
+            "leg_changes",
+            "nodes_per_solve",
+        ] {
+            assert!(s.get(k).is_some(), "per_seed entry lacks `{k}`: {s}");
+        }
+        for q in ["p50", "p99", "max"] {
+            assert!(s["solve_ms"][q].as_f64().unwrap() > 0.0, "{s}");
+        }
+        assert!(s["solve_ms"]["p50"].as_f64() <= s["solve_ms"]["max"].as_f64());
+        assert!(s["path_ratio"].as_f64().unwrap() >= 1.0 - 1e-9 || !s["reached"].as_bool().unwrap());
+        reached += usize::from(s["reached"].as_bool().unwrap());
+        collisions += s["collisions"].as_u64().unwrap();
+        let seed = s["seed"].as_u64().unwrap();
+        let svg = std::fs::read_to_string(out.join(format!("seed_{seed}.svg"))).unwrap();
+        assert!(svg.starts_with("<svg") && svg.contains("box"), "seed {seed}");
+        assert!(out.join(format!("seed_{seed}_steps.csv")).exists());
+    }
+    assert_eq!(r["success_rate"].as_f64().unwrap(), reached as f64 / 2.0);
+    assert_eq!(r["collisions"].as_u64().unwrap(), collisions);
+    // the goal is 0.78 m away in an open part of the room: the true model gets there
+    assert_eq!(reached, 2);
+}
+
+#[test]
+fn the_horizon_sweep_writes_the_r2_table_with_truth_as_reference() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = tiny_scene(dir.path());
+    let out = dir.path().join("sweep");
+    let o = sim(
+        &scene,
+        out.to_str().unwrap(),
+        &["--seeds", "1", "--model", "prior", "--sweep-horizon", "4,6"],
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let table = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        table.contains("R-squared") && table.contains("prior") && table.contains("truth"),
+        "{table}"
+    );
+    let j: Value = serde_json::from_str(&std::fs::read_to_string(out.join("sweep.json")).unwrap()).unwrap();
+    let rows = j["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 4, "2 horizons x (prior, truth)");
+    for r in rows {
+        let v = r["r2_mean"].as_f64().unwrap();
+        if r["model"] == "truth" {
+            assert_eq!(v, 1.0, "the reference against itself");
+        } else {
+            assert!(v.is_finite() && v <= 1.0, "{r}");
+        }
+    }
+    let csv = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 5);
+}
+
+#[test]
+fn bad_flags_and_files_are_named_in_the_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = tiny_scene(dir.path());
+    let out = dir.path().join("x");
+    let garbage = dir.path().join("post.yaml");
+    std::fs::write(&garbage, "object: walker\nnot: a posterior\n").unwrap();
+    let g = garbage.display().to_string();
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (vec!["--seeds", "0"], "--seeds"),
+        (vec!["--horizon", "0"], "--horizon"),
+        (vec!["--strategy", "sometimes"], "--strategy"),
+        (vec!["--sweep-horizon", "5,x"], "--sweep-horizon"),
+        (vec!["--model", "/no/such/posterior.yaml"], "/no/such/posterior.yaml"),
+        (vec!["--model", &g], "post.yaml"),
+        (vec!["--time-limit-ms=-1"], "--time-limit-ms"),
+        (vec!["--noise-v=-0.1"], "--noise-v"),
+    ];
+    for (extra, want) in cases {
+        let o = sim(&scene, out.to_str().unwrap(), &extra);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success(), "{extra:?} succeeded");
+        assert!(err.contains(want), "{extra:?}: `{want}` not in: {err}");
+        assert!(!err.contains("panicked"), "{err}");
+    }
+    let o = sim("/no/such/scene.yaml", out.to_str().unwrap(), &[]);
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--scene /no/such/scene.yaml"));
+}
+
+#[test]
+fn an_exported_mpc_step_solves_to_the_planners_optimum() {
+    let dir = tempfile::tempdir().unwrap();
+    for strategy in ["binaries", "enumerate"] {
+        let file = dir.path().join(format!("{strategy}.mps"));
+        let mut a = vec![
+            "miqp",
+            "export",
+            "--scene",
+            "scenes/simple.yaml",
+            "--step",
+            "2",
+            "--strategy",
+            strategy,
+            "--out",
+            file.to_str().unwrap(),
+        ];
+        a.extend(BASE);
+        let o = pamkit(&a);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let j: Value = serde_json::from_str(String::from_utf8_lossy(&o.stdout).trim()).unwrap();
+        assert_eq!(j["step"], 2);
+        let want = j["planner_objective"].as_f64().unwrap();
+        let mut best = f64::INFINITY;
+        for f in j["files"].as_array().unwrap() {
+            let m = mps::read_file(f.as_str().unwrap()).unwrap();
+            let r = solve(&m.problem, Settings::default()).unwrap();
+            assert_eq!(r.status, Status::Optimal, "{f}");
+            best = best.min(m.file_objective(r.objective.unwrap()));
+        }
+        assert!(
+            (best - want).abs() <= 1e-5 * (1.0 + want.abs()),
+            "{strategy}: MPS {best} vs planner {want}"
+        );
+    }
+    // a step after the run has ended is an error naming the flag
+    let mut a = vec![
+        "miqp",
+        "export",
+        "--scene",
+        "scenes/simple.yaml",
+        "--step",
+        "100000",
+        "--out",
+        "/tmp/never.mps",
+    ];
+    a.extend(BASE);
+    let o = pamkit(&a);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--step 100000"));
+}
