@@ -90,7 +90,13 @@ fn pushing_the_walker_into_a_wall_is_a_collision_and_resting_is_not() {
 }
 
 fn planner(f: &Fixture, sc: &SceneDesc, strategy: LegStrategy) -> Planner {
-    let settings = PlannerSettingsBuilder::new().strategy(strategy).build().unwrap();
+    // a generous MIQP time limit: every step solves to optimality however loaded the machine is, so
+    // the outcome does not depend on timing
+    let settings = PlannerSettingsBuilder::new()
+        .strategy(strategy)
+        .time_limit(std::time::Duration::from_secs(20))
+        .build()
+        .unwrap();
     Planner::new(f.model.clone(), f.theta.clone(), &f.robot, &f.walker, sc, settings)
 }
 
@@ -124,4 +130,43 @@ fn simple_scene_reaches_the_goal_without_the_walker_touching_anything() {
     assert!(run.reached(), "{:?} after {} steps", run.stop, run.steps.len());
     assert_eq!(run.object_collisions, 0);
     assert!(run.min_clearance > 0.0);
+}
+
+#[test]
+fn a_leg_change_costs_the_robots_travel_at_its_speed_and_the_regrasp_time() {
+    let f = fixture();
+    let sc = SceneDesc::from_yaml_str(OPEN, "open.yaml").unwrap();
+    let s = sim(&f, &sc, 1.0);
+    let run = s.run(&mut Constant([5.0, 0.0]), &mut NoObserver, 1).unwrap();
+    let first = &run.steps[0];
+    // from the robot's start (1.3, 2.0) to the path's one point (1.5, 2.5)
+    let d = 0.2f64.hypot(0.5);
+    assert!((first.travel - d).abs() < 1e-9, "{}", first.travel);
+    let speed = f.robot.file.limits.max_speed.min(f.robot.file.base.max_wheel_speed);
+    let st = s.settings();
+    let want = d / speed + st.grasp_time + st.dt;
+    assert!((first.duration - want).abs() < 1e-6, "{} vs {want}", first.duration);
+    // holding the same leg afterwards costs just the step
+    assert!(run.steps[1..]
+        .iter()
+        .all(|r| r.travel == 0.0 && (r.duration - st.dt).abs() < 1e-9));
+    assert_eq!(run.leg_changes, 0, "the first grasp is not a change");
+}
+
+#[test]
+fn a_planner_that_cannot_finish_stays_put_until_the_run_ends_stuck() {
+    let f = fixture();
+    let sc = SceneDesc::from_path(root().join("scenes/simple.yaml")).unwrap();
+    let s = sim(&f, &sc, 60.0);
+    let settings = PlannerSettingsBuilder::new()
+        .time_limit(std::time::Duration::from_nanos(1))
+        .build()
+        .unwrap();
+    let mut p = Planner::new(f.model.clone(), f.theta.clone(), &f.robot, &f.walker, &sc, settings);
+    let run = s.run(&mut p, &mut NoObserver, 0).unwrap();
+    assert_eq!(run.stop, StopReason::Stuck);
+    assert_eq!(run.stay_puts, s.settings().max_stay_put);
+    assert!(run.steps.iter().all(|r| r.force == [0.0, 0.0] && r.leg.is_none()));
+    assert!(run.steps[0].stay_put.as_deref().unwrap().contains("time_limit"));
+    assert_eq!(run.collisions(), 0);
 }

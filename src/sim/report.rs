@@ -161,6 +161,8 @@ pub struct SeedReport {
     pub leg_changes: usize,
     /// Steps the planner stayed put.
     pub stay_puts: usize,
+    /// Fine steps where holding the leg asked the robot's base to move faster than its wheels allow.
+    pub robot_speed_violations: usize,
     /// MIQP time per MPC step (ms).
     pub solve_ms: SolveSummary,
     /// B&B nodes per MIQP solve.
@@ -201,6 +203,7 @@ impl SeedReport {
             robot_min_clearance: run.robot_min_clearance,
             leg_changes: run.leg_changes,
             stay_puts: run.stay_puts,
+            robot_speed_violations: run.robot_speed_violations,
             solve_ms: SolveSummary::of(&ms),
             nodes_per_solve: NodeSummary::of(&nodes),
             solves: nodes.len(),

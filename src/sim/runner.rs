@@ -267,6 +267,9 @@ pub struct SimRun {
     pub leg_changes: usize,
     /// Steps the controller stayed put.
     pub stay_puts: usize,
+    /// Fine steps in which holding the leg moved the robot's base faster than `base.max_wheel_speed`
+    /// (a switch between pushing and pulling moves the base to the leg's other side at once).
+    pub robot_speed_violations: usize,
 }
 
 impl SimRun {
@@ -332,7 +335,13 @@ impl Loop<'_> {
         self.s = n;
         self.t += h;
         if let Some(l) = leg {
+            let before = self.robot;
             self.robot = grasp_pose(&self.s, &sim.object.legs[l], sim.robot.file.gripper.offset, force);
+            // the base follows the grasp pose rigidly: flag where that asks for more than its wheels give
+            let v = (self.robot[0] - before[0]).hypot(self.robot[1] - before[1]) / h;
+            if v > sim.robot.file.base.max_wheel_speed + 1e-9 {
+                self.run.robot_speed_violations += 1;
+            }
         }
         let oc = sim.world.object(&self.s);
         let rc = sim.world.robot([self.robot[0], self.robot[1]]);
@@ -483,6 +492,7 @@ impl Simulator {
                 path_length: 0.0,
                 leg_changes: 0,
                 stay_puts: 0,
+                robot_speed_violations: 0,
             },
         };
         lp.run.trace.push(TracePoint {
