@@ -170,3 +170,66 @@ fn a_planner_that_cannot_finish_stays_put_until_the_run_ends_stuck() {
     assert!(run.steps[0].stay_put.as_deref().unwrap().contains("time_limit"));
     assert_eq!(run.collisions(), 0);
 }
+
+/// Pushes with leg 0 for four steps, then asks for leg 2 with no force.
+struct SwitchAfter4(usize);
+impl Controller for SwitchAfter4 {
+    fn act(&mut self, _: &[f64; 6], _: &[f64; 3], _: Option<usize>) -> Action {
+        self.0 += 1;
+        let (leg, force, at) = if self.0 <= 4 {
+            (0, [30.0, 0.0], [1.5, 2.5])
+        } else {
+            (2, [0.0, 0.0], [1.0, 1.0])
+        };
+        Action {
+            leg: Some(leg),
+            force,
+            robot_path: vec![at],
+            ..Action::default()
+        }
+    }
+}
+
+#[test]
+fn the_robot_brakes_the_object_before_changing_legs_unless_told_not_to() {
+    let f = fixture();
+    let sc = SceneDesc::from_yaml_str(OPEN, "open.yaml").unwrap();
+    let mut moved = Vec::new();
+    for brake_time in [3.0, 0.0] {
+        let settings = SimSettings {
+            max_time: 12.0,
+            brake_time,
+            noise_v: 0.0,
+            noise_w: 0.0,
+            ..SimSettings::default()
+        };
+        let s = Simulator::new(&sc, &f.walker, &f.robot, f.model.clone(), f.theta.clone(), settings).unwrap();
+        let run = s.run(&mut SwitchAfter4(0), &mut NoObserver, 2).unwrap();
+        let change = &run.steps[4];
+        assert_eq!(run.leg_changes, 1);
+        assert!(change.travel > 0.0);
+        // where the object is when the robot has arrived at leg 2 and closed the gripper
+        let arrived = run
+            .trace
+            .iter()
+            .find(|p| p.t >= change.t + change.brake + change.travel / 0.3 + 1.0 - 1e-6)
+            .unwrap();
+        moved.push((arrived.state[0] - change.state[0]).hypot(arrived.state[1] - change.state[1]));
+        if brake_time > 0.0 {
+            assert!(
+                change.brake > 0.0 && change.brake <= brake_time + 1e-9,
+                "{}",
+                change.brake
+            );
+        } else {
+            assert_eq!(change.brake, 0.0);
+        }
+    }
+    // released while rolling (about 1 m/s after 2 s at 30 N), the walker rolls on by about v m/mu
+    assert!(
+        moved[1] > 2.0 * moved[0],
+        "braked {} vs released {}",
+        moved[0],
+        moved[1]
+    );
+}

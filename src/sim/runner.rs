@@ -117,6 +117,9 @@ pub struct SimSettings {
     pub start_jitter: (f64, f64),
     /// Time to release and close the gripper on a new leg (s). Default 1.0.
     pub grasp_time: f64,
+    /// Before releasing a leg to grasp another, the robot damps the object's motion with the old leg
+    /// for at most this long (s); 0 releases at once and lets the object roll on. Default 3.
+    pub brake_time: f64,
     /// Consecutive stay-put steps after which the run ends as stuck. Default 10.
     pub max_stay_put: usize,
 }
@@ -133,6 +136,7 @@ impl Default for SimSettings {
             obs_heading: 5e-4,
             start_jitter: (0.02, 0.05),
             grasp_time: 1.0,
+            brake_time: 3.0,
             max_stay_put: 10,
         }
     }
@@ -155,6 +159,7 @@ impl SimSettings {
             ("start_jitter.0", self.start_jitter.0),
             ("start_jitter.1", self.start_jitter.1),
             ("grasp_time", self.grasp_time),
+            ("brake_time", self.brake_time),
         ];
         for (k, v) in nonneg {
             if !(v.is_finite() && v >= 0.0) {
@@ -194,7 +199,9 @@ pub struct StepRecord {
     pub solves: Vec<SolveStat>,
     /// The robot's travel to a new grasp during the step (m).
     pub travel: f64,
-    /// The step's duration including travel and re-grasp (s).
+    /// Time spent braking the object with the old leg before releasing it (s).
+    pub brake: f64,
+    /// The step's duration including braking, travel and re-grasp (s).
     pub duration: f64,
     /// The smallest object clearance during the step (m).
     pub clearance: f64,
@@ -313,6 +320,7 @@ struct Loop<'a> {
     t: f64,
     run: SimRun,
     in_collision: (bool, bool),
+    rigid: Option<[f64; 3]>,
     noise: (Normal<f64>, Normal<f64>),
 }
 
@@ -336,7 +344,18 @@ impl Loop<'_> {
         self.t += h;
         if let Some(l) = leg {
             let before = self.robot;
-            self.robot = grasp_pose(&self.s, &sim.object.legs[l], sim.robot.file.gripper.offset, force);
+            self.robot = match self.rigid {
+                // braking: the base keeps its place and heading relative to the object
+                Some(rel) => {
+                    let (sn, cs) = (self.s[2].sin(), self.s[2].cos());
+                    [
+                        self.s[0] + cs * rel[0] - sn * rel[1],
+                        self.s[1] + sn * rel[0] + cs * rel[1],
+                        self.s[2] + rel[2],
+                    ]
+                }
+                None => grasp_pose(&self.s, &sim.object.legs[l], sim.robot.file.gripper.offset, force),
+            };
             // the base follows the grasp pose rigidly: flag where that asks for more than its wheels give
             let v = (self.robot[0] - before[0]).hypot(self.robot[1] - before[1]) / h;
             if v > sim.robot.file.base.max_wheel_speed + 1e-9 {
@@ -377,6 +396,40 @@ impl Loop<'_> {
         for _ in 0..n {
             self.fine(leg, force, duration / n as f64, clear)?;
         }
+        Ok(())
+    }
+
+    /// Still holding `leg`, damps the leg's velocity with up to the robot's force limit until the object
+    /// is nearly at rest (or `brake_time` has passed); the base moves rigidly with the object.
+    fn brake(&mut self, leg: usize, clear: &mut (f64, f64)) -> Result<(), SimError> {
+        let sim = self.sim;
+        let st = &sim.settings;
+        let (sn, cs) = (self.s[2].sin(), self.s[2].cos());
+        let d = [self.robot[0] - self.s[0], self.robot[1] - self.s[1]];
+        self.rigid = Some([cs * d[0] + sn * d[1], -sn * d[0] + cs * d[1], self.robot[2] - self.s[2]]);
+        let umax = sim.robot.file.limits.max_force;
+        let gain = umax / sim.robot.file.limits.max_speed.max(1e-3);
+        let mut t = 0.0;
+        while t < st.brake_time - 1e-12 {
+            let s = self.s;
+            if s[3].hypot(s[4]) < 0.02 && s[5].abs() < 0.05 {
+                break;
+            }
+            let g = grasp_world(&s, sim.object.legs[leg].at);
+            let v = [s[3] - s[5] * (g[1] - s[1]), s[4] + s[5] * (g[0] - s[0])];
+            let mut f = [-gain * v[0], -gain * v[1]];
+            let n = f[0].hypot(f[1]);
+            if n > umax {
+                f = [f[0] * umax / n, f[1] * umax / n];
+            }
+            let r = self.fine(Some(leg), f, st.fine_dt, clear);
+            t += st.fine_dt;
+            if r.is_err() {
+                self.rigid = None;
+                return r;
+            }
+        }
+        self.rigid = None;
         Ok(())
     }
 
@@ -478,6 +531,7 @@ impl Simulator {
             robot: self.scene.file.robot.start,
             t: 0.0,
             in_collision: (false, false),
+            rigid: None,
             run: SimRun {
                 seed,
                 stop: StopReason::TimeLimit,
@@ -522,12 +576,18 @@ impl Simulator {
             let (t0, state0) = (lp.t, lp.s);
             let mut clear = (f64::INFINITY, f64::INFINITY);
             let mut travel = 0.0;
+            let mut brake = 0.0;
             match act.leg {
                 Some(l) if act.stay_put.is_none() && l < self.object.legs.len() => {
                     stay_run = 0;
                     if grasped != Some(l) {
-                        if grasped.is_some() {
+                        if let Some(old) = grasped {
                             lp.run.leg_changes += 1;
+                            if st.brake_time > 0.0 {
+                                let t = lp.t;
+                                lp.brake(old, &mut clear)?;
+                                brake = lp.t - t;
+                            }
                         }
                         travel = lp.travel(&act.robot_path, &mut clear)?;
                         lp.hold(None, [0.0; 2], st.grasp_time.max(st.fine_dt), &mut clear)?;
@@ -554,6 +614,7 @@ impl Simulator {
                 nodes: act.solves.iter().map(|s| s.nodes).sum(),
                 solves: act.solves,
                 travel,
+                brake,
                 duration: lp.t - t0,
                 clearance: clear.0,
                 robot_clearance: clear.1,

@@ -76,6 +76,10 @@ pub struct Common {
     /// `noise_w` when positive, else 0.01.
     #[arg(long)]
     pub noise_w: Option<f64>,
+    /// Before changing legs the robot brakes the object with the old leg for at most this long (s);
+    /// 0 releases at once and lets the object roll on.
+    #[arg(long, default_value_t = 3.0)]
+    pub brake_time: f64,
     /// Fine integration rate of the true object (Hz).
     #[arg(long, default_value_t = 120.0)]
     pub fine_hz: f64,
@@ -104,6 +108,11 @@ impl Common {
         positive("--time-limit-ms", self.time_limit_ms)?;
         positive("--max-time", self.max_time)?;
         positive("--fine-hz", self.fine_hz)?;
+        ensure!(
+            self.brake_time.is_finite() && self.brake_time >= 0.0,
+            "--brake-time must be a number of seconds >= 0, not {}",
+            self.brake_time
+        );
         let object =
             ObjectDesc::from_path(&self.object).with_context(|| format!("--object {}", self.object.display()))?;
         let scene = SceneDesc::from_path(&self.scene).with_context(|| format!("--scene {}", self.scene.display()))?;
@@ -120,6 +129,7 @@ impl Common {
         let mut ss = SimSettings {
             fine_dt: 1.0 / self.fine_hz,
             max_time: self.max_time,
+            brake_time: self.brake_time,
             ..SimSettings::default()
         };
         ss.noise_v = self.noise_v.or(tp("noise_v")).unwrap_or(ss.noise_v);
@@ -174,12 +184,12 @@ fn write(path: &Path, text: &str) -> anyhow::Result<()> {
 
 fn steps_csv(run: &SimRun) -> String {
     let mut s = String::from(
-        "k,t,x,y,theta,vx,vy,omega,leg,fx,fy,solve_ms,nodes,travel,duration,clearance,robot_clearance,stay_put\n",
+        "k,t,x,y,theta,vx,vy,omega,leg,fx,fy,solve_ms,nodes,travel,brake,duration,clearance,robot_clearance,stay_put\n",
     );
     for r in &run.steps {
         let st = r.state;
         s += &format!(
-            "{},{:.4},{:.5},{:.5},{:.5},{:.5},{:.5},{:.5},{},{:.4},{:.4},{:.4},{},{:.4},{:.4},{:.5},{:.5},\"{}\"\n",
+            "{},{:.4},{:.5},{:.5},{:.5},{:.5},{:.5},{:.5},{},{:.4},{:.4},{:.4},{},{:.4},{:.4},{:.4},{:.5},{:.5},\"{}\"\n",
             r.k,
             r.t,
             st[0],
@@ -194,6 +204,7 @@ fn steps_csv(run: &SimRun) -> String {
             r.solve_ms,
             r.nodes,
             r.travel,
+            r.brake,
             r.duration,
             r.clearance,
             r.robot_clearance,
