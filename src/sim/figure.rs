@@ -1,7 +1,7 @@
 //! One run as a figure in the style of the paper's Fig. 8: the room and its obstacles, the object's
 //! footprint along the path coloured by the leg held, the object's and the robot's paths, start and goal.
 
-use super::runner::SimRun;
+use super::records::SimRun;
 use crate::describe::{ObjectDesc, SceneDesc};
 use crate::plan::legs::footprint_world;
 use crate::plot::{Figure, Panel, PALETTE};

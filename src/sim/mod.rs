@@ -4,18 +4,19 @@
 //! [`Observer`]s), and what is made of runs: per-seed and overall reports, the R-squared of paths
 //! ([`report`]) and Fig. 8-style figures ([`figure`]).
 
+pub mod control;
 pub mod figure;
+pub mod records;
 pub mod report;
 pub mod runner;
 pub mod setup;
 pub mod world;
 
+pub use control::{Action, Controller, NoObserver, Observer, SolveStat};
 pub use figure::run_svg;
+pub use records::{SimRun, SimSettings, StepRecord, StopReason, TracePoint};
 pub use report::{path_r2, percentile, shortest_path_length, Report, SeedReport, SolveSummary};
-pub use runner::{
-    Action, Controller, NoObserver, Observer, SimRun, SimSettings, Simulator, SolveStat, StepRecord, StopReason,
-    TracePoint,
-};
+pub use runner::Simulator;
 pub use setup::{posterior_theta, run_seeds, ModelChoice};
 pub use world::{Clearance, World};
 

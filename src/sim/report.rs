@@ -4,7 +4,7 @@
 
 use serde::Serialize;
 
-use super::runner::SimRun;
+use super::records::SimRun;
 use crate::describe::{ObjectDesc, SceneDesc};
 use crate::geometry::Point;
 use crate::plan::nominal::{path_length, Workspace};

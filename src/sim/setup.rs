@@ -5,7 +5,9 @@ use std::path::{Path, PathBuf};
 
 use rayon::prelude::*;
 
-use super::runner::{NoObserver, SimRun, Simulator};
+use super::control::NoObserver;
+use super::records::SimRun;
+use super::runner::Simulator;
 use super::SimError;
 use crate::learn::output::{OutputError, PosteriorFile};
 use crate::model::CompiledModel;

@@ -1,0 +1,205 @@
+//! The simulator's settings and what a run records: each MPC step, each fine step, why it ended.
+
+use super::control::SolveStat;
+use super::SimError;
+use crate::geometry::Point;
+
+/// Simulator settings.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimSettings {
+    /// MPC step (s): how long each action is held. Use the planner's `dt`.
+    pub dt: f64,
+    /// Fine integration step of the true object (s). Default 1/120.
+    pub fine_dt: f64,
+    /// Simulated-time limit (s). Default 300.
+    pub max_time: f64,
+    /// Process noise sd added to each linear velocity update of a fine step (m/s). Default 0.003.
+    pub noise_v: f64,
+    /// Process noise sd added to each angular velocity update of a fine step (rad/s). Default 0.01.
+    pub noise_w: f64,
+    /// Motion-capture noise sd on the observed position (m). Default 1e-4.
+    pub obs_pose: f64,
+    /// Motion-capture noise sd on the observed heading (rad). Default 5e-4.
+    pub obs_heading: f64,
+    /// Start-pose jitter sd per seed: position (m) and heading (rad). Default (0.02, 0.05).
+    pub start_jitter: (f64, f64),
+    /// Time to release and close the gripper on a new leg (s). Default 1.0.
+    pub grasp_time: f64,
+    /// Before releasing a leg to grasp another, the robot damps the object's motion with the old leg
+    /// for at most this long (s); 0 releases at once and lets the object roll on. Default 3.
+    pub brake_time: f64,
+    /// Consecutive stay-put steps after which the run ends as stuck. Default 10.
+    pub max_stay_put: usize,
+}
+
+impl Default for SimSettings {
+    fn default() -> Self {
+        Self {
+            dt: 0.5,
+            fine_dt: 1.0 / 120.0,
+            max_time: 300.0,
+            noise_v: 0.003,
+            noise_w: 0.01,
+            obs_pose: 1e-4,
+            obs_heading: 5e-4,
+            start_jitter: (0.02, 0.05),
+            grasp_time: 1.0,
+            brake_time: 3.0,
+            max_stay_put: 10,
+        }
+    }
+}
+
+impl SimSettings {
+    /// Checks the ranges of every field.
+    pub fn validate(&self) -> Result<(), SimError> {
+        let pos = [("dt", self.dt), ("fine_dt", self.fine_dt), ("max_time", self.max_time)];
+        for (k, v) in pos {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(SimError::Settings(format!("{k} = {v} must be finite and > 0")));
+            }
+        }
+        let nonneg = [
+            ("noise_v", self.noise_v),
+            ("noise_w", self.noise_w),
+            ("obs_pose", self.obs_pose),
+            ("obs_heading", self.obs_heading),
+            ("start_jitter.0", self.start_jitter.0),
+            ("start_jitter.1", self.start_jitter.1),
+            ("grasp_time", self.grasp_time),
+            ("brake_time", self.brake_time),
+        ];
+        for (k, v) in nonneg {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(SimError::Settings(format!("{k} = {v} must be finite and >= 0")));
+            }
+        }
+        if self.fine_dt > self.dt {
+            return Err(SimError::Settings(format!(
+                "fine_dt = {} must not exceed dt = {}",
+                self.fine_dt, self.dt
+            )));
+        }
+        Ok(())
+    }
+}
+
+/// One MPC step as it ran.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StepRecord {
+    /// Step index.
+    pub k: usize,
+    /// Simulated time at the step's start (s).
+    pub t: f64,
+    /// The true object state at the start.
+    pub state: [f64; 6],
+    /// The held leg after the step (`None` while staying put without a grasp).
+    pub leg: Option<usize>,
+    /// The applied world-frame force (N).
+    pub force: [f64; 2],
+    /// The stay-put reason, if the controller stayed put.
+    pub stay_put: Option<String>,
+    /// All MIQP time of the step (ms).
+    pub solve_ms: f64,
+    /// All B&B nodes of the step.
+    pub nodes: u64,
+    /// Each MIQP of the step.
+    pub solves: Vec<SolveStat>,
+    /// The robot's travel to a new grasp during the step (m).
+    pub travel: f64,
+    /// Time spent braking the object with the old leg before releasing it (s).
+    pub brake: f64,
+    /// The step's duration including braking, travel and re-grasp (s).
+    pub duration: f64,
+    /// The smallest object clearance during the step (m).
+    pub clearance: f64,
+    /// The smallest robot clearance during the step (m).
+    pub robot_clearance: f64,
+}
+
+/// One fine step of the trace.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TracePoint {
+    /// Time (s).
+    pub t: f64,
+    /// True object state.
+    pub state: [f64; 6],
+    /// Robot pose.
+    pub robot: [f64; 3],
+}
+
+/// Why a run ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StopReason {
+    /// The object is inside the goal region.
+    Reached,
+    /// The simulated-time limit.
+    TimeLimit,
+    /// Too many consecutive stay-put steps.
+    Stuck,
+    /// An observer ended the run.
+    Observer,
+}
+
+impl StopReason {
+    /// A short name.
+    pub fn name(&self) -> &'static str {
+        match self {
+            StopReason::Reached => "reached",
+            StopReason::TimeLimit => "time_limit",
+            StopReason::Stuck => "stuck",
+            StopReason::Observer => "observer",
+        }
+    }
+}
+
+/// A finished run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimRun {
+    /// Seed.
+    pub seed: u64,
+    /// Why it ended.
+    pub stop: StopReason,
+    /// Every MPC step.
+    pub steps: Vec<StepRecord>,
+    /// Every fine step (the first point is the start).
+    pub trace: Vec<TracePoint>,
+    /// Collision events of the object: fine steps where its footprint starts to overlap an obstacle or wall.
+    pub object_collisions: usize,
+    /// Collision events of the robot: fine steps where its disc starts to overlap an obstacle or wall.
+    pub robot_collisions: usize,
+    /// Fine steps spent in collision.
+    pub collision_steps: usize,
+    /// Smallest object clearance over the run (m).
+    pub min_clearance: f64,
+    /// Smallest robot clearance over the run (m).
+    pub robot_min_clearance: f64,
+    /// Simulated time (s).
+    pub time: f64,
+    /// Length of the object's path (m).
+    pub path_length: f64,
+    /// Changes from one held leg to another.
+    pub leg_changes: usize,
+    /// Steps the controller stayed put.
+    pub stay_puts: usize,
+    /// Fine steps in which holding the leg moved the robot's base faster than `base.max_wheel_speed`
+    /// (a switch between pushing and pulling moves the base to the leg's other side at once).
+    pub robot_speed_violations: usize,
+}
+
+impl SimRun {
+    /// Whether the goal region was reached.
+    pub fn reached(&self) -> bool {
+        self.stop == StopReason::Reached
+    }
+
+    /// All collision events (object and robot).
+    pub fn collisions(&self) -> usize {
+        self.object_collisions + self.robot_collisions
+    }
+
+    /// The object's path (x, y) at every fine step.
+    pub fn path(&self) -> Vec<Point> {
+        self.trace.iter().map(|p| [p.state[0], p.state[1]]).collect()
+    }
+}
