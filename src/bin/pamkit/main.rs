@@ -12,6 +12,7 @@ mod learn;
 mod miqp;
 mod out;
 mod predict;
+mod sim;
 mod simulate;
 
 /// pamkit: learn how legged objects move when pushed, and plan pushes and pulls that deliver them.
@@ -32,6 +33,8 @@ enum Command {
     Learn(learn::Args),
     /// Predict held-out trials with fixed parameters, open loop and with feedback resets.
     Predict(predict::Args),
+    /// Closed-loop simulation of the planner: report.json and one SVG per seed, or a horizon sweep.
+    Sim(sim::Args),
     /// Benchmarks (`pamkit bench model`, `pamkit bench planner`).
     Bench(bench::Args),
     /// Run a device emulator on a pseudo-terminal and print the path to connect to.
@@ -51,6 +54,7 @@ fn main() -> ExitCode {
         Command::SimulateTrials(a) => simulate::run(a),
         Command::Learn(a) => learn::run(a),
         Command::Predict(a) => predict::run(a),
+        Command::Sim(a) => sim::run(a),
         Command::Bench(a) => bench::run(a),
         Command::Emulate(cmd) => emulate::run(cmd),
         Command::Miqp { cmd } => miqp::run(cmd),

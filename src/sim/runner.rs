@@ -1,0 +1,353 @@
+//! The closed loop: a [`Controller`] (the planner, or a scripted one in tests) decides every MPC step;
+//! the true object moves by the compiled model's rigid-body `step` at a fine time step with process
+//! noise; the robot drives to a new grasp at its speed limit when the leg changes; every fine step is
+//! checked for collisions in the [`World`]. [`Observer`]s see each step before and after it runs.
+
+use rand::rngs::StdRng;
+use rand::SeedableRng;
+use rand_distr::{Distribution, Normal};
+
+use super::control::{Controller, Observer};
+use super::records::{SimRun, SimSettings, StepRecord, StopReason, TracePoint};
+use super::world::World;
+use super::SimError;
+use crate::describe::{ObjectDesc, RobotDesc, SceneDesc};
+use crate::geometry::Point;
+use crate::model::{grasp_world, CompiledModel};
+use crate::plan::legs::grasp_pose;
+
+/// The simulated world: scene, object, robot and the object's true dynamics.
+#[derive(Debug)]
+pub struct Simulator {
+    scene: SceneDesc,
+    object: ObjectDesc,
+    robot: RobotDesc,
+    model: CompiledModel,
+    theta: Vec<f64>,
+    world: World,
+    settings: SimSettings,
+}
+
+fn wrap(a: f64) -> f64 {
+    (a + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI
+}
+
+struct Loop<'a> {
+    sim: &'a Simulator,
+    rng: StdRng,
+    s: [f64; 6],
+    robot: [f64; 3],
+    t: f64,
+    run: SimRun,
+    in_collision: (bool, bool),
+    rigid: Option<[f64; 3]>,
+    noise: (Normal<f64>, Normal<f64>),
+}
+
+impl Loop<'_> {
+    /// One fine step of the object under `force` at `leg` (none: no force); the robot is at `robot`.
+    fn fine(&mut self, leg: Option<usize>, force: [f64; 2], h: f64, clear: &mut (f64, f64)) -> Result<(), SimError> {
+        let sim = self.sim;
+        let (f, g) = match leg {
+            Some(l) => (force, grasp_world(&self.s, sim.object.legs[l].at)),
+            None => ([0.0; 2], [self.s[0], self.s[1]]),
+        };
+        let mut n = sim.model.step(&sim.theta, &self.s, f, g, h)?;
+        n[3] += self.noise.0.sample(&mut self.rng);
+        n[4] += self.noise.0.sample(&mut self.rng);
+        n[5] += self.noise.1.sample(&mut self.rng);
+        if n.iter().any(|v| !v.is_finite()) {
+            return Err(SimError::Diverged { t: self.t });
+        }
+        self.run.path_length += (n[0] - self.s[0]).hypot(n[1] - self.s[1]);
+        self.s = n;
+        self.t += h;
+        if let Some(l) = leg {
+            let before = self.robot;
+            self.robot = match self.rigid {
+                // braking: the base keeps its place and heading relative to the object
+                Some(rel) => {
+                    let (sn, cs) = (self.s[2].sin(), self.s[2].cos());
+                    [
+                        self.s[0] + cs * rel[0] - sn * rel[1],
+                        self.s[1] + sn * rel[0] + cs * rel[1],
+                        self.s[2] + rel[2],
+                    ]
+                }
+                None => grasp_pose(&self.s, &sim.object.legs[l], sim.robot.file.gripper.offset, force),
+            };
+            // the base follows the grasp pose rigidly: flag where that asks for more than its wheels give
+            let v = (self.robot[0] - before[0]).hypot(self.robot[1] - before[1]) / h;
+            if v > sim.robot.file.base.max_wheel_speed + 1e-9 {
+                self.run.robot_speed_violations += 1;
+            }
+        }
+        let oc = sim.world.object(&self.s);
+        let rc = sim.world.robot([self.robot[0], self.robot[1]]);
+        if oc.collides || rc.collides {
+            self.run.collision_steps += 1;
+        }
+        if oc.collides && !self.in_collision.0 {
+            self.run.object_collisions += 1;
+        }
+        if rc.collides && !self.in_collision.1 {
+            self.run.robot_collisions += 1;
+        }
+        self.in_collision = (oc.collides, rc.collides);
+        clear.0 = clear.0.min(oc.distance);
+        clear.1 = clear.1.min(rc.distance);
+        self.run.trace.push(TracePoint {
+            t: self.t,
+            state: self.s,
+            robot: self.robot,
+        });
+        Ok(())
+    }
+
+    /// Holds (`leg`, `force`) or coasts for `duration` in fine steps.
+    fn hold(
+        &mut self,
+        leg: Option<usize>,
+        force: [f64; 2],
+        duration: f64,
+        clear: &mut (f64, f64),
+    ) -> Result<(), SimError> {
+        let n = (duration / self.sim.settings.fine_dt).round().max(1.0) as usize;
+        for _ in 0..n {
+            self.fine(leg, force, duration / n as f64, clear)?;
+        }
+        Ok(())
+    }
+
+    /// Still holding `leg`, damps the leg's velocity with up to the robot's force limit until the object
+    /// is nearly at rest (or `brake_time` has passed); the base moves rigidly with the object.
+    fn brake(&mut self, leg: usize, clear: &mut (f64, f64)) -> Result<(), SimError> {
+        let sim = self.sim;
+        let st = &sim.settings;
+        let (sn, cs) = (self.s[2].sin(), self.s[2].cos());
+        let d = [self.robot[0] - self.s[0], self.robot[1] - self.s[1]];
+        self.rigid = Some([cs * d[0] + sn * d[1], -sn * d[0] + cs * d[1], self.robot[2] - self.s[2]]);
+        let umax = sim.robot.file.limits.max_force;
+        let gain = umax / sim.robot.file.limits.max_speed.max(1e-3);
+        let mut t = 0.0;
+        while t < st.brake_time - 1e-12 {
+            let s = self.s;
+            if s[3].hypot(s[4]) < 0.02 && s[5].abs() < 0.05 {
+                break;
+            }
+            let g = grasp_world(&s, sim.object.legs[leg].at);
+            let v = [s[3] - s[5] * (g[1] - s[1]), s[4] + s[5] * (g[0] - s[0])];
+            let mut f = [-gain * v[0], -gain * v[1]];
+            let n = f[0].hypot(f[1]);
+            if n > umax {
+                f = [f[0] * umax / n, f[1] * umax / n];
+            }
+            let r = self.fine(Some(leg), f, st.fine_dt, clear);
+            t += st.fine_dt;
+            if r.is_err() {
+                self.rigid = None;
+                return r;
+            }
+        }
+        self.rigid = None;
+        Ok(())
+    }
+
+    /// Drives the robot along `path` at its speed while the object coasts; returns the distance.
+    fn travel(&mut self, path: &[Point], clear: &mut (f64, f64)) -> Result<f64, SimError> {
+        let sim = self.sim;
+        let speed = sim.robot.file.limits.max_speed.min(sim.robot.file.base.max_wheel_speed);
+        let h = sim.settings.fine_dt;
+        let mut dist = 0.0;
+        let start = [self.robot[0], self.robot[1]];
+        let pts: Vec<Point> = std::iter::once(start).chain(path.iter().copied()).collect();
+        for w in pts.windows(2) {
+            let (a, b) = (w[0], w[1]);
+            let len = (b[0] - a[0]).hypot(b[1] - a[1]);
+            if len < 1e-9 {
+                continue;
+            }
+            let heading = (b[1] - a[1]).atan2(b[0] - a[0]);
+            let n = (len / (speed * h)).ceil().max(1.0) as usize;
+            for i in 1..=n {
+                let f = i as f64 / n as f64;
+                self.robot = [a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1]), heading];
+                self.fine(None, [0.0; 2], len / n as f64 / speed, clear)?;
+            }
+            dist += len;
+        }
+        Ok(dist)
+    }
+}
+
+impl Simulator {
+    /// A simulator of `object` in `scene` moved by `robot`, whose true dynamics are `model` with
+    /// parameters `theta` (all of the model's parameters, physical units).
+    pub fn new(
+        scene: &SceneDesc,
+        object: &ObjectDesc,
+        robot: &RobotDesc,
+        model: CompiledModel,
+        theta: Vec<f64>,
+        settings: SimSettings,
+    ) -> Result<Self, SimError> {
+        settings.validate()?;
+        if theta.len() != model.layout().len() {
+            return Err(SimError::Settings(format!(
+                "the true parameter vector has {} entries, the model {}",
+                theta.len(),
+                model.layout().len()
+            )));
+        }
+        let world = World::new(scene, &object.footprint, robot.file.base.radius)?;
+        Ok(Self {
+            scene: scene.clone(),
+            object: object.clone(),
+            robot: robot.clone(),
+            model,
+            theta,
+            world,
+            settings,
+        })
+    }
+
+    /// The settings.
+    pub fn settings(&self) -> &SimSettings {
+        &self.settings
+    }
+
+    /// The collision world.
+    pub fn world(&self) -> &World {
+        &self.world
+    }
+
+    /// Whether state `s` is inside the scene's goal region (position and heading tolerance).
+    pub fn in_goal(&self, s: &[f64; 6]) -> bool {
+        let g = &self.scene.file.goal;
+        (s[0] - g.pose[0]).hypot(s[1] - g.pose[1]) <= g.tolerance.position
+            && wrap(s[2] - g.pose[2]).abs() <= g.tolerance.heading
+    }
+
+    /// Runs the closed loop from the scene's start poses with noise seeded by `seed`.
+    pub fn run(&self, ctrl: &mut dyn Controller, obs: &mut dyn Observer, seed: u64) -> Result<SimRun, SimError> {
+        let st = &self.settings;
+        let mut rng = StdRng::seed_from_u64(seed);
+        let normal = |sd: f64| Normal::new(0.0, sd).map_err(|e| SimError::Settings(format!("noise sd {sd}: {e}")));
+        let (jp, jh) = (normal(st.start_jitter.0)?, normal(st.start_jitter.1)?);
+        let s0 = self.scene.file.object.start;
+        let s = [
+            s0[0] + jp.sample(&mut rng),
+            s0[1] + jp.sample(&mut rng),
+            s0[2] + jh.sample(&mut rng),
+            0.0,
+            0.0,
+            0.0,
+        ];
+        let mut lp = Loop {
+            sim: self,
+            noise: (normal(st.noise_v)?, normal(st.noise_w)?),
+            rng,
+            s,
+            robot: self.scene.file.robot.start,
+            t: 0.0,
+            in_collision: (false, false),
+            rigid: None,
+            run: SimRun {
+                seed,
+                stop: StopReason::TimeLimit,
+                steps: Vec::new(),
+                trace: Vec::new(),
+                object_collisions: 0,
+                robot_collisions: 0,
+                collision_steps: 0,
+                min_clearance: f64::INFINITY,
+                robot_min_clearance: f64::INFINITY,
+                time: 0.0,
+                path_length: 0.0,
+                leg_changes: 0,
+                stay_puts: 0,
+                robot_speed_violations: 0,
+            },
+        };
+        lp.run.trace.push(TracePoint {
+            t: 0.0,
+            state: s,
+            robot: lp.robot,
+        });
+        let (op, oh) = (normal(st.obs_pose)?, normal(st.obs_heading)?);
+        let mut grasped: Option<usize> = None;
+        let mut stay_run = 0;
+        let mut k = 0;
+        let stop = loop {
+            if self.in_goal(&lp.s) {
+                break StopReason::Reached;
+            }
+            if lp.t >= st.max_time - 1e-9 {
+                break StopReason::TimeLimit;
+            }
+            let mut seen = lp.s;
+            seen[0] += op.sample(&mut lp.rng);
+            seen[1] += op.sample(&mut lp.rng);
+            seen[2] += oh.sample(&mut lp.rng);
+            if obs.before_step(k, &seen, &lp.robot, grasped).is_break() {
+                break StopReason::Observer;
+            }
+            let act = ctrl.act(&seen, &lp.robot, grasped);
+            let (t0, state0) = (lp.t, lp.s);
+            let mut clear = (f64::INFINITY, f64::INFINITY);
+            let mut travel = 0.0;
+            let mut brake = 0.0;
+            match act.leg {
+                Some(l) if act.stay_put.is_none() && l < self.object.legs.len() => {
+                    stay_run = 0;
+                    if grasped != Some(l) {
+                        if let Some(old) = grasped {
+                            lp.run.leg_changes += 1;
+                            if st.brake_time > 0.0 {
+                                let t = lp.t;
+                                lp.brake(old, &mut clear)?;
+                                brake = lp.t - t;
+                            }
+                        }
+                        travel = lp.travel(&act.robot_path, &mut clear)?;
+                        lp.hold(None, [0.0; 2], st.grasp_time.max(st.fine_dt), &mut clear)?;
+                        grasped = Some(l);
+                    }
+                    lp.hold(Some(l), act.force, st.dt, &mut clear)?;
+                }
+                _ => {
+                    stay_run += 1;
+                    lp.run.stay_puts += 1;
+                    lp.hold(None, [0.0; 2], st.dt, &mut clear)?;
+                }
+            }
+            lp.run.min_clearance = lp.run.min_clearance.min(clear.0);
+            lp.run.robot_min_clearance = lp.run.robot_min_clearance.min(clear.1);
+            let rec = StepRecord {
+                k,
+                t: t0,
+                state: state0,
+                leg: grasped,
+                force: if act.stay_put.is_none() { act.force } else { [0.0; 2] },
+                stay_put: act.stay_put.clone(),
+                solve_ms: act.solves.iter().map(|s| s.ms).sum(),
+                nodes: act.solves.iter().map(|s| s.nodes).sum(),
+                solves: act.solves,
+                travel,
+                brake,
+                duration: lp.t - t0,
+                clearance: clear.0,
+                robot_clearance: clear.1,
+            };
+            obs.after_step(&rec);
+            lp.run.steps.push(rec);
+            k += 1;
+            if stay_run >= st.max_stay_put {
+                break StopReason::Stuck;
+            }
+        };
+        lp.run.stop = stop;
+        lp.run.time = lp.t;
+        Ok(lp.run)
+    }
+}
