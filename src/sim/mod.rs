@@ -7,6 +7,7 @@
 pub mod figure;
 pub mod report;
 pub mod runner;
+pub mod scenario;
 pub mod setup;
 pub mod world;
 
@@ -16,6 +17,7 @@ pub use runner::{
     Action, Controller, NoObserver, Observer, SimRun, SimSettings, Simulator, SolveStat, StepRecord, StopReason,
     TracePoint,
 };
+pub use scenario::{Scenario, ScenarioError};
 pub use setup::{posterior_theta, run_seeds, ModelChoice};
 pub use world::{Clearance, World};
 
