@@ -9,6 +9,7 @@ pub mod figure;
 pub mod records;
 pub mod report;
 pub mod runner;
+pub mod scenario;
 pub mod setup;
 pub mod world;
 
@@ -17,6 +18,7 @@ pub use figure::run_svg;
 pub use records::{SimRun, SimSettings, StepRecord, StopReason, TracePoint};
 pub use report::{path_r2, percentile, shortest_path_length, Report, SeedReport, SolveSummary};
 pub use runner::Simulator;
+pub use scenario::{Scenario, ScenarioError};
 pub use setup::{posterior_theta, run_seeds, ModelChoice};
 pub use world::{Clearance, World};
 
