@@ -125,6 +125,7 @@ fn chair_in_code() -> ObjectFile {
             ..ModelSpec::default()
         },
         priors,
+        learning: None,
     }
 }
 

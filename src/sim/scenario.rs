@@ -22,7 +22,8 @@
 
 use std::path::{Path, PathBuf};
 
-use super::runner::{SimSettings, Simulator};
+use super::records::SimSettings;
+use super::runner::Simulator;
 use super::SimError;
 use crate::describe::{DescribeError, ObjectDesc, RobotDesc, SceneDesc};
 use crate::model::{compile, CompileOptions, CompiledModel, ModelError, Truth};
