@@ -31,8 +31,8 @@ pub use object::{Contact, Footprint, Leg, ModelSpec, ObjectDesc, ObjectFile, Par
 pub use params::ParamsDesc;
 pub use prior::{Prior, PriorSpec};
 pub use robot::{
-    Base, Driver, ForceAxis, ForceSensor, Gripper, Limits, NatNet, OiMode, Planning, RobotDesc, RobotFile, Safety,
-    Tracker,
+    Base, Bodies, Driver, ForceAxis, ForceSensor, Gripper, Limits, LineFeed, NatNet, OiMode, Planning, RobotDesc,
+    RobotFile, Safety, Tracker, UpAxis,
 };
 pub use scene::{BoxShape, Goal, Obstacle, Room, SceneDesc, SceneFile, Start, Tolerance};
 pub use summary::{summarize, summarize_object, summarize_robot, summarize_scene};

@@ -1,6 +1,7 @@
 //! Robot descriptions (`robots/<name>.yaml`): base, gripper, load cell, limits, planning weights,
 //! tracker and safety timeouts.
 
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
@@ -127,6 +128,46 @@ pub struct NatNet {
     pub robot_body: i32,
     /// Rigid-body id of the object.
     pub object_body: i32,
+    /// NatNet protocol version the server streams (`"3.0"`, `"3.1"`, `"4.0"` or `"4.1"`; default 4.1).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub version: Option<String>,
+    /// Local interface to join the multicast group on (default `0.0.0.0`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub interface: Option<String>,
+    /// The tracker's up axis: `y` (Motive's default) or `z`; the floor plane is the other two.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub up_axis: Option<UpAxis>,
+}
+
+/// The up axis of a motion-capture frame.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum UpAxis {
+    /// Y up (Motive's default): the floor is x and -z.
+    Y,
+    /// Z up: the floor is x and y.
+    Z,
+}
+
+/// Which rigid body is which, for every pose source (`tracker.bodies`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Bodies {
+    /// Rigid-body id of the robot (overrides `tracker.natnet.robot_body`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub robot: Option<i32>,
+    /// Rigid-body id of each object, by the object file's `name` (overrides
+    /// `tracker.natnet.object_body` for that object).
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub objects: BTreeMap<String, i32>,
+}
+
+/// A line-based pose feed (`tracker.line`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LineFeed {
+    /// A file or FIFO to read poses from, `-` for stdin.
+    pub path: String,
 }
 
 /// Where poses come from on the real robot.
@@ -136,6 +177,31 @@ pub struct Tracker {
     /// A NatNet stream.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub natnet: Option<NatNet>,
+    /// A line pose feed instead of NatNet.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub line: Option<LineFeed>,
+    /// Rigid-body ids of the robot and of each object.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bodies: Option<Bodies>,
+}
+
+impl Tracker {
+    /// The robot's rigid-body id: `bodies.robot`, else `natnet.robot_body`.
+    pub fn robot_body(&self) -> Option<i32> {
+        self.bodies
+            .as_ref()
+            .and_then(|b| b.robot)
+            .or(self.natnet.as_ref().map(|n| n.robot_body))
+    }
+
+    /// The rigid-body id of the object named `name`: `bodies.objects.<name>`, else
+    /// `natnet.object_body`.
+    pub fn object_body(&self, name: &str) -> Option<i32> {
+        self.bodies
+            .as_ref()
+            .and_then(|b| b.objects.get(name).copied())
+            .or(self.natnet.as_ref().map(|n| n.object_body))
+    }
 }
 
 /// Watchdog timeouts.
@@ -307,6 +373,50 @@ fn check(f: &RobotFile, ck: &mut Checker<'_>) {
             n.robot_body != n.object_body,
             "tracker.natnet.object_body",
             "robot and object need different rigid-body ids",
+        );
+        if let Some(v) = &n.version {
+            ck.require(
+                matches!(v.as_str(), "3.0" | "3.1" | "4.0" | "4.1"),
+                "tracker.natnet.version",
+                format!("`{v}` is not a NatNet version this reader decodes (3.0, 3.1, 4.0 or 4.1)"),
+            );
+        }
+        if let Some(i) = &n.interface {
+            ck.require(
+                i.parse::<std::net::Ipv4Addr>().is_ok(),
+                "tracker.natnet.interface",
+                format!("`{i}` is not an IPv4 address"),
+            );
+        }
+    }
+    if let Some(t) = &f.tracker {
+        if let Some(l) = &t.line {
+            ck.require(
+                !l.path.trim().is_empty(),
+                "tracker.line.path",
+                "must name a file, a FIFO or `-` for stdin",
+            );
+        }
+        if let Some(b) = &t.bodies {
+            if let Some(robot) = t.robot_body() {
+                for (name, id) in &b.objects {
+                    ck.require(
+                        *id != robot,
+                        format!("tracker.bodies.objects.{name}"),
+                        format!("rigid body {id} is already the robot's"),
+                    );
+                }
+            }
+        }
+        ck.require(
+            t.natnet.is_some() || t.line.is_some(),
+            "tracker",
+            "needs `natnet` or `line` (where poses come from)",
+        );
+        ck.require(
+            t.robot_body().is_some(),
+            "tracker.bodies.robot",
+            "no rigid-body id for the robot: set `tracker.bodies.robot` or `tracker.natnet.robot_body`",
         );
     }
 }

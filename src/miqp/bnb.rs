@@ -372,7 +372,7 @@ impl<'a> MiqpSolver<'a> {
                 }
                 if !closed
                     && s.rounding_frequency > 0
-                    && (result.nodes == 1 || result.nodes % s.rounding_frequency == 0)
+                    && (result.nodes == 1 || result.nodes.is_multiple_of(s.rounding_frequency))
                 {
                     if let Some(xf) = fixed_solve(&vals, &mut relax) {
                         consider(&xf, &mut inc);

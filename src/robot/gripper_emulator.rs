@@ -4,11 +4,11 @@
 //! is between the fingers and EMPTY otherwise, and fault injection (bad checksums, garbage, silence).
 
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{Arc, Mutex, MutexGuard};
-use std::thread::JoinHandle;
+use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-use super::error::{Result, RobotError};
+use super::emulator_handle::EmulatorHandle;
+use super::error::Result;
 use super::gripper::{frame_line, parse_request, GraspState, GripperMessage, GripperRequest, LineSplitter};
 use super::pty::PtyPair;
 
@@ -62,26 +62,15 @@ pub struct GripperEmulatorState {
     moving_since: Option<Instant>,
 }
 
-/// A running gripper emulator.
-pub struct GripperEmulator {
-    path: String,
-    shared: Arc<Mutex<GripperEmulatorState>>,
-    stop: Arc<AtomicBool>,
-    thread: Option<JoinHandle<()>>,
-}
+/// A running gripper emulator; dropping it stops the board and closes the pseudo-terminal.
+pub type GripperEmulator = EmulatorHandle<GripperEmulatorState>;
 
-impl std::fmt::Debug for GripperEmulator {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("GripperEmulator").field("path", &self.path).finish()
-    }
-}
-
-impl GripperEmulator {
+impl EmulatorHandle<GripperEmulatorState> {
     /// Open a pseudo-terminal pair and start the board (fingers open).
     pub fn spawn(cfg: GripperEmulatorConfig) -> Result<Self> {
         let pty = PtyPair::open(Duration::from_millis(1))?;
         let path = pty.path().to_string();
-        let shared = Arc::new(Mutex::new(GripperEmulatorState {
+        let state = GripperEmulatorState {
             state: GraspState::Open,
             load: 0.0,
             tare: 0.0,
@@ -93,35 +82,8 @@ impl GripperEmulator {
             garbage: 0,
             silent_until: None,
             moving_since: None,
-        }));
-        let stop = Arc::new(AtomicBool::new(false));
-        let (s2, st2) = (shared.clone(), stop.clone());
-        let thread = std::thread::Builder::new()
-            .name("gripper-emulator".into())
-            .spawn(move || run(pty, cfg, s2, st2))
-            .map_err(|e| RobotError::Pty {
-                reason: format!("cannot start the gripper emulator thread: {e}"),
-            })?;
-        Ok(Self {
-            path,
-            shared,
-            stop,
-            thread: Some(thread),
-        })
-    }
-
-    /// The path to connect to.
-    pub fn path(&self) -> &str {
-        &self.path
-    }
-
-    fn lock(&self) -> MutexGuard<'_, GripperEmulatorState> {
-        self.shared.lock().unwrap_or_else(|p| p.into_inner())
-    }
-
-    /// A copy of the state.
-    pub fn state(&self) -> GripperEmulatorState {
-        self.lock().clone()
+        };
+        EmulatorHandle::start("gripper-emulator", path, state, move |s2, st2| run(pty, cfg, s2, st2))
     }
 
     /// Set the load on the cell (sensor units).
@@ -147,15 +109,6 @@ impl GripperEmulator {
     /// Send nothing for `d` (the sequence numbers go on, so the host sees the gap).
     pub fn go_silent(&self, d: Duration) {
         self.lock().silent_until = Some(Instant::now() + d);
-    }
-}
-
-impl Drop for GripperEmulator {
-    fn drop(&mut self) {
-        self.stop.store(true, Ordering::SeqCst);
-        if let Some(t) = self.thread.take() {
-            let _ = t.join();
-        }
     }
 }
 

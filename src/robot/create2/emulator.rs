@@ -12,8 +12,7 @@
 //! how tests measure when a stop reached the wire.
 
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{Arc, Mutex, MutexGuard};
-use std::thread::JoinHandle;
+use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use rand::rngs::StdRng;
@@ -24,6 +23,7 @@ use super::odometry::Odometry;
 use super::oi::{packet_len, Command, CommandDecoder, Radius, Sensors};
 use super::stream::{encode_frame, frame_size};
 use crate::describe::SceneDesc;
+use crate::robot::emulator_handle::EmulatorHandle;
 use crate::robot::error::Result;
 use crate::robot::pty::PtyPair;
 
@@ -208,25 +208,14 @@ pub struct EmulatorState {
 }
 
 /// A running emulator; dropping it stops the thread and closes the pseudo-terminal.
-pub struct Create2Emulator {
-    path: String,
-    shared: Arc<Mutex<EmulatorState>>,
-    stop: Arc<AtomicBool>,
-    thread: Option<JoinHandle<()>>,
-}
+pub type Create2Emulator = EmulatorHandle<EmulatorState>;
 
-impl std::fmt::Debug for Create2Emulator {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Create2Emulator").field("path", &self.path).finish()
-    }
-}
-
-impl Create2Emulator {
+impl EmulatorHandle<EmulatorState> {
     /// Open a pseudo-terminal pair and start emulating in Off mode.
     pub fn spawn(cfg: EmulatorConfig) -> Result<Self> {
         let pty = PtyPair::open(Duration::from_millis(2))?;
         let path = pty.path().to_string();
-        let shared = Arc::new(Mutex::new(EmulatorState {
+        let state = EmulatorState {
             mode: Mode::Off,
             pose: cfg.start,
             wheels: [0.0; 2],
@@ -246,35 +235,8 @@ impl Create2Emulator {
             drop_until: None,
             charger_until: None,
             requested: [0; 2],
-        }));
-        let stop = Arc::new(AtomicBool::new(false));
-        let (s2, st2) = (shared.clone(), stop.clone());
-        let thread = std::thread::Builder::new()
-            .name("create2-emulator".into())
-            .spawn(move || run(pty, cfg, s2, st2))
-            .map_err(|e| crate::robot::RobotError::Pty {
-                reason: format!("cannot start the emulator thread: {e}"),
-            })?;
-        Ok(Self {
-            path,
-            shared,
-            stop,
-            thread: Some(thread),
-        })
-    }
-
-    /// The path to connect to.
-    pub fn path(&self) -> &str {
-        &self.path
-    }
-
-    fn lock(&self) -> MutexGuard<'_, EmulatorState> {
-        self.shared.lock().unwrap_or_else(|p| p.into_inner())
-    }
-
-    /// A copy of the state.
-    pub fn state(&self) -> EmulatorState {
-        self.lock().clone()
+        };
+        EmulatorHandle::start("create2-emulator", path, state, move |s2, st2| run(pty, cfg, s2, st2))
     }
 
     /// The OI mode.
@@ -335,29 +297,6 @@ impl Create2Emulator {
                 return None;
             }
             std::thread::sleep(Duration::from_millis(1));
-        }
-    }
-
-    /// Wait (at most `timeout`) until `pred` holds for the state.
-    pub fn wait_until(&self, timeout: Duration, pred: impl Fn(&EmulatorState) -> bool) -> bool {
-        let end = Instant::now() + timeout;
-        loop {
-            if pred(&self.lock()) {
-                return true;
-            }
-            if Instant::now() >= end {
-                return false;
-            }
-            std::thread::sleep(Duration::from_millis(2));
-        }
-    }
-}
-
-impl Drop for Create2Emulator {
-    fn drop(&mut self) {
-        self.stop.store(true, Ordering::SeqCst);
-        if let Some(t) = self.thread.take() {
-            let _ = t.join();
         }
     }
 }
