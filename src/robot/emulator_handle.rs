@@ -74,6 +74,12 @@ impl<S: Send + 'static> EmulatorHandle<S> {
         self.shared.lock().unwrap_or_else(|p| p.into_inner())
     }
 
+    /// The shared state itself, for another emulator that reads or drives this one (the emulated
+    /// world moves the object and feeds the load cell and the tracker).
+    pub fn shared(&self) -> Arc<Mutex<S>> {
+        self.shared.clone()
+    }
+
     /// Wait (at most `timeout`) until `pred` holds for the state.
     pub fn wait_until(&self, timeout: Duration, pred: impl Fn(&S) -> bool) -> bool {
         let end = Instant::now() + timeout;

@@ -32,7 +32,9 @@
 //! assert!(emu.wait_until(Duration::from_secs(10), |s| s.mode == Mode::Passive));
 //! ```
 
+pub mod collect;
 pub mod create2;
+pub mod emulated;
 pub mod emulator_handle;
 mod error;
 pub mod gripper;
@@ -41,7 +43,9 @@ pub mod natnet_server;
 pub mod pose_feed;
 pub mod pty;
 pub mod safety;
+pub mod session;
 pub mod tracker;
+pub mod world;
 
 pub use create2::driver::{BaseDriver, BaseState, Create2Config, Create2Driver, LinkState, SimBase};
 pub use create2::emulator::{Create2Emulator, EmulatorConfig, Fault};
@@ -56,4 +60,6 @@ pub use gripper_emulator::{GripperEmulator, GripperEmulatorConfig};
 pub use natnet_server::{NatNetServer, NatNetServerState};
 pub use pose_feed::{PoseFeed, PoseSample};
 pub use safety::{SafeBase, SafetyConfig, StopReason, Supervisor};
+pub use session::Pam;
 pub use tracker::{BodyMap, NatNetSource, PoseSource, Tracker};
+pub use world::{World, WorldConfig, WorldState};

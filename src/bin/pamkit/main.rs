@@ -6,6 +6,7 @@ use clap::{Parser, Subcommand};
 
 mod bench;
 mod check;
+mod collect;
 mod emulate;
 mod learn;
 mod miqp;
@@ -33,6 +34,8 @@ enum Command {
     Predict(predict::Args),
     /// Benchmarks (`pamkit bench model`).
     Bench(bench::Args),
+    /// Collect trials on PAM (or on emulators): each graspable leg, 8 directions, 5-7 s per trial.
+    Collect(collect::Args),
     /// Run a device emulator on a pseudo-terminal and print the path to connect to.
     #[command(subcommand)]
     Emulate(emulate::EmulateCommand),
@@ -51,6 +54,7 @@ fn main() -> ExitCode {
         Command::Learn(a) => learn::run(a),
         Command::Predict(a) => predict::run(a),
         Command::Bench(a) => bench::run(a),
+        Command::Collect(a) => collect::run(a),
         Command::Emulate(cmd) => emulate::run(cmd),
         Command::Miqp { cmd } => miqp::run(cmd),
     };

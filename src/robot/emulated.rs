@@ -1,0 +1,121 @@
+//! PAM with every device emulated, on one machine: the Create 2 on a pseudo-terminal, the gripper
+//! board on another, a synthetic NatNet server on loopback UDP, and the [`World`] that moves the
+//! object by its model. The [`Pam`] returned talks to them through the same drivers as to hardware.
+
+use std::time::{Duration, Instant};
+
+use super::create2::driver::{BaseDriver, Create2Config, Create2Driver};
+use super::create2::emulator::{Create2Emulator, EmulatorConfig};
+use super::error::{Result, RobotError};
+use super::gripper::GripperDriver;
+use super::gripper_emulator::{GripperEmulator, GripperEmulatorConfig};
+use super::natnet_server::NatNetServer;
+use super::safety::{SafeBase, SafetyConfig};
+use super::session::Pam;
+use super::tracker::{BodyMap, NatNetSource, Tracker};
+use super::world::{World, WorldConfig};
+use crate::describe::{ObjectDesc, RobotDesc, SceneDesc, UpAxis};
+use crate::model::CompiledModel;
+
+/// What the emulated rig starts from.
+#[derive(Debug, Clone)]
+pub struct RigSetup {
+    /// The robot file (its ports are replaced by the emulators').
+    pub robot: RobotDesc,
+    /// The object.
+    pub object: ObjectDesc,
+    /// The object's model.
+    pub model: CompiledModel,
+    /// The object's true parameters.
+    pub theta: Vec<f64>,
+    /// The room (bumps, collision checks); `None` for an open floor.
+    pub scene: Option<SceneDesc>,
+    /// Object start `(x, y, heading)`.
+    pub object_start: [f64; 3],
+    /// Robot start `(x, y, heading)`.
+    pub robot_start: [f64; 3],
+}
+
+/// The running emulators (dropping it stops them).
+#[derive(Debug)]
+pub struct EmulatedRig {
+    /// The emulated world (true object state, collisions).
+    pub world: World,
+    /// The Create 2.
+    pub base: Create2Emulator,
+    /// The gripper board.
+    pub gripper: GripperEmulator,
+    /// The NatNet server.
+    pub tracker: NatNetServer,
+}
+
+/// The robot's body map for `object`, or robot 1 and object 2 when the robot file has no tracker.
+pub fn body_map(robot: &RobotDesc, object: &ObjectDesc) -> Result<BodyMap> {
+    match robot.file.tracker {
+        None => Ok(BodyMap { robot: 1, object: 2 }),
+        Some(_) => BodyMap::from_robot(&robot.file, object.name()),
+    }
+}
+
+/// Start every emulator and connect PAM to them.
+pub fn start(setup: RigSetup) -> Result<(EmulatedRig, Pam)> {
+    let map = body_map(&setup.robot, &setup.object)?;
+    let b = &setup.robot.file.base;
+    let base = Create2Emulator::spawn(EmulatorConfig {
+        scene: setup.scene.clone(),
+        start: setup.robot_start,
+        radius: b.radius,
+        wheel_base: b.wheel_base,
+        wheel_diameter: b.wheel_diameter,
+        counts_per_rev: b.counts_per_rev,
+        baud: b.baud.unwrap_or(115_200),
+        ..EmulatorConfig::default()
+    })?;
+    let gripper = GripperEmulator::spawn(GripperEmulatorConfig {
+        leg_present: false,
+        ..GripperEmulatorConfig::default()
+    })?;
+    let version = natnet::Version::V4_1;
+    let source = NatNetSource::bind("127.0.0.1:0".parse().expect("literal address"), version, UpAxis::Y)?;
+    let tracker = NatNetServer::spawn(source.local_addr(), version, UpAxis::Y, 120.0)?;
+    let mut wc = WorldConfig::new(
+        setup.model,
+        setup.theta,
+        setup.object,
+        setup.robot.clone(),
+        setup.object_start,
+        (map.robot, map.object),
+    );
+    wc.scene = setup.scene;
+    let world = World::spawn(wc, base.shared(), gripper.shared(), tracker.shared())?;
+
+    let mut cfg = Create2Config::from_robot(&setup.robot.file).unwrap_or_else(|_| Create2Config::new("", 115_200));
+    cfg.port = base.path().to_string();
+    cfg.settle = Duration::from_millis(2);
+    // the emulators share the machine with everything else: a busy machine is not a lost link
+    cfg.link_timeout = Duration::from_secs(1);
+    let mut driver = Create2Driver::open(cfg)?;
+    let end = Instant::now() + Duration::from_secs(10);
+    while !driver.ready() {
+        if Instant::now() >= end {
+            return Err(RobotError::Timeout {
+                what: "the emulated Create 2 to stream".into(),
+                waited: Duration::from_secs(10),
+            });
+        }
+        driver.poll()?;
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    let grip = GripperDriver::open(gripper.path(), 115_200, setup.robot.file.force_sensor.scale)?;
+    let safe = SafeBase::new(driver, SafetyConfig::from_robot(&setup.robot.file));
+    let pam = Pam::new(safe, grip, Tracker::new(Box::new(source), map), setup.robot);
+    Ok((
+        EmulatedRig {
+            world,
+            base,
+            gripper,
+            tracker,
+        },
+        pam,
+    ))
+}

@@ -1,0 +1,312 @@
+//! PAM as one thing: the base behind its watchdogs, the gripper board and the tracker, and the
+//! behaviours data collection and manipulation runs are made of: drive to a pose, grasp and release a
+//! leg, apply a force at the held leg.
+//!
+//! Every behaviour runs [`Pam::tick`] every [`PERIOD`]: it reads the load cell into the force
+//! watchdog, feeds the tracker's fresh poses to the pose watchdog and ticks the base, which stops and
+//! latches on any fault. A latched fault ends the behaviour with [`RobotError::Latched`]; nothing moves
+//! again until re-armed.
+//!
+//! Force control: the base faces the held leg (turning to keep the bearing) and drives along its
+//! heading at the leg's own speed plus an admittance term `ADMITTANCE * (wanted - measured)` of the
+//! force along the heading, so the load cell follows the wanted force.
+
+use std::time::{Duration, Instant};
+
+use super::create2::driver::{BaseDriver, Create2Driver};
+use super::create2::odometry::wrap_angle;
+use super::error::{Result, RobotError};
+use super::gripper::{GraspState, GripperDriver, GripperRequest};
+use super::safety::SafeBase;
+use super::tracker::Tracker;
+use crate::describe::{Leg, RobotDesc};
+use crate::geometry::Point;
+use crate::model::grasp_world;
+
+/// The control period.
+pub const PERIOD: Duration = Duration::from_millis(10);
+
+/// Wheel speed per newton of force error (m/s per N).
+pub const ADMITTANCE: f64 = 0.004;
+
+/// How close [`Pam::drive_to`] gets: position (m) and heading (rad).
+pub const POSE_TOLERANCE: (f64, f64) = (0.012, 0.04);
+
+/// The robot: base, gripper, tracker.
+pub struct Pam<D: BaseDriver = Create2Driver> {
+    /// The base behind its watchdogs.
+    pub base: SafeBase<D>,
+    /// The gripper and load-cell board.
+    pub gripper: GripperDriver,
+    /// The tracker.
+    pub tracker: Tracker,
+    robot: RobotDesc,
+}
+
+impl<D: BaseDriver> std::fmt::Debug for Pam<D> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Pam").field("robot", &self.robot.file.name).finish()
+    }
+}
+
+fn lost(what: &str) -> RobotError {
+    RobotError::Timeout {
+        what: what.into(),
+        waited: Duration::ZERO,
+    }
+}
+
+impl<D: BaseDriver> Pam<D> {
+    /// Put the parts together.
+    pub fn new(base: SafeBase<D>, gripper: GripperDriver, tracker: Tracker, robot: RobotDesc) -> Self {
+        Self {
+            base,
+            gripper,
+            tracker,
+            robot,
+        }
+    }
+
+    /// The robot file.
+    pub fn robot(&self) -> &RobotDesc {
+        &self.robot
+    }
+
+    /// One control tick: load cell, tracker and base watchdogs. Err once a fault has latched.
+    pub fn tick(&mut self) -> Result<()> {
+        // what arrived first (poses and forces are stamped on arrival), then the watchdogs
+        self.tracker.feed(&mut self.base);
+        self.gripper.poll()?;
+        if let Some((f, _)) = self.gripper.force {
+            self.base.force_reading(f, Instant::now())?;
+        }
+        self.base.tick(Instant::now())?;
+        match self.base.latched() {
+            Some(r) => Err(RobotError::Latched { fault: r.to_string() }),
+            None => Ok(()),
+        }
+    }
+
+    /// Tick until robot and object have fresh poses (at most `timeout`).
+    pub fn wait_for_poses(&mut self, timeout: Duration) -> Result<()> {
+        let end = Instant::now() + timeout;
+        let limit = self.base.supervisor().config().feed_timeout;
+        loop {
+            // before the first pose the pose watchdog only forbids motion: nothing is moving yet
+            let _ = self.gripper.poll()?;
+            self.tracker.feed(&mut self.base);
+            if self.tracker.is_fresh(Instant::now(), limit) {
+                return Ok(());
+            }
+            if Instant::now() >= end {
+                return Err(RobotError::Timeout {
+                    what: "poses of the robot and the object from the tracker".into(),
+                    waited: timeout,
+                });
+            }
+            std::thread::sleep(PERIOD);
+        }
+    }
+
+    /// The robot's tracked pose.
+    pub fn robot_pose(&self) -> Result<[f64; 3]> {
+        let s = self
+            .tracker
+            .state(self.tracker.map().robot)
+            .ok_or_else(|| lost("the robot's pose"))?;
+        Ok([s[0], s[1], s[2]])
+    }
+
+    /// The object's tracked state.
+    pub fn object_state(&self) -> Result<[f64; 6]> {
+        self.tracker
+            .state(self.tracker.map().object)
+            .ok_or_else(|| lost("the object's pose"))
+    }
+
+    /// The latest load-cell reading (N along the heading, positive pulls).
+    pub fn force(&self) -> f64 {
+        self.gripper.force.map(|f| f.0).unwrap_or(0.0)
+    }
+
+    fn wheels(&mut self, v: f64, w: f64) -> Result<()> {
+        let b = self.robot.file.base.wheel_base;
+        self.base.command(v - w * b / 2.0, v + w * b / 2.0, Instant::now())
+    }
+
+    /// Stop the wheels (a command, so the command watchdog stays quiet).
+    pub fn hold_still(&mut self) -> Result<()> {
+        self.wheels(0.0, 0.0)
+    }
+
+    /// Drive to `goal` `(x, y, heading)` through `waypoints` (turn, drive, turn), within `timeout`.
+    pub fn drive_to(&mut self, waypoints: &[Point], goal: [f64; 3], timeout: Duration) -> Result<()> {
+        let end = Instant::now() + timeout;
+        let vmax = self.robot.file.limits.max_speed;
+        let mut targets: Vec<Point> = waypoints.to_vec();
+        targets.push([goal[0], goal[1]]);
+        let mut k = 0;
+        loop {
+            self.tick()?;
+            if Instant::now() >= end {
+                self.hold_still()?;
+                return Err(RobotError::Timeout {
+                    what: format!("the robot to reach {goal:?}"),
+                    waited: timeout,
+                });
+            }
+            let p = self.robot_pose()?;
+            let t = targets[k];
+            let (dx, dy) = (t[0] - p[0], t[1] - p[1]);
+            let d = dx.hypot(dy);
+            let last = k + 1 == targets.len();
+            let tol = if last { POSE_TOLERANCE.0 } else { 0.05 };
+            if d > tol {
+                let err = wrap_angle(dy.atan2(dx) - p[2]);
+                // close to the goal, back up rather than turn round
+                let (err, dir) = if last && d < 0.1 && err.abs() > std::f64::consts::FRAC_PI_2 {
+                    (wrap_angle(err + std::f64::consts::PI), -1.0)
+                } else {
+                    (err, 1.0)
+                };
+                let w = (3.0 * err).clamp(-1.5, 1.5);
+                let v = if err.abs() > 0.35 {
+                    0.0
+                } else {
+                    dir * (1.5 * d).min(vmax) * err.cos()
+                };
+                self.wheels(v, w)?;
+            } else if !last {
+                k += 1;
+            } else {
+                let eh = wrap_angle(goal[2] - p[2]);
+                if eh.abs() <= POSE_TOLERANCE.1 {
+                    self.hold_still()?;
+                    return Ok(());
+                }
+                let w = (3.0 * eh).clamp(-1.5, 1.5);
+                let w = if w.abs() < 0.15 { 0.15 * w.signum() } else { w };
+                self.wheels(0.0, w)?;
+            }
+            std::thread::sleep(PERIOD);
+        }
+    }
+
+    fn wait_grasp(&mut self, want: &[GraspState], timeout: Duration) -> Result<GraspState> {
+        let end = Instant::now() + timeout;
+        loop {
+            self.tick()?;
+            self.hold_still()?;
+            if let Some(s) = self.gripper.state {
+                if want.contains(&s) {
+                    return Ok(s);
+                }
+            }
+            if Instant::now() >= end {
+                return Err(RobotError::Timeout {
+                    what: format!("the gripper to be {want:?} (it is {:?})", self.gripper.state),
+                    waited: timeout,
+                });
+            }
+            std::thread::sleep(PERIOD);
+        }
+    }
+
+    /// Close the fingers; Ok once holding a leg, an error if they closed on nothing (then reopened).
+    pub fn grasp(&mut self) -> Result<()> {
+        self.gripper.send(GripperRequest::Close)?;
+        match self.wait_grasp(&[GraspState::Holding, GraspState::Empty], Duration::from_secs(5))? {
+            GraspState::Holding => Ok(()),
+            _ => {
+                self.release()?;
+                Err(RobotError::protocol(
+                    "gripper",
+                    "closed on nothing: no leg between the fingers",
+                ))
+            }
+        }
+    }
+
+    /// Open the fingers and wait until open.
+    pub fn release(&mut self) -> Result<()> {
+        self.gripper.send(GripperRequest::Open)?;
+        self.wait_grasp(&[GraspState::Open], Duration::from_secs(5))?;
+        Ok(())
+    }
+
+    /// Drive straight along the heading by `distance` (negative: backward).
+    pub fn straight(&mut self, distance: f64, timeout: Duration) -> Result<()> {
+        let start = self.robot_pose()?;
+        let end = Instant::now() + timeout;
+        let v = 0.1 * distance.signum();
+        loop {
+            self.tick()?;
+            let p = self.robot_pose()?;
+            if (p[0] - start[0]).hypot(p[1] - start[1]) >= distance.abs() || Instant::now() >= end {
+                return self.hold_still();
+            }
+            self.wheels(v, 0.0)?;
+            std::thread::sleep(PERIOD);
+        }
+    }
+
+    /// One control step of force control at the held `leg`: `wanted` is the force on the object
+    /// (N, world frame); only its component along the heading can be applied.
+    pub fn force_step(&mut self, leg: &Leg, wanted: [f64; 2]) -> Result<()> {
+        let p = self.robot_pose()?;
+        let o = self.object_state()?;
+        let g = grasp_world(&o, leg.at);
+        let h = [p[2].cos(), p[2].sin()];
+        let vg = [o[3] - o[5] * (g[1] - o[1]), o[4] + o[5] * (g[0] - o[0])];
+        let f_want = wanted[0] * h[0] + wanted[1] * h[1];
+        let f_meas = -self.force();
+        let vmax = self.robot.file.limits.max_speed;
+        let v = (vg[0] * h[0] + vg[1] * h[1] + ADMITTANCE * (f_want - f_meas)).clamp(-vmax, vmax);
+        let bearing = (g[1] - p[1]).atan2(g[0] - p[0]);
+        let w = (4.0 * wrap_angle(bearing - p[2])).clamp(-1.5, 1.5);
+        self.wheels(v, w)
+    }
+
+    /// Stop, and leave the base passive.
+    pub fn shutdown(&mut self) -> Result<()> {
+        self.base.shutdown()
+    }
+}
+
+/// Connect to the real PAM the robot file names: the Create 2 (`base.port`), the gripper board
+/// (`gripper.port`) and the tracker (`tracker.line`, else `tracker.natnet`), for the object `object`.
+pub fn connect(robot: &RobotDesc, object: &str) -> Result<Pam> {
+    use super::pose_feed::PoseFeed;
+    use super::tracker::{BodyMap, NatNetSource, PoseSource};
+    let map = BodyMap::from_robot(&robot.file, object)?;
+    let t = robot
+        .file
+        .tracker
+        .as_ref()
+        .expect("BodyMap::from_robot checked the tracker section");
+    let source: Box<dyn PoseSource> = match (&t.line, &t.natnet) {
+        (Some(l), _) => Box::new(PoseFeed::open(&l.path)?),
+        (None, Some(n)) => Box::new(NatNetSource::from_robot(n)?),
+        (None, None) => {
+            return Err(RobotError::Config {
+                key: "tracker".into(),
+                reason: "needs `natnet` or `line`".into(),
+            })
+        }
+    };
+    let mut driver = Create2Driver::open(super::create2::driver::Create2Config::from_robot(&robot.file)?)?;
+    let end = Instant::now() + Duration::from_secs(10);
+    while !driver.ready() {
+        if Instant::now() >= end {
+            return Err(RobotError::Timeout {
+                what: "the Create 2 to stream its sensors".into(),
+                waited: Duration::from_secs(10),
+            });
+        }
+        driver.poll()?;
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    let gripper = GripperDriver::from_robot(&robot.file)?;
+    let safe = SafeBase::new(driver, super::safety::SafetyConfig::from_robot(&robot.file));
+    Ok(Pam::new(safe, gripper, Tracker::new(source, map), robot.clone()))
+}
