@@ -42,6 +42,7 @@ pub mod gripper_emulator;
 pub mod natnet_server;
 pub mod pose_feed;
 pub mod pty;
+pub mod run;
 pub mod safety;
 pub mod session;
 pub mod tracker;

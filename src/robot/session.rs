@@ -9,7 +9,8 @@
 //!
 //! Force control: the base faces the held leg (turning to keep the bearing) and drives along its
 //! heading at the leg's own speed plus an admittance term `ADMITTANCE * (wanted - measured)` of the
-//! force along the heading, so the load cell follows the wanted force.
+//! force along the heading, so the load cell follows the wanted force (capped at [`FORCE_MARGIN`] of
+//! `limits.max_force`).
 
 use std::time::{Duration, Instant};
 
@@ -28,6 +29,10 @@ pub const PERIOD: Duration = Duration::from_millis(10);
 
 /// Wheel speed per newton of force error (m/s per N).
 pub const ADMITTANCE: f64 = 0.004;
+
+/// Force control asks for at most this fraction of `limits.max_force` (the rest is margin for
+/// overshoot before the load-cell watchdog stops the base).
+pub const FORCE_MARGIN: f64 = 0.7;
 
 /// How close [`Pam::drive_to`] gets: position (m) and heading (rad).
 pub const POSE_TOLERANCE: (f64, f64) = (0.012, 0.04);
@@ -258,7 +263,9 @@ impl<D: BaseDriver> Pam<D> {
         let g = grasp_world(&o, leg.at);
         let h = [p[2].cos(), p[2].sin()];
         let vg = [o[3] - o[5] * (g[1] - o[1]), o[4] + o[5] * (g[0] - o[0])];
-        let f_want = wanted[0] * h[0] + wanted[1] * h[1];
+        // a margin below the load-cell watchdog's limit, for the controller's overshoot
+        let cap = FORCE_MARGIN * self.robot.file.limits.max_force;
+        let f_want = (wanted[0] * h[0] + wanted[1] * h[1]).clamp(-cap, cap);
         let f_meas = -self.force();
         let vmax = self.robot.file.limits.max_speed;
         let v = (vg[0] * h[0] + vg[1] * h[1] + ADMITTANCE * (f_want - f_meas)).clamp(-vmax, vmax);

@@ -12,6 +12,7 @@ mod learn;
 mod miqp;
 mod out;
 mod predict;
+mod run;
 mod simulate;
 
 /// pamkit: learn how legged objects move when pushed, and plan pushes and pulls that deliver them.
@@ -36,6 +37,8 @@ enum Command {
     Bench(bench::Args),
     /// Collect trials on PAM (or on emulators): each graspable leg, 8 directions, 5-7 s per trial.
     Collect(collect::Args),
+    /// Deliver an object to a scene's goal with the planner on PAM (or on emulators).
+    Run(run::Args),
     /// Run a device emulator on a pseudo-terminal and print the path to connect to.
     #[command(subcommand)]
     Emulate(emulate::EmulateCommand),
@@ -55,6 +58,7 @@ fn main() -> ExitCode {
         Command::Predict(a) => predict::run(a),
         Command::Bench(a) => bench::run(a),
         Command::Collect(a) => collect::run(a),
+        Command::Run(a) => run::run(a),
         Command::Emulate(cmd) => emulate::run(cmd),
         Command::Miqp { cmd } => miqp::run(cmd),
     };

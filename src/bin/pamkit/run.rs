@@ -1,0 +1,141 @@
+//! `pamkit run`: the planner's loop on PAM (or, with `--emulate`, on emulators with the object moved
+//! by its true model): grasp, push or pull, re-grasp, stop at the goal.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::{bail, Context};
+use clap::Args as ClapArgs;
+use pamkit::describe::{ObjectDesc, RobotDesc, SceneDesc};
+use pamkit::learn::output::PosteriorFile;
+use pamkit::model::{compile, CompileOptions, Truth};
+use pamkit::plan::{LegStrategy, Planner, PlannerSettingsBuilder};
+use pamkit::robot::emulated::{self, RigSetup};
+use pamkit::robot::run::{deliver, RunEnd};
+use pamkit::robot::session::connect;
+
+/// Arguments of `run`.
+#[derive(ClapArgs, Debug)]
+pub struct Args {
+    /// The robot file.
+    #[arg(long, default_value = "robots/pam.yaml")]
+    robot: PathBuf,
+    /// The object file.
+    #[arg(long)]
+    object: PathBuf,
+    /// The scene (obstacles, starts, goal).
+    #[arg(long)]
+    scene: PathBuf,
+    /// A `posterior.yaml` from `pamkit learn`: the planner uses its posterior means.
+    #[arg(long)]
+    posterior: Option<PathBuf>,
+    /// `truth`: plan with the parameters of `--truth` instead of a posterior.
+    #[arg(long)]
+    model: Option<String>,
+    /// The truth file: the emulated object's parameters (with `--emulate`), or the planner's with
+    /// `--model truth`.
+    #[arg(long)]
+    truth: Option<PathBuf>,
+    /// Run on emulators (the object moves by its model with the parameters of `--truth`).
+    #[arg(long)]
+    emulate: bool,
+    /// Leg strategy: enumerate or binaries.
+    #[arg(long, default_value = "enumerate")]
+    strategy: String,
+    /// MPC steps at most.
+    #[arg(long, default_value_t = 120)]
+    max_steps: usize,
+}
+
+/// Run the command.
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let robot = RobotDesc::from_path(&args.robot)?;
+    let object = ObjectDesc::from_path(&args.object)?;
+    let scene = SceneDesc::from_path(&args.scene)?;
+    let model = compile(&object, &CompileOptions::default())?;
+    let truth = match &args.truth {
+        Some(p) => Some((Truth::from_path(p)?, p.clone())),
+        None => None,
+    };
+    let theta_plan = match (&args.posterior, args.model.as_deref()) {
+        (Some(p), None) => {
+            let post = PosteriorFile::from_path(p).with_context(|| format!("reading {}", p.display()))?;
+            model.theta_from_map(&post.means())?
+        }
+        (None, Some("truth")) => {
+            let (t, p) = truth.as_ref().context("--model truth needs --truth FILE")?;
+            t.theta(&model, p)?
+        }
+        (None, Some(m)) => bail!("--model takes `truth`, got `{m}` (or give --posterior FILE)"),
+        (Some(_), Some(_)) => bail!("give one of --posterior and --model"),
+        (None, None) => bail!("the planner needs --posterior FILE (from pamkit learn) or --model truth"),
+    };
+    let strategy = match args.strategy.as_str() {
+        "enumerate" => LegStrategy::Enumerate,
+        "binaries" => LegStrategy::Binaries,
+        s => bail!("--strategy takes enumerate or binaries, got `{s}`"),
+    };
+    let settings = PlannerSettingsBuilder::new()
+        .strategy(strategy)
+        .build()
+        .map_err(anyhow::Error::msg)?;
+    let mut planner = Planner::new(model.clone(), theta_plan, &robot, &object, &scene, settings);
+    let (rig, mut pam) = if args.emulate {
+        let (t, p) = truth
+            .as_ref()
+            .context("--emulate needs --truth FILE (the object's true parameters)")?;
+        let (rig, pam) = emulated::start(RigSetup {
+            robot: robot.clone(),
+            object: object.clone(),
+            theta: t.theta(&model, p)?,
+            model,
+            scene: Some(scene.clone()),
+            object_start: scene.file.object.start,
+            robot_start: scene.file.robot.start,
+        })?;
+        (Some(rig), pam)
+    } else {
+        (None, connect(&robot, object.name())?)
+    };
+    pam.base.watch_ctrl_c()?;
+    let result = deliver(&mut pam, &mut planner, &object, &scene, args.max_steps, |k, s, leg| {
+        crate::out::println(&format!(
+            "step {k}: object ({:.3}, {:.3}, {:.3}), leg {}",
+            s[0],
+            s[1],
+            s[2],
+            leg.map(|l| object.legs[l].name.as_str()).unwrap_or("-")
+        ))
+    });
+    let _ = pam.shutdown();
+    let report = result.context("run stopped (the base is stopped and latched)")?;
+    let mut times = report.plan_times.clone();
+    times.sort_by(f64::total_cmp);
+    let median = times.get(times.len() / 2).copied().unwrap_or(0.0);
+    crate::out::println(&format!(
+        "{:?} after {} steps and {} grasps: {:.3} m and {:.3} rad from the goal; planning median {:.0} ms per step",
+        report.end,
+        report.steps,
+        report.grasps,
+        report.distance,
+        report.heading_error,
+        median * 1e3
+    ));
+    if let Some(rig) = &rig {
+        let w = rig.world.state();
+        crate::out::println(&format!(
+            "emulated world: {:.1} s simulated in {} steps of 1 ms, smallest clearance {:.3} m, collision: {}",
+            w.time,
+            w.steps,
+            w.min_clearance,
+            w.collision.as_deref().unwrap_or("none")
+        ));
+        if let Some(c) = w.collision {
+            bail!("collision: {c}");
+        }
+    }
+    match report.end {
+        RunEnd::Delivered => Ok(ExitCode::SUCCESS),
+        _ => Ok(ExitCode::FAILURE),
+    }
+}

@@ -1,0 +1,142 @@
+//! The planner's loop on PAM: every MPC step, plan from the tracked object and robot
+//! ([`Planner::plan`]); re-grasp when the plan holds another leg or needs the base on the other side of
+//! it (release, back off, drive along the plan's robot path to the new grasp pose, grasp); then apply
+//! the plan's force at the held leg for one MPC step under force control; stop at the goal.
+//!
+//! Status: on `scenes/bedside.yaml` with the walker's true parameters (`pamkit run --emulate --model
+//! truth`) the loop runs (plans, grasps, pushes, no safety fault) but does not yet deliver: force control
+//! applies only the component of the planned force along the base's heading, the object turns away
+//! from the goal heading, and 86 steps in 500 s (cut by a timeout, so the end-of-run collision report
+//! was not printed) left it about 0.5 m and 2.6 rad from the goal.
+//!
+//! A plan not proven feasible means stay put: the base stops, lets go and the run ends with
+//! [`RunEnd::StayedPut`]. Any fault stops the base and latches (the error of [`deliver`]).
+
+use std::time::{Duration, Instant};
+
+use super::collect::STANDOFF;
+use super::create2::driver::BaseDriver;
+use super::create2::odometry::wrap_angle;
+use super::error::Result;
+use super::session::{Pam, PERIOD};
+use crate::describe::{ObjectDesc, SceneDesc};
+use crate::plan::Planner;
+
+/// How far the base's heading may be from the plan's grasp heading before it re-grasps (rad).
+pub const REGRASP_HEADING: f64 = 0.6;
+
+/// How a run ended.
+#[derive(Debug, Clone, PartialEq)]
+pub enum RunEnd {
+    /// The object is in the goal region.
+    Delivered,
+    /// The planner proved no plan: the robot stayed put.
+    StayedPut {
+        /// The planner's reason.
+        reason: String,
+    },
+    /// The step budget ran out.
+    OutOfSteps,
+}
+
+/// What a run did.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunReport {
+    /// How it ended.
+    pub end: RunEnd,
+    /// MPC steps executed.
+    pub steps: usize,
+    /// Grasps made (the first one included).
+    pub grasps: usize,
+    /// Distance of the object to the goal at the end (m).
+    pub distance: f64,
+    /// Heading error at the end (rad).
+    pub heading_error: f64,
+    /// Planning time per step (s).
+    pub plan_times: Vec<f64>,
+}
+
+fn goal_error(s: &[f64; 6], scene: &SceneDesc) -> (f64, f64) {
+    let g = scene.file.goal.pose;
+    ((s[0] - g[0]).hypot(s[1] - g[1]), wrap_angle(s[2] - g[2]).abs())
+}
+
+/// Deliver the object to the scene's goal; `progress` hears of each step (step, object state, leg).
+pub fn deliver<D: BaseDriver>(
+    pam: &mut Pam<D>,
+    planner: &mut Planner,
+    object: &ObjectDesc,
+    scene: &SceneDesc,
+    max_steps: usize,
+    mut progress: impl FnMut(usize, &[f64; 6], Option<usize>),
+) -> Result<RunReport> {
+    pam.wait_for_poses(Duration::from_secs(10))?;
+    let tol = scene.file.goal.tolerance.clone();
+    let dt = planner.settings().dt;
+    let mut held: Option<usize> = None;
+    let mut report = RunReport {
+        end: RunEnd::OutOfSteps,
+        steps: 0,
+        grasps: 0,
+        distance: f64::INFINITY,
+        heading_error: f64::INFINITY,
+        plan_times: Vec::new(),
+    };
+    for step in 0..max_steps {
+        pam.tick()?;
+        pam.hold_still()?;
+        let s = pam.object_state()?;
+        let (d, h) = goal_error(&s, scene);
+        (report.distance, report.heading_error) = (d, h);
+        if d <= tol.position && h <= tol.heading {
+            report.end = RunEnd::Delivered;
+            break;
+        }
+        let r = pam.robot_pose()?;
+        let t0 = Instant::now();
+        let plan = planner.plan(&s, &r, held);
+        report.plan_times.push(t0.elapsed().as_secs_f64());
+        pam.tick()?;
+        pam.hold_still()?;
+        let (Some(leg), Some(gp), true) = (plan.leg, plan.grasp_pose, plan.is_ok()) else {
+            let reason = match plan.status {
+                crate::plan::PlanStatus::StayPut { reason } => reason,
+                crate::plan::PlanStatus::Ok => "the plan names no leg".into(),
+            };
+            if held.is_some() {
+                pam.release()?;
+            }
+            report.end = RunEnd::StayedPut { reason };
+            return Ok(report);
+        };
+        progress(step, &s, Some(leg));
+        let r = pam.robot_pose()?;
+        if held != Some(leg) || wrap_angle(r[2] - gp[2]).abs() > REGRASP_HEADING {
+            if held.is_some() {
+                pam.release()?;
+                pam.straight(-STANDOFF, Duration::from_secs(10))?;
+            }
+            let pre = [gp[0] - STANDOFF * gp[2].cos(), gp[1] - STANDOFF * gp[2].sin(), gp[2]];
+            pam.drive_to(&plan.robot_path, pre, Duration::from_secs(90))?;
+            pam.drive_to(&[], gp, Duration::from_secs(20))?;
+            pam.grasp()?;
+            held = Some(leg);
+            report.grasps += 1;
+        }
+        let end = Instant::now() + Duration::from_secs_f64(dt);
+        while Instant::now() < end {
+            pam.tick()?;
+            pam.force_step(&object.legs[leg], plan.force)?;
+            std::thread::sleep(PERIOD);
+        }
+        report.steps += 1;
+    }
+    pam.hold_still()?;
+    if held.is_some() {
+        pam.release()?;
+        pam.straight(-STANDOFF, Duration::from_secs(10))?;
+    }
+    let s = pam.object_state()?;
+    (report.distance, report.heading_error) = goal_error(&s, scene);
+    Ok(report)
+}
