@@ -7,11 +7,13 @@ use clap::{Parser, Subcommand};
 mod bench;
 mod bench_planner;
 mod check;
+mod collect;
 mod emulate;
 mod learn;
 mod miqp;
 mod out;
 mod predict;
+mod run;
 mod sim;
 mod simulate;
 
@@ -37,6 +39,10 @@ enum Command {
     Sim(sim::Args),
     /// Benchmarks (`pamkit bench model`, `pamkit bench planner`).
     Bench(bench::Args),
+    /// Collect trials on PAM (or on emulators): each graspable leg, 8 directions, 5-7 s per trial.
+    Collect(collect::Args),
+    /// Deliver an object to a scene's goal with the planner on PAM (or on emulators).
+    Run(run::Args),
     /// Run a device emulator on a pseudo-terminal and print the path to connect to.
     #[command(subcommand)]
     Emulate(emulate::EmulateCommand),
@@ -56,6 +62,8 @@ fn main() -> ExitCode {
         Command::Predict(a) => predict::run(a),
         Command::Sim(a) => sim::run(a),
         Command::Bench(a) => bench::run(a),
+        Command::Collect(a) => collect::run(a),
+        Command::Run(a) => run::run(a),
         Command::Emulate(cmd) => emulate::run(cmd),
         Command::Miqp { cmd } => miqp::run(cmd),
     };
