@@ -158,8 +158,11 @@ fn a_planner_that_cannot_finish_stays_put_until_the_run_ends_stuck() {
     let f = fixture();
     let sc = SceneDesc::from_path(root().join("scenes/simple.yaml")).unwrap();
     let s = sim(&f, &sc, 60.0);
+    // no warm start and no seed: a warm start gives an incumbent before the clock is checked
     let settings = PlannerSettingsBuilder::new()
         .time_limit(std::time::Duration::from_nanos(1))
+        .warm_start(false)
+        .seed_binaries(false)
         .build()
         .unwrap();
     let mut p = Planner::new(f.model.clone(), f.theta.clone(), &f.robot, &f.walker, &sc, settings);
