@@ -419,9 +419,12 @@ fn run() -> Res<bool> {
 /// Step 6: the real walker log; returns its summary rows.
 fn real_walker(root: &Path, object: &ObjectDesc, robot: &pamkit::describe::RobotDesc, dir: &Path) -> Res<Vec<Row>> {
     let (train_path, test_path) = (root.join("data/walker_train.csv"), root.join("data/walker_test.csv"));
-    let prepare = PrepareOptions::from_robot(robot).lowpass(Some(LowPass::authors()));
+    // Learning prepares the rows as `pamkit learn` does for this object file (its `learning.decimate`);
+    // prediction scores every logged row, as `pamkit predict` does.
+    let scoring = PrepareOptions::from_robot(robot).lowpass(Some(LowPass::authors()));
+    let prepare = scoring.clone().for_learning(object);
     let train = TrialLog::read(&train_path)?.prepare(&prepare)?;
-    let test = TrialLog::read(&test_path)?.prepare(&prepare)?;
+    let test = TrialLog::read(&test_path)?.prepare(&scoring)?;
     let model = compile(object, &CompileOptions::default())?;
     let s = LearnSettings::default();
     let (fit, wall) = learn(&model, &train, &s, "learning (real walker log)")?;
