@@ -19,11 +19,16 @@ use super::create2::driver::BaseDriver;
 use super::create2::odometry::wrap_angle;
 use super::error::Result;
 use super::session::{Pam, PERIOD};
-use crate::describe::{ObjectDesc, SceneDesc};
+use crate::describe::{Leg, ObjectDesc, SceneDesc};
+use crate::model::grasp_world;
 use crate::plan::Planner;
 
 /// How far the base's heading may be from the plan's grasp heading before it re-grasps (rad).
-pub const REGRASP_HEADING: f64 = 0.6;
+pub const REGRASP_HEADING: f64 = 2.0;
+
+/// The run ends with [`RunEnd::StayedPut`] after this many MPC steps in a row without a feasible plan
+/// (as `pamkit sim` does by default).
+pub const MAX_STAY_PUT: usize = 10;
 
 /// How a run ended.
 #[derive(Debug, Clone, PartialEq)]
@@ -54,6 +59,22 @@ pub struct RunReport {
     pub heading_error: f64,
     /// Planning time per step (s).
     pub plan_times: Vec<f64>,
+    /// MPC steps the planner proved no plan and the robot stayed put (holding still).
+    pub stay_puts: usize,
+}
+
+/// The held leg's predicted position and velocity a fraction `tau` into the first step of the plan's
+/// predicted trajectory (linear between its first two states); `None` when it has fewer than two.
+pub fn predicted_leg(trajectory: &[[f64; 6]], leg: &Leg, tau: f64) -> Option<([f64; 2], [f64; 2])> {
+    let (a, b) = (trajectory.first()?, trajectory.get(1)?);
+    let mut s = [0.0; 6];
+    for k in 0..6 {
+        s[k] = a[k] + tau * (b[k] - a[k]);
+    }
+    s[2] = a[2] + tau * wrap_angle(b[2] - a[2]);
+    let g = grasp_world(&s, leg.at);
+    let v = [s[3] - s[5] * (g[1] - s[1]), s[4] + s[5] * (g[0] - s[0])];
+    Some((g, v))
 }
 
 fn goal_error(s: &[f64; 6], scene: &SceneDesc) -> (f64, f64) {
@@ -74,6 +95,7 @@ pub fn deliver<D: BaseDriver>(
     let tol = scene.file.goal.tolerance.clone();
     let dt = planner.settings().dt;
     let mut held: Option<usize> = None;
+    let mut stay_run = 0;
     let mut report = RunReport {
         end: RunEnd::OutOfSteps,
         steps: 0,
@@ -81,6 +103,7 @@ pub fn deliver<D: BaseDriver>(
         distance: f64::INFINITY,
         heading_error: f64::INFINITY,
         plan_times: Vec::new(),
+        stay_puts: 0,
     };
     for step in 0..max_steps {
         pam.tick()?;
@@ -103,15 +126,29 @@ pub fn deliver<D: BaseDriver>(
                 crate::plan::PlanStatus::StayPut { reason } => reason,
                 crate::plan::PlanStatus::Ok => "the plan names no leg".into(),
             };
-            if held.is_some() {
-                pam.release()?;
+            // stay put: stop (still holding, which brakes the object) for one MPC step and plan again;
+            // give up after MAX_STAY_PUT in a row
+            stay_run += 1;
+            report.stay_puts += 1;
+            if stay_run >= MAX_STAY_PUT {
+                if held.is_some() {
+                    pam.release()?;
+                }
+                report.end = RunEnd::StayedPut { reason };
+                return Ok(report);
             }
-            report.end = RunEnd::StayedPut { reason };
-            return Ok(report);
+            let end = Instant::now() + Duration::from_secs_f64(dt);
+            while Instant::now() < end {
+                pam.tick()?;
+                pam.hold_still()?;
+                std::thread::sleep(PERIOD);
+            }
+            continue;
         };
+        stay_run = 0;
         progress(step, &s, Some(leg));
         let r = pam.robot_pose()?;
-        if held != Some(leg) || wrap_angle(r[2] - gp[2]).abs() > REGRASP_HEADING {
+        if held != Some(leg) || (held.is_some() && wrap_angle(r[2] - gp[2]).abs() > REGRASP_HEADING) {
             if held.is_some() {
                 pam.release()?;
                 pam.straight(-STANDOFF, Duration::from_secs(10))?;
@@ -123,10 +160,16 @@ pub fn deliver<D: BaseDriver>(
             held = Some(leg);
             report.grasps += 1;
         }
-        let end = Instant::now() + Duration::from_secs_f64(dt);
+        let start = Instant::now();
+        let end = start + Duration::from_secs_f64(dt);
         while Instant::now() < end {
             pam.tick()?;
-            pam.force_step(&object.legs[leg], plan.force)?;
+            let tau = (start.elapsed().as_secs_f64() / dt).min(1.0);
+            let target = predicted_leg(&plan.trajectory, &object.legs[leg], tau);
+            match target {
+                Some(t) => pam.force_track(&object.legs[leg], plan.force, t)?,
+                None => pam.force_step(&object.legs[leg], plan.force)?,
+            }
             std::thread::sleep(PERIOD);
         }
         report.steps += 1;

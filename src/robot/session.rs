@@ -34,6 +34,12 @@ pub const ADMITTANCE: f64 = 0.004;
 /// overshoot before the load-cell watchdog stops the base).
 pub const FORCE_MARGIN: f64 = 0.7;
 
+/// Gain of [`Pam::force_track`]'s tracking of the predicted leg position across the heading (1/s).
+pub const TRACK_GAIN: f64 = 3.0;
+
+/// The largest correction speed of that tracking (m/s).
+pub const TRACK_MAX: f64 = 0.1;
+
 /// How close [`Pam::drive_to`] gets: position (m) and heading (rad).
 pub const POSE_TOLERANCE: (f64, f64) = (0.012, 0.04);
 
@@ -271,6 +277,34 @@ impl<D: BaseDriver> Pam<D> {
         let v = (vg[0] * h[0] + vg[1] * h[1] + ADMITTANCE * (f_want - f_meas)).clamp(-vmax, vmax);
         let bearing = (g[1] - p[1]).atan2(g[0] - p[0]);
         let w = (4.0 * wrap_angle(bearing - p[2])).clamp(-1.5, 1.5);
+        self.wheels(v, w)
+    }
+
+    /// One control step of hybrid force/motion control at the held `leg` following a plan: along the
+    /// heading (the load cell's axis) the same admittance as [`Pam::force_step`] on the heading
+    /// component of `wanted`; across it (which the one-axis cell cannot measure) the gripper point
+    /// follows the plan's predicted leg motion `target` = (position, velocity), world frame, with
+    /// gain [`TRACK_GAIN`]. The base drives its gripper point (`gripper.offset` ahead of the axle) with
+    /// `v = u . h` and `w = (u . h_perp) / offset`, so both components of the gripper's velocity `u`
+    /// are commanded (a differential-drive base controls any point ahead of its axle).
+    pub fn force_track(&mut self, leg: &Leg, wanted: [f64; 2], target: ([f64; 2], [f64; 2])) -> Result<()> {
+        let p = self.robot_pose()?;
+        let o = self.object_state()?;
+        let g = grasp_world(&o, leg.at);
+        let h = [p[2].cos(), p[2].sin()];
+        let n = [-h[1], h[0]];
+        let vg = [o[3] - o[5] * (g[1] - o[1]), o[4] + o[5] * (g[0] - o[0])];
+        let cap = FORCE_MARGIN * self.robot.file.limits.max_force;
+        let f_want = (wanted[0] * h[0] + wanted[1] * h[1]).clamp(-cap, cap);
+        let f_meas = -self.force();
+        let vmax = self.robot.file.limits.max_speed;
+        let u_par = vg[0] * h[0] + vg[1] * h[1] + ADMITTANCE * (f_want - f_meas);
+        let (tp, tv) = target;
+        let e_perp = ((tp[0] - g[0]) * n[0] + (tp[1] - g[1]) * n[1]) * TRACK_GAIN;
+        let u_perp = tv[0] * n[0] + tv[1] * n[1] + e_perp.clamp(-TRACK_MAX, TRACK_MAX);
+        let offset = self.robot.file.gripper.offset.max(0.05);
+        let v = u_par.clamp(-vmax, vmax);
+        let w = (u_perp / offset).clamp(-1.5, 1.5);
         self.wheels(v, w)
     }
 

@@ -108,34 +108,55 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         ))
     });
     let _ = pam.shutdown();
-    let report = result.context("run stopped (the base is stopped and latched)")?;
-    let mut times = report.plan_times.clone();
-    times.sort_by(f64::total_cmp);
-    let median = times.get(times.len() / 2).copied().unwrap_or(0.0);
-    crate::out::println(&format!(
-        "{:?} after {} steps and {} grasps: {:.3} m and {:.3} rad from the goal; planning median {:.0} ms per step",
-        report.end,
-        report.steps,
-        report.grasps,
-        report.distance,
-        report.heading_error,
-        median * 1e3
-    ));
-    if let Some(rig) = &rig {
-        let w = rig.world.state();
+    let (end, steps, fault) = match &result {
+        Ok(r) => (format!("{:?}", r.end), r.steps.to_string(), "none".to_string()),
+        Err(e) => ("Fault".to_string(), "-".to_string(), e.to_string()),
+    };
+    if let Ok(report) = &result {
+        let mut times = report.plan_times.clone();
+        times.sort_by(f64::total_cmp);
+        let median = times.get(times.len() / 2).copied().unwrap_or(0.0);
         crate::out::println(&format!(
-            "emulated world: {:.1} s simulated in {} steps of 1 ms, smallest clearance {:.3} m, collision: {}",
-            w.time,
-            w.steps,
-            w.min_clearance,
-            w.collision.as_deref().unwrap_or("none")
+            "{:?} after {} steps and {} grasps: {:.3} m and {:.3} rad from the goal; planning median {:.0} ms per step",
+            report.end,
+            report.steps,
+            report.grasps,
+            report.distance,
+            report.heading_error,
+            median * 1e3
         ));
-        if let Some(c) = w.collision {
-            bail!("collision: {c}");
+    }
+    let reached = matches!(&result, Ok(r) if r.end == RunEnd::Delivered);
+    let mut collision = None;
+    let world = match &rig {
+        Some(rig) => {
+            let w = rig.world.state();
+            collision = w.collision.clone();
+            format!(
+                ", collisions: {}, min clearance {:.3} m ({:.1} s emulated)",
+                if w.collision.is_some() { 1 } else { 0 },
+                w.min_clearance,
+                w.time
+            )
         }
+        None => String::new(),
+    };
+    crate::out::println(&format!(
+        "summary: reached {reached} ({end}), steps {steps}{world}, faults: {fault}"
+    ));
+    if let Some(c) = collision {
+        crate::out::println(&format!("collision: {c}"));
     }
-    match report.end {
-        RunEnd::Delivered => Ok(ExitCode::SUCCESS),
-        _ => Ok(ExitCode::FAILURE),
-    }
+    result.context("run stopped (the base is stopped and latched)")?;
+    Ok(if reached && collision_free(&rig) {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::FAILURE
+    })
+}
+
+fn collision_free(rig: &Option<pamkit::robot::emulated::EmulatedRig>) -> bool {
+    rig.as_ref()
+        .map(|r| r.world.state().collision.is_none())
+        .unwrap_or(true)
 }

@@ -1,0 +1,42 @@
+//! `pamkit run --emulate` delivers the walker in `scenes/bedside.yaml` (the planner with the walker's
+//! true parameters, the emulated world moving it by the same model): the end-of-run summary says it was
+//! reached, with no collision of the object's footprint or the robot's disc and no fault.
+//!
+//! The emulators run in real time: this is the suite's slowest test (see BENCHMARKS.md for its time).
+
+use std::path::PathBuf;
+use std::process::Command;
+
+#[test]
+fn run_emulate_delivers_the_walker_to_the_bedside_without_collision() {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let out = Command::new(env!("CARGO_BIN_EXE_pamkit"))
+        .current_dir(&root)
+        .args([
+            "run",
+            "--object",
+            "objects/walker.yaml",
+            "--scene",
+            "scenes/bedside.yaml",
+            "--model",
+            "truth",
+            "--truth",
+            "objects/walker.truth.yaml",
+            "--emulate",
+        ])
+        .output()
+        .expect("pamkit starts");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    let summary = stdout
+        .lines()
+        .find(|l| l.starts_with("summary:"))
+        .unwrap_or_else(|| panic!("no summary line\nstdout:\n{stdout}\nstderr:\n{stderr}"));
+    assert!(
+        summary.contains("reached true (Delivered)"),
+        "{summary}\nstdout:\n{stdout}"
+    );
+    assert!(summary.contains("collisions: 0,"), "{summary}");
+    assert!(summary.ends_with("faults: none"), "{summary}");
+    assert!(out.status.success(), "exit {:?}\n{stdout}\n{stderr}", out.status);
+}
