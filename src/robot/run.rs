@@ -3,14 +3,16 @@
 //! it (release, back off, drive along the plan's robot path to the new grasp pose, grasp); then apply
 //! the plan's force at the held leg for one MPC step under force control; stop at the goal.
 //!
-//! Status: on `scenes/bedside.yaml` with the walker's true parameters (`pamkit run --emulate --model
-//! truth`) the loop runs (plans, grasps, pushes, no safety fault) but does not yet deliver: force control
-//! applies only the component of the planned force along the base's heading, the object turns away
-//! from the goal heading, and 86 steps in 500 s (cut by a timeout, so the end-of-run collision report
-//! was not printed) left it about 0.5 m and 2.6 rad from the goal.
+//! The force is applied in both components (see [`Pam::force_track`]): along the base's heading (the
+//! load cell's axis) by admittance on the measured force, across it by making the gripper point follow
+//! the plan's predicted leg motion ([`predicted_leg`]). The base re-grasps when the plan changes legs
+//! (or the heading is more than [`REGRASP_HEADING`] off the plan's grasp heading). On
+//! `scenes/bedside.yaml` (`pamkit run --emulate`) it delivers the walker with no collision, with the
+//! true parameters and with a learned posterior (BENCHMARKS.md, "Manipulation runs on the emulators").
 //!
-//! A plan not proven feasible means stay put: the base stops, lets go and the run ends with
-//! [`RunEnd::StayedPut`]. Any fault stops the base and latches (the error of [`deliver`]).
+//! A plan not proven feasible means stay put: the base stops (still holding, which brakes the object)
+//! for one MPC step and plans again; after [`MAX_STAY_PUT`] such steps in a row it lets go and the run
+//! ends with [`RunEnd::StayedPut`]. Any fault stops the base and latches (the error of [`deliver`]).
 
 use std::time::{Duration, Instant};
 

@@ -10,7 +10,9 @@
 //! Force control: the base faces the held leg (turning to keep the bearing) and drives along its
 //! heading at the leg's own speed plus an admittance term `ADMITTANCE * (wanted - measured)` of the
 //! force along the heading, so the load cell follows the wanted force (capped at [`FORCE_MARGIN`] of
-//! `limits.max_force`).
+//! `limits.max_force`). [`Pam::force_track`] (manipulation runs) controls both components of the
+//! gripper point's velocity instead: the same admittance along the heading, and across it the plan's
+//! predicted leg motion, which the one-axis load cell cannot measure.
 
 use std::time::{Duration, Instant};
 
