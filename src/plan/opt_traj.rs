@@ -28,6 +28,10 @@
 //! Limits: the pose change per step within the octagon `|dx|, |dy|, |dx +- dy|/sqrt 2 <= v_max dT`,
 //! `|dtheta| <= omega_max dT`, velocity states within `+-v_max`, `+-omega_max`, forces within the
 //! box `[-u_max, u_max]^2` or the disc `|u| <= u_max` ([`ForceLimit`]). Every bound is finite.
+//! An object that starts faster than a limit (a walker still rolling or spinning after a leg change)
+//! gets that limit widened to its start speed at step 1, tapering linearly back to the limit over the
+//! horizon ([`step_limit`]): the problem must be able to describe the braking, or the planner would
+//! stay put and let the object roll on.
 
 use nalgebra::{SMatrix, SVector};
 
@@ -207,9 +211,35 @@ fn add_square(pb: &mut ProblemBuilder, terms: &[(usize, f64)], r: f64, w: f64) {
     pb.constant(w * r * r);
 }
 
+/// The speed limit of horizon step `t` (`1..=h`, the motion from `xi(t-1)` to `xi(t)` and the velocity
+/// state `xi(t)`): `limit`, or when the object starts faster, `start` tapered linearly to `limit`:
+/// `max(limit, start (1 - (t - 1) / h))`.
+pub fn step_limit(limit: f64, start: f64, t: usize, h: usize) -> f64 {
+    let f = 1.0 - (t.saturating_sub(1)) as f64 / h.max(1) as f64;
+    limit.max(start.abs() * f)
+}
+
+/// The translational and rotational speed limits of step `t` for `spec` (see [`step_limit`]).
+fn limits(spec: &OptTrajSpec, t: usize) -> (f64, f64) {
+    let h = spec.a.len();
+    let v0 = spec.start[3].hypot(spec.start[4]);
+    (
+        step_limit(spec.v_max, v0, t, h),
+        step_limit(spec.omega_max, spec.start[5], t, h),
+    )
+}
+
+/// How far the object can get in `t` steps: `(dT sum_k v_k, dT sum_k omega_k)` over steps `1..=t`.
+fn reach(spec: &OptTrajSpec, t: usize) -> (f64, f64) {
+    (1..=t).fold((0.0, 0.0), |(r, a), k| {
+        let (v, w) = limits(spec, k);
+        (r + v * spec.dt, a + w * spec.dt)
+    })
+}
+
 /// The box `p(t)` is confined to: the room box (widened to hold the start) and the reach of `t` steps.
 fn step_box(spec: &OptTrajSpec, t: usize) -> ([f64; 2], [f64; 2]) {
-    let reach = t as f64 * spec.dt * spec.v_max;
+    let reach = reach(spec, t).0;
     let mut lo = [0.0; 2];
     let mut hi = [0.0; 2];
     for k in 0..2 {
@@ -242,14 +272,15 @@ impl OptTraj {
         let nl = spec.legs.len();
         let w = &spec.weights;
         let mut pb = ProblemBuilder::new(0);
-        let (vmax, wmax, umax, dt) = (spec.v_max, spec.omega_max, spec.u_max, spec.dt);
+        let (umax, dt) = (spec.u_max, spec.dt);
 
         // states xi(1..=h)
         let mut state = vec![[usize::MAX; 6]];
         for t in 1..=h {
             let (lo, hi) = step_box(spec, t);
             let th = spec.start[2];
-            let turn = t as f64 * dt * wmax;
+            let turn = reach(spec, t).1;
+            let (vmax, wmax) = limits(spec, t);
             let lb = [lo[0], lo[1], th - turn, -vmax, -vmax, -wmax];
             let ub = [hi[0], hi[1], th + turn, vmax, vmax, wmax];
             let names = ["x", "y", "th", "vx", "vy", "w"];
@@ -337,6 +368,7 @@ impl OptTraj {
         let s2 = std::f64::consts::FRAC_1_SQRT_2;
         for t in 1..=h {
             let (cur, prev) = (state[t], state[t - 1]);
+            let (vmax, wmax) = limits(spec, t);
             let dirs: [(f64, f64); 4] = [(1.0, 0.0), (0.0, 1.0), (s2, s2), (s2, -s2)];
             for (cx, cy) in dirs {
                 let mut row = Vec::new();
