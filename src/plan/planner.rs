@@ -39,7 +39,7 @@ use nalgebra::{SMatrix, SVector};
 use super::geometry::distance_to_polygon;
 use super::legs::{cost_of_action, grasp_pose, push_or_pull, robot_workspace, GraspApproach, PushPull};
 use super::nominal::{path_length, resample, Workspace};
-use super::opt_traj::{ForceLimit, LegTerm, ObstaclePart, OptTraj, OptTrajSolution, OptTrajSpec, Weights};
+use super::opt_traj::{step_limit, ForceLimit, LegTerm, ObstaclePart, OptTraj, OptTrajSolution, OptTrajSpec, Weights};
 use crate::describe::{ObjectDesc, RobotDesc, SceneDesc};
 use crate::geometry::Point;
 use crate::miqp::{MiqpSolver, Settings, Status, WarmStart};
@@ -85,6 +85,12 @@ pub struct PlannerSettings {
     /// leg cheapest to reach) and give its solution to the joint search as a starting incumbent, so the
     /// joint problem always has one when that leg's problem is feasible. Default true.
     pub seed_binaries: bool,
+    /// How many horizon steps of a solution must keep the robot's disc at its grasp pose clear of the
+    /// scene ([`Planner::robot_collision`]); a solution that fails is rejected like one entering a
+    /// grown obstacle. 0 (the default) turns the check off: on the shipped scenes the check trades
+    /// robot collisions for leg changes, which the planner still treats as instantaneous and which
+    /// then cost object collisions and stuck runs (BENCHMARKS.md, "closed-loop acceptance").
+    pub robot_check_steps: usize,
 }
 
 impl Default for PlannerSettings {
@@ -102,6 +108,7 @@ impl Default for PlannerSettings {
             warm_start: true,
             strong_branching: 0,
             seed_binaries: true,
+            robot_check_steps: 0,
         }
     }
 }
@@ -175,6 +182,11 @@ impl PlannerSettingsBuilder {
     /// Sets [`PlannerSettings::seed_binaries`].
     pub fn seed_binaries(mut self, v: bool) -> Self {
         self.s.seed_binaries = v;
+        self
+    }
+    /// Sets [`PlannerSettings::robot_check_steps`].
+    pub fn robot_check_steps(mut self, v: usize) -> Self {
+        self.s.robot_check_steps = v;
         self
     }
     /// Validates and returns the settings.
@@ -399,6 +411,7 @@ pub struct Planner {
     scene: SceneDesc,
     settings: PlannerSettings,
     workspace: Workspace,
+    robot_space: Workspace,
     prev_joint: Option<Guess>,
     prev_leg: Vec<Option<Guess>>,
 }
@@ -421,6 +434,7 @@ impl Planner {
         let radius = object.footprint.radius_about_origin() + settings.margin;
         Self {
             workspace: Workspace::new(scene, radius),
+            robot_space: Workspace::new(scene, robot.file.base.radius + settings.margin),
             prev_leg: vec![None; object.legs.len()],
             model,
             theta,
@@ -440,6 +454,38 @@ impl Planner {
     /// The object's free space (obstacles grown by the footprint radius plus the margin).
     pub fn workspace(&self) -> &Workspace {
         &self.workspace
+    }
+
+    /// The robot's free space (obstacles grown and the room shrunk by the robot's radius plus the margin):
+    /// every grasp pose of an executable plan has its base centre in it.
+    pub fn robot_space(&self) -> &Workspace {
+        &self.robot_space
+    }
+
+    /// The first horizon step at which the robot's disc, standing at the grasp pose of that step's leg
+    /// and force, leaves its free space ([`Planner::robot_space`]), with the pose. The pose is checked
+    /// at the start and the end of each of the first [`PlannerSettings::robot_check_steps`] steps (the base follows the
+    /// grasp pose as the object moves with the force held); `None` when the robot stays clear there.
+    pub fn robot_collision(&self, sol: &OptTrajSolution) -> Option<(usize, [f64; 2])> {
+        let offset = self.robot.file.gripper.offset;
+        for (t, (f, &l)) in sol
+            .forces
+            .iter()
+            .zip(&sol.legs)
+            .enumerate()
+            .take(self.settings.robot_check_steps)
+        {
+            let Some(leg) = self.object.legs.get(l) else {
+                return Some((t, [f64::NAN; 2]));
+            };
+            for s in sol.states.iter().skip(t).take(2) {
+                let p = grasp_pose(s, leg, offset, *f);
+                if !self.robot_space.is_free([p[0], p[1]]) {
+                    return Some((t, [p[0], p[1]]));
+                }
+            }
+        }
+        None
     }
 
     /// Forgets the warm-start memory.
@@ -566,7 +612,9 @@ impl Planner {
         }
 
         // obstacles within reach
-        let reach = std::f64::consts::SQRT_2 * h as f64 * dt * vmax + 1e-6;
+        // (as far as the MIQP's position bounds let the object get, start speed included)
+        let v0 = s0[3].hypot(s0[4]);
+        let reach = std::f64::consts::SQRT_2 * (1..=h).map(|t| step_limit(vmax, v0, t, h) * dt).sum::<f64>() + 1e-6;
         let obstacles = self
             .workspace
             .parts
@@ -691,6 +739,18 @@ impl Planner {
                         None,
                         stats,
                         format!("the solution enters a grown obstacle by {:.2e} m", -worst),
+                    );
+                }
+                // safety: the robot's disc at every grasp pose along the horizon clear of the scene
+                if let Some((t, p)) = self.robot_collision(&sol) {
+                    return (
+                        None,
+                        stats,
+                        format!(
+                            "the robot's disc at its grasp pose ({:.2}, {:.2}) of horizon step {t} would hit an \
+                             obstacle or a wall",
+                            p[0], p[1]
+                        ),
                     );
                 }
                 (Some(Solved { sol, ot, x }), stats, String::new())
