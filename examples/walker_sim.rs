@@ -422,7 +422,7 @@ fn real_walker(root: &Path, object: &ObjectDesc, robot: &pamkit::describe::Robot
     // Learning prepares the rows as `pamkit learn` does for this object file (its `learning.decimate`);
     // prediction scores every logged row, as `pamkit predict` does.
     let scoring = PrepareOptions::from_robot(robot).lowpass(Some(LowPass::authors()));
-    let prepare = scoring.clone().for_learning(object);
+    let prepare = scoring.for_learning(object);
     let train = TrialLog::read(&train_path)?.prepare(&prepare)?;
     let test = TrialLog::read(&test_path)?.prepare(&scoring)?;
     let model = compile(object, &CompileOptions::default())?;
