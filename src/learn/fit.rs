@@ -6,7 +6,7 @@
 use std::sync::atomic::AtomicUsize;
 use std::time::Instant;
 
-use super::nuts::{sample_chains, Adaptation, ChainDraws, LogDensity, NutsError, NutsSettings};
+use super::nuts::{sample_chains, Adaptation, ChainDraws, LogDensity, MassMatrix, NutsError, NutsSettings};
 use super::posterior::{summarize, warnings, Draws, ParamSummary, WarningLimits};
 use crate::data::PreparedTrial;
 use crate::model::{rows_from_trials, CompiledModel, Density, EvalPath, ModelError};
@@ -52,6 +52,8 @@ pub struct LearnSettings {
     /// space, which exposes multimodal posteriors) or `Init::Prior` (PyMC's default: the prior's
     /// centre with a jitter of 1).
     pub init: Init,
+    /// Kind of mass matrix NUTS adapts: diagonal (Stan's default) or dense.
+    pub mass_matrix: MassMatrix,
 }
 
 /// Where chains start.
@@ -76,6 +78,7 @@ impl Default for LearnSettings {
             path: EvalPath::Auto,
             limits: WarningLimits::default(),
             init: Init::Wide,
+            mass_matrix: MassMatrix::Diag,
         }
     }
 }
@@ -99,6 +102,7 @@ impl LearnSettings {
             max_depth: self.max_depth,
             target_accept: self.target_accept,
             seed: self.seed,
+            mass_matrix: self.mass_matrix,
             ..NutsSettings::default()
         }
     }

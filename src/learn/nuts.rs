@@ -1,6 +1,7 @@
 //! The No-U-Turn Sampler: Stan's multinomial NUTS with the generalised no-U-turn criterion
-//! (including the checks across merged subtrees), a diagonal mass matrix and Stan's windowed
-//! warm-up (dual-averaging step size, mass matrix from the variance of each window's draws).
+//! (including the checks across merged subtrees), a diagonal or dense mass matrix ([`MassMatrix`],
+//! see [`super::metric`]) and Stan's windowed warm-up (dual-averaging step size, mass matrix from the
+//! variance or covariance of each window's draws).
 //!
 //! The sampler sees only a [`LogDensity`]: an unnormalised log density over `R^n` that writes its
 //! gradient into a caller's buffer. Adaptation state ([`Adaptation`]) can be handed to a later run so
@@ -9,7 +10,9 @@
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use rand::{Rng, SeedableRng};
-use rand_distr::StandardNormal;
+
+pub use super::metric::MassMatrix;
+use super::metric::{Metric, WindowEstimator};
 
 /// An unnormalised log density over `R^dim` with its gradient.
 pub trait LogDensity {
@@ -41,6 +44,8 @@ pub struct NutsSettings {
     pub init_center: Option<Vec<f64>>,
     /// Random seed; chain `c` uses a stream derived from `(seed, c)`.
     pub seed: u64,
+    /// Kind of mass matrix adapted in warm-up; default diagonal.
+    pub mass_matrix: MassMatrix,
 }
 
 impl Default for NutsSettings {
@@ -54,17 +59,21 @@ impl Default for NutsSettings {
             init_radius: 2.0,
             init_center: None,
             seed: 0,
+            mass_matrix: MassMatrix::Diag,
         }
     }
 }
 
-/// Step size and diagonal inverse mass matrix, the state of adaptation.
+/// Step size and inverse mass matrix, the state of adaptation.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Adaptation {
     /// Leapfrog step size.
     pub step_size: f64,
     /// Diagonal of the inverse mass matrix (posterior variance estimates).
     pub inv_mass: Vec<f64>,
+    /// The full inverse mass matrix (posterior covariance estimate), row-major `dim x dim`, when the
+    /// mass matrix is dense; `None` for a diagonal one.
+    pub dense_inv_mass: Option<Vec<f64>>,
 }
 
 /// What one chain produced.
@@ -118,7 +127,7 @@ struct State {
 
 struct Sampler<'a, D: LogDensity> {
     density: &'a mut D,
-    inv_mass: Vec<f64>,
+    metric: Metric,
     eps: f64,
     max_energy_error: f64,
     n_grad: u64,
@@ -157,8 +166,7 @@ fn no_u_turn(p_sharp_minus: &[f64], p_sharp_plus: &[f64], rho: &[f64]) -> bool {
 
 impl<D: LogDensity> Sampler<'_, D> {
     fn hamiltonian(&self, s: &State) -> f64 {
-        let kinetic: f64 = s.p.iter().zip(&self.inv_mass).map(|(p, m)| 0.5 * m * p * p).sum();
-        let h = -s.lp + kinetic;
+        let h = -s.lp + self.metric.kinetic(&s.p);
         if h.is_nan() {
             f64::INFINITY
         } else {
@@ -178,9 +186,7 @@ impl<D: LogDensity> Sampler<'_, D> {
         for (p, g) in s.p.iter_mut().zip(&s.grad) {
             *p += 0.5 * eps * g;
         }
-        for ((q, p), m) in s.q.iter_mut().zip(&s.p).zip(&self.inv_mass) {
-            *q += eps * m * p;
-        }
+        self.metric.drift(&mut s.q, &s.p, eps);
         self.eval(s);
         if s.lp.is_finite() {
             for (p, g) in s.p.iter_mut().zip(&s.grad) {
@@ -190,7 +196,9 @@ impl<D: LogDensity> Sampler<'_, D> {
     }
 
     fn sharp(&self, p: &[f64]) -> Vec<f64> {
-        p.iter().zip(&self.inv_mass).map(|(p, m)| p * m).collect()
+        let mut v = vec![0.0; p.len()];
+        self.metric.velocity(p, &mut v);
+        v
     }
 
     /// Build a subtree of `depth` from `s` in direction `dir`; `None` on divergence or U-turn.
@@ -246,10 +254,7 @@ impl<D: LogDensity> Sampler<'_, D> {
 
     /// One NUTS transition from `(q, grad, lp)`; returns (new point, depth, accept stat, diverged).
     fn transition(&mut self, cur: &mut State, max_depth: u32) -> (u32, f64, bool) {
-        for (p, m) in cur.p.iter_mut().zip(&self.inv_mass) {
-            let z: f64 = self.rng.sample(StandardNormal);
-            *p = z / m.sqrt();
-        }
+        self.metric.sample_momentum(&mut self.rng, &mut cur.p);
         let h0 = self.hamiltonian(cur);
         let mut fwd = State {
             q: cur.q.clone(),
@@ -326,10 +331,7 @@ impl<D: LogDensity> Sampler<'_, D> {
             s.q.copy_from_slice(&cur.q);
             s.grad.copy_from_slice(&cur.grad);
             s.lp = cur.lp;
-            for (p, m) in s.p.iter_mut().zip(&self.inv_mass) {
-                let z: f64 = self.rng.sample(StandardNormal);
-                *p = z / m.sqrt();
-            }
+            self.metric.sample_momentum(&mut self.rng, &mut s.p);
             let h0 = self.hamiltonian(&s);
             self.leapfrog(&mut s, self.eps);
             let delta = h0 - self.hamiltonian(&s);
@@ -430,7 +432,7 @@ pub fn sample_chain<D: LogDensity>(
         .wrapping_add(chain as u64 * 0xD1B5_4A32_D192_ED03 + 1);
     let mut sampler = Sampler {
         density,
-        inv_mass: warm.map(|w| w.inv_mass.clone()).unwrap_or_else(|| vec![1.0; dim]),
+        metric: initial_metric(settings.mass_matrix, dim, warm),
         eps: warm.map(|w| w.step_size).unwrap_or(1.0),
         max_energy_error: settings.max_energy_error,
         n_grad: 0,
@@ -475,7 +477,7 @@ pub fn sample_chain<D: LogDensity>(
     let mut da = DualAverage::new(sampler.eps, settings.target_accept);
     let mut window_end = init_buf + first_window;
     let mut window_len = first_window;
-    let (mut w_n, mut w_mean, mut w_m2) = (0usize, vec![0.0; dim], vec![0.0; dim]);
+    let mut window = WindowEstimator::new(settings.mass_matrix, dim);
     let mut tune_divergences = 0;
     for it in 0..settings.tune {
         tick();
@@ -484,19 +486,12 @@ pub fn sample_chain<D: LogDensity>(
         sampler.eps = da.update(accept);
         let in_slow = it >= init_buf && it < settings.tune - term_buf && first_window > 0;
         if in_slow {
-            w_n += 1;
-            for k in 0..dim {
-                let d = cur.q[k] - w_mean[k];
-                w_mean[k] += d / w_n as f64;
-                w_m2[k] += d * (cur.q[k] - w_mean[k]);
-            }
+            window.add(&cur.q);
             if it + 1 == window_end {
-                let n = w_n as f64;
-                for (m, m2) in sampler.inv_mass.iter_mut().zip(&w_m2) {
-                    let var = m2 / (n - 1.0).max(1.0);
-                    *m = (n / (n + 5.0)) * var + 1e-3 * (5.0 / (n + 5.0));
+                // a dense estimate that is not positive definite keeps the previous metric
+                if let Some(m) = window.finish() {
+                    sampler.metric = m;
                 }
-                (w_n, w_mean, w_m2) = (0, vec![0.0; dim], vec![0.0; dim]);
                 sampler.init_step_size(&cur);
                 da = DualAverage::new(sampler.eps, settings.target_accept);
                 window_len *= 2;
@@ -524,7 +519,11 @@ pub fn sample_chain<D: LogDensity>(
         gradient_evals: 0,
         adaptation: Adaptation {
             step_size: sampler.eps,
-            inv_mass: sampler.inv_mass.clone(),
+            inv_mass: sampler.metric.diagonal(),
+            dense_inv_mass: match &sampler.metric {
+                Metric::Dense { cov, .. } => Some(cov.clone()),
+                Metric::Diag(_) => None,
+            },
         },
     };
     for _ in 0..settings.draws {
@@ -567,6 +566,33 @@ pub fn sample_chains<D: LogDensity + Clone + Send>(
             })
             .collect()
     })
+}
+
+/// The metric a chain starts from: the identity, or a warm start's matrix (a dense warm start
+/// narrowed to its diagonal for a diagonal run, a diagonal one widened for a dense run).
+fn initial_metric(kind: MassMatrix, dim: usize, warm: Option<&Adaptation>) -> Metric {
+    let diag = warm
+        .filter(|w| w.inv_mass.len() == dim)
+        .map(|w| w.inv_mass.clone())
+        .unwrap_or_else(|| vec![1.0; dim]);
+    match kind {
+        MassMatrix::Diag => Metric::Diag(diag),
+        MassMatrix::Dense => {
+            let full = warm
+                .and_then(|w| w.dense_inv_mass.clone())
+                .filter(|c| c.len() == dim * dim);
+            let from_diag = || {
+                let mut c = vec![0.0; dim * dim];
+                for (i, d) in diag.iter().enumerate() {
+                    c[i * dim + i] = *d;
+                }
+                c
+            };
+            full.and_then(Metric::dense)
+                .or_else(|| Metric::dense(from_diag()))
+                .unwrap_or_else(|| Metric::Diag(diag.clone()))
+        }
+    }
 }
 
 fn validate(s: &NutsSettings) -> Result<(), NutsError> {
@@ -704,5 +730,81 @@ mod tests {
                 ..
             })
         ));
+    }
+
+    /// A Gaussian with a full covariance `cov` (row-major 2 x 2), through its precision.
+    #[derive(Clone)]
+    struct Corr2 {
+        prec: [f64; 4],
+    }
+
+    impl LogDensity for Corr2 {
+        fn dim(&self) -> usize {
+            2
+        }
+        fn logp(&mut self, x: &[f64], grad: &mut [f64]) -> f64 {
+            let p = &self.prec;
+            grad[0] = -(p[0] * x[0] + p[1] * x[1]);
+            grad[1] = -(p[2] * x[0] + p[3] * x[1]);
+            0.5 * (x[0] * grad[0] + x[1] * grad[1])
+        }
+    }
+
+    #[test]
+    fn dense_adaptation_recovers_covariance_and_shortens_trees() {
+        // sds 1 and 10, correlation 0.99
+        let (s0, s1, r) = (1.0f64, 10.0f64, 0.99f64);
+        let cov = [s0 * s0, r * s0 * s1, r * s0 * s1, s1 * s1];
+        let det = cov[0] * cov[3] - cov[1] * cov[2];
+        let g = Corr2 {
+            prec: [cov[3] / det, -cov[1] / det, -cov[2] / det, cov[0] / det],
+        };
+        let base = NutsSettings {
+            tune: 1000,
+            draws: 500,
+            seed: 11,
+            ..Default::default()
+        };
+        let dense = NutsSettings {
+            mass_matrix: MassMatrix::Dense,
+            ..base.clone()
+        };
+        let a = sample_chains(&g, &dense, 2, None, None).unwrap();
+        let d = sample_chains(&g, &base, 2, None, None).unwrap();
+        // the estimate comes from the last slow window, iterations 450..950: n = 500 draws; with a
+        // dense metric the draws are close to independent, and we allow them to be as correlated as an
+        // effective sample size of n / 4. The sample covariance's element (i, j) has standard error
+        // sqrt((S_ii S_jj + S_ij^2) / n_eff); 5 standard errors, after undoing Stan's shrinkage n / (n + 5).
+        let (n, n_eff) = (500.0, 125.0);
+        for c in &a {
+            let m = c.adaptation.dense_inv_mass.as_ref().expect("dense adaptation");
+            for i in 0..2 {
+                for j in 0..2 {
+                    let shrunk_back = m[i * 2 + j] * (n + 5.0) / n;
+                    let se = ((cov[i * 2 + i] * cov[j * 2 + j] + cov[i * 2 + j].powi(2)) / n_eff).sqrt();
+                    assert!(
+                        (shrunk_back - cov[i * 2 + j]).abs() < 5.0 * se,
+                        "element ({i}, {j}): {shrunk_back} vs {} (se {se})",
+                        cov[i * 2 + j]
+                    );
+                }
+            }
+            assert!(c.adaptation.dense_inv_mass.is_some());
+        }
+        assert!(d.iter().all(|c| c.adaptation.dense_inv_mass.is_none()));
+        let mean_depth = |cs: &[ChainDraws]| cs.iter().flat_map(|c| &c.depth).map(|&x| x as f64).sum::<f64>() / 1000.0;
+        let (dd, dg) = (mean_depth(&a), mean_depth(&d));
+        assert!(dd < dg - 0.5, "mean tree depth dense {dd} vs diag {dg}");
+        let evals = |cs: &[ChainDraws]| cs.iter().map(|c| c.gradient_evals).sum::<u64>();
+        assert!(
+            evals(&a) < evals(&d),
+            "gradient evals dense {} vs diag {}",
+            evals(&a),
+            evals(&d)
+        );
+        // a dense warm start keeps the matrix
+        let warm = a[0].adaptation.clone();
+        let c = sample_chains(&g, &NutsSettings { tune: 0, ..dense }, 1, Some(&warm), None).unwrap();
+        assert_eq!(c[0].adaptation.dense_inv_mass, warm.dense_inv_mass);
     }
 }

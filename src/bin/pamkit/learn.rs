@@ -11,7 +11,7 @@ use clap::{Args as ClapArgs, ValueEnum};
 use pamkit::data::{LowPass, PrepareOptions, TrialLog};
 use pamkit::describe::{ObjectDesc, RobotDesc};
 use pamkit::learn::output::{sha256_file, write_outputs, DataInfo, PosteriorFile};
-use pamkit::learn::{fit_with_progress, Init, LearnSettings};
+use pamkit::learn::{fit_with_progress, Init, LearnSettings, MassMatrix};
 use pamkit::model::{compile, CompileOptions, EvalPath};
 
 /// Which log-likelihood evaluation path to use.
@@ -32,6 +32,15 @@ pub enum InitArg {
     Wide,
     /// The prior's centre with a jitter of 1.
     Prior,
+}
+
+/// Which mass matrix NUTS adapts.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum MassArg {
+    /// Diagonal (the variance of each coordinate).
+    Diag,
+    /// Dense (the covariance of the warm-up draws).
+    Dense,
 }
 
 /// Arguments of `learn`.
@@ -80,6 +89,9 @@ pub struct Args {
     /// Log-likelihood evaluation path.
     #[arg(long, value_enum, default_value_t = PathArg::Auto)]
     path: PathArg,
+    /// Mass matrix adapted in warm-up: `diag` or `dense` (full covariance, for correlated posteriors).
+    #[arg(long, value_enum, default_value_t = MassArg::Diag)]
+    mass_matrix: MassArg,
     /// Output folder.
     #[arg(long)]
     out: PathBuf,
@@ -119,6 +131,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         init: match args.init {
             InitArg::Wide => Init::Wide,
             InitArg::Prior => Init::Prior,
+        },
+        mass_matrix: match args.mass_matrix {
+            MassArg::Diag => MassMatrix::Diag,
+            MassArg::Dense => MassMatrix::Dense,
         },
         ..LearnSettings::default()
     };
