@@ -8,7 +8,7 @@
 # Usage: bench/learn_280k.sh [RUNS] [PYTHON]
 # PyMC's settings come from PYMC_CHAINS / PYMC_TUNE / PYMC_DRAWS (default 2 / 30 / 30: at 280,000 rows
 # PyMC needs about 18 minutes for those on the 2-core machine; the full 4 x (1000 + 5000) would take days);
-# PYMC=0 skips it. pamkit runs RUNS times (default 5) with 4 x (1000 + 5000) and once with PyMC's settings.
+# PYMC=0 skips it. MASS_MATRIX=dense|diag (default diag) picks pamkit's mass matrix. pamkit runs RUNS times (default 5) with 4 x (1000 + 5000) and once with PyMC's settings.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 runs=${1:-5}
@@ -23,7 +23,8 @@ echo "truth: $truth"
 ./target/release/pamkit simulate-trials --object objects/walker.yaml --truth "$truth" --trials 39 --seed 1 --out "$csv"
 # the simulated log has no logging jitter: every row (--decimate 1), no force filter (1.2 kHz)
 for run in $(seq "$runs"); do
-  ./target/release/pamkit learn --object objects/walker.yaml --data "$csv" --decimate 1 --lowpass-hz 0 --out "$tmp/p" > /dev/null
+  ./target/release/pamkit learn --object objects/walker.yaml --data "$csv" --decimate 1 --lowpass-hz 0 \
+    --mass-matrix "${MASS_MATRIX:-diag}" --out "$tmp/p" > /dev/null
   echo "pamkit run $run: $(tr -d '\n ' < "$tmp/p/report.json")"
 done
 grep -A2 -E "^- name:" "$tmp/p/posterior.yaml" | grep -E "name|mean:" | paste - - | tr -s ' '
