@@ -2,39 +2,15 @@
 //! clearance of the predicted trajectories, stay-put cases, the two leg strategies against each other,
 //! and a short closed loop.
 
-use std::path::PathBuf;
 use std::time::Duration;
 
-use pamkit::describe::{ObjectDesc, RobotDesc, SceneDesc};
+use pamkit::describe::SceneDesc;
 use pamkit::miqp::{solve, Settings, Status};
-use pamkit::model::{compile, grasp_world, CompileOptions, CompiledModel, Truth};
+use pamkit::model::grasp_world;
 use pamkit::plan::{LegStrategy, OptTraj, Plan, PlanStatus, Planner, PlannerSettings, PlannerSettingsBuilder};
 
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-struct Fixture {
-    model: CompiledModel,
-    theta: Vec<f64>,
-    robot: RobotDesc,
-    walker: ObjectDesc,
-}
-
-fn fixture() -> Fixture {
-    let walker = ObjectDesc::from_path(root().join("objects/walker.yaml")).unwrap();
-    let model = compile(&walker, &CompileOptions::default()).unwrap();
-    let text = std::fs::read_to_string(root().join("objects/walker.truth.yaml")).unwrap();
-    let truth = Truth::from_yaml_str(&text, "walker.truth.yaml").unwrap();
-    let theta = model.theta_from_map(&truth.params).unwrap();
-    let robot = RobotDesc::from_path(root().join("robots/pam.yaml")).unwrap();
-    Fixture {
-        model,
-        theta,
-        robot,
-        walker,
-    }
-}
+mod common;
+use common::{fixture, root, Fixture};
 
 fn scene(yaml: &str) -> SceneDesc {
     SceneDesc::from_yaml_str(yaml, "inline.yaml").unwrap()

@@ -2,37 +2,12 @@
 //! a planner run on the shipped simple scene reaches the goal without the walker touching anything, and
 //! in an open room neither the walker nor the robot touches anything.
 
-use std::path::PathBuf;
-
-use pamkit::describe::{ObjectDesc, RobotDesc, SceneDesc};
-use pamkit::model::{compile, CompileOptions, CompiledModel, Truth};
+use pamkit::describe::SceneDesc;
 use pamkit::plan::{LegStrategy, Planner, PlannerSettingsBuilder};
 use pamkit::sim::{Action, Controller, NoObserver, SimSettings, Simulator, StopReason};
 
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-struct Fixture {
-    model: CompiledModel,
-    theta: Vec<f64>,
-    robot: RobotDesc,
-    walker: ObjectDesc,
-}
-
-fn fixture() -> Fixture {
-    let walker = ObjectDesc::from_path(root().join("objects/walker.yaml")).unwrap();
-    let model = compile(&walker, &CompileOptions::default()).unwrap();
-    let path = root().join("objects/walker.truth.yaml");
-    let theta = Truth::from_path(&path).unwrap().theta(&model, &path).unwrap();
-    let robot = RobotDesc::from_path(root().join("robots/pam.yaml")).unwrap();
-    Fixture {
-        model,
-        theta,
-        robot,
-        walker,
-    }
-}
+mod common;
+use common::{fixture, root, Fixture};
 
 const OPEN: &str = "name: open\nroom: {min: [0.0, 0.0], max: [5.0, 6.0]}\nobstacles: []\n\
 object: {start: [2.0, 2.0, 0.0]}\nrobot: {start: [1.3, 2.0, 0.0]}\n\
