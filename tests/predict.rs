@@ -2,8 +2,10 @@
 //! with the predicted object, feedback resets bound the error growth; `pamkit predict` end to end on
 //! the held-out walker trials (the authors' parameters and a learned posterior) and on bad inputs.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::path::Path;
+
+mod common;
+use common::{pamkit, pamkit_ok, root};
 
 use pamkit::data::PreparedTrial;
 use pamkit::describe::{Kinematics, ObjectDesc, RobotDesc};
@@ -11,10 +13,6 @@ use pamkit::learn::predict::{predict, rollout, wrap_angle, PredictOptions};
 use pamkit::model::{
     compile, grasp_world, simulate_trials, CompileOptions, CompiledModel, SimOptions, Truth, TruthNoise,
 };
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
 
 /// Walker model (with `kinematics`), zero-noise truth and its parameters, simulated trials.
 fn simulated(
@@ -116,14 +114,6 @@ fn feedback_resets_bound_the_error_growth() {
     assert!(f.position.mean < 0.7 * o.position.mean, "{f:?} vs {o:?}");
 }
 
-fn pamkit(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_pamkit"))
-        .current_dir(root())
-        .args(args)
-        .output()
-        .unwrap()
-}
-
 fn report(dir: &Path) -> serde_json::Value {
     for svg in ["paths.svg", "errors.svg"] {
         let text = std::fs::read_to_string(dir.join(svg)).unwrap();
@@ -141,7 +131,7 @@ fn cli_predicts_the_held_out_walker_trials() {
     let dir = tempfile::tempdir().unwrap();
     let d = |s: &str| dir.path().join(s).display().to_string();
     // the authors' published parameters, lumped kinematics
-    let o = pamkit(&[
+    let out = pamkit_ok(&[
         "predict",
         "--object",
         "objects/walker.yaml",
@@ -154,8 +144,7 @@ fn cli_predicts_the_held_out_walker_trials() {
         "--out",
         &d("authors"),
     ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    assert!(String::from_utf8_lossy(&o.stdout).contains("feedback every 2 s"));
+    assert!(out.contains("feedback every 2 s"));
     let a = report(&dir.path().join("authors"));
     assert_eq!(a["kinematics"], "lumped");
     assert_eq!(
@@ -168,7 +157,7 @@ fn cli_predicts_the_held_out_walker_trials() {
     assert!(fb.is_finite() && fb > 0.0 && fb < open && fb < 0.1, "{fb} vs {open}");
 
     // a posterior learned from the training trials
-    let o = pamkit(&[
+    pamkit_ok(&[
         "learn",
         "--object",
         "objects/walker.yaml",
@@ -181,8 +170,7 @@ fn cli_predicts_the_held_out_walker_trials() {
         "--out",
         &d("post"),
     ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let o = pamkit(&[
+    let out = pamkit_ok(&[
         "predict",
         "--object",
         "objects/walker.yaml",
@@ -197,8 +185,7 @@ fn cli_predicts_the_held_out_walker_trials() {
         "--out",
         &d("learned"),
     ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    assert!(String::from_utf8_lossy(&o.stdout).contains("baseline objects/walker.authors.params.yaml (lumped)"));
+    assert!(out.contains("baseline objects/walker.authors.params.yaml (lumped)"));
     let l = report(&dir.path().join("learned"));
     assert_eq!(l["kinematics"], "rigid");
     let (open, fb) = (mean_error(&l, "open_loop"), mean_error(&l, "feedback"));
@@ -214,7 +201,7 @@ fn cli_predicts_the_held_out_walker_trials() {
     assert!(fb <= authors_fb, "learned {fb} m vs the authors' {authors_fb} m");
 
     // open loop only
-    let o = pamkit(&[
+    pamkit_ok(&[
         "predict",
         "--object",
         "objects/walker.yaml",
@@ -227,7 +214,6 @@ fn cli_predicts_the_held_out_walker_trials() {
         "--out",
         &d("open"),
     ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let r = report(&dir.path().join("open"));
     assert!(r["overall"].get("feedback").is_none());
     assert_eq!(mean_error(&r, "open_loop"), open);

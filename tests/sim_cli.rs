@@ -2,23 +2,14 @@
 //! sweep's table, clear errors for bad flags and files, and an exported MPC step that the in-crate
 //! MIQP engine reads back and solves to the planner's optimum.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::path::Path;
+use std::process::Output;
+
+mod common;
+use common::pamkit;
 
 use pamkit::miqp::{mps, solve, Settings, Status};
 use serde_json::Value;
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn pamkit(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_pamkit"))
-        .current_dir(root())
-        .args(args)
-        .output()
-        .unwrap()
-}
 
 const TINY: &str = "name: tiny\nroom: {min: [0.0, 0.0], max: [4.0, 4.0]}\nobstacles:\n\
   - {name: box, box: {center: [3.3, 0.8], size: [0.5, 0.5]}}\n\

@@ -1,7 +1,10 @@
-//! What the planner and simulator scenario tests share: the repository root and the walker fixture
-//! (the walker, its compiled model, its true parameters and the PAM robot file).
+//! What the scenario tests share: the repository root, running the `pamkit` binary from it, and the
+//! walker fixture (the walker, its compiled model, its true parameters and the PAM robot file). Each
+//! test binary uses only some of it.
+#![allow(dead_code)]
 
 use std::path::PathBuf;
+use std::process::{Command, Output};
 
 use pamkit::describe::{ObjectDesc, RobotDesc};
 use pamkit::model::{compile, CompileOptions, CompiledModel, Truth};
@@ -9,6 +12,27 @@ use pamkit::model::{compile, CompileOptions, CompiledModel, Truth};
 /// The repository root.
 pub fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// Runs the `pamkit` binary with `args` from the repository root.
+pub fn pamkit(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_pamkit"))
+        .current_dir(root())
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+/// Runs the `pamkit` binary like [`pamkit`] and returns its standard output; fails the test with the
+/// command's standard error when it does not succeed.
+pub fn pamkit_ok(args: &[&str]) -> String {
+    let o = pamkit(args);
+    assert!(
+        o.status.success(),
+        "pamkit {args:?}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    String::from_utf8_lossy(&o.stdout).into_owned()
 }
 
 /// The walker with its compiled model, the parameters of `objects/walker.truth.yaml` and PAM.
