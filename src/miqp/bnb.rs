@@ -196,6 +196,7 @@ impl<'a> MiqpSolver<'a> {
             s.relaxation_tol,
             s.verbosity >= 3,
             s.feasibility_tol,
+            s.iterative_refinement,
         )?;
 
         let repair = Repair::new(prob.num_vars(), prob.rows(), &bins);
@@ -234,7 +235,10 @@ impl<'a> MiqpSolver<'a> {
         // (or fails the check only because snapping moved big-M rows), it is polished by solving
         // the convex problem with its binaries fixed, so incumbents carry the convex solver's
         // accuracy rather than the integrality tolerance's.
-        let try_candidate = |x: &[f64], relax: &mut Relaxation, inc: &mut Option<Incumbent>| -> bool {
+        //
+        // `polish: false` is for a node's own integral relaxation: it is already the optimum of the
+        // convex problem with those binaries, so a feasible snapped point is accepted as it is.
+        let try_candidate = |x: &[f64], relax: &mut Relaxation, inc: &mut Option<Incumbent>, polish: bool| -> bool {
             let mut xs = x.to_vec();
             let mut bvals = Vec::with_capacity(nb);
             for &j in &bins {
@@ -248,6 +252,9 @@ impl<'a> MiqpSolver<'a> {
             let feasible = prob.max_violation(&xs) <= s.feasibility_tol;
             if feasible && (inc.as_ref().is_some_and(|i| f >= i.f) || s.cutoff.is_some_and(|c| f >= c)) {
                 return true;
+            }
+            if feasible && !polish {
+                return consider(&xs, inc).is_some();
             }
             if let Some(xf) = fixed_solve(&bvals, relax) {
                 if consider(&xf, inc).is_some() {
@@ -266,9 +273,46 @@ impl<'a> MiqpSolver<'a> {
             .filter(|w| matches!(w, WarmStart::Point(_)))
             .collect();
         order.extend(self.warm_start.iter().filter(|w| matches!(w, WarmStart::Binaries(_))));
+        // The root relaxation, solved before the first binary assignment when no point was accepted and
+        // time remains: an infeasible root, an integral one, or one whose repaired rounding is feasible
+        // and within the gaps of its bound ends the search in one convex solve, so the assignments'
+        // solves are skipped; otherwise its outcome is kept for the root node.
+        let mut root_outcome: Option<RelaxOutcome> = None;
+        let mut root_closes = false;
         for ws in order {
             if inc.is_some() && matches!(ws, WarmStart::Binaries(_)) {
                 break;
+            }
+            if matches!(ws, WarmStart::Binaries(_))
+                && root_outcome.is_none()
+                && s.time_limit.is_none_or(|t| start.elapsed() < t)
+            {
+                let out = relax.solve(&root_lo, &root_hi);
+                root_closes = match &out {
+                    RelaxOutcome::Infeasible => true,
+                    RelaxOutcome::Solved { x, .. } if bins.iter().all(|&j| (x[j] - x[j].round()).abs() <= itol) => true,
+                    RelaxOutcome::Solved { x, bound } => {
+                        // a fractional root whose repaired rounding (continuous part kept, no convex
+                        // solve) is feasible and within the gaps of the root bound also ends the search
+                        let (vals, still_bad) =
+                            repair.run(prob.rows(), x, &bins, &root_lo, &root_hi, 0.1 * s.feasibility_tol);
+                        let mut xr = x.clone();
+                        for (k, &j) in bins.iter().enumerate() {
+                            xr[j] = vals[k];
+                        }
+                        let f = prob.objective(&xr);
+                        still_bad.is_empty()
+                            && prob.max_violation(&xr) <= s.feasibility_tol
+                            && *bound >= f - s.abs_gap.max(s.rel_gap * f.abs())
+                            && consider(&xr, &mut inc).is_some()
+                    }
+                    _ => false,
+                };
+                root_outcome = Some(out);
+            }
+            if root_closes && matches!(ws, WarmStart::Binaries(_)) {
+                rejected.push("not needed: the root relaxation ended the search");
+                continue;
             }
             let outcome = match ws {
                 WarmStart::Point(x) => match consider(x, &mut inc) {
@@ -351,7 +395,10 @@ impl<'a> MiqpSolver<'a> {
                 break;
             }
             result.nodes += 1;
-            let outcome = relax.solve(&node.lo, &node.hi);
+            let outcome = match root_outcome.take() {
+                Some(o) if node.depth == 0 => o,
+                _ => relax.solve(&node.lo, &node.hi),
+            };
             if s.verbosity >= 2 {
                 eprintln!(
                     "miqp node {:>6} depth {:>3} parent bound {:>14.8e}: {}",
@@ -401,7 +448,7 @@ impl<'a> MiqpSolver<'a> {
             let free_frac: Vec<usize> = (0..nb).filter(|&k| node.lo[k] < node.hi[k] && frac(k) > itol).collect();
             if free_frac.is_empty() {
                 // integral relaxation: the subtree's optimum is this node's
-                if try_candidate(&x, &mut relax, &mut inc) {
+                if try_candidate(&x, &mut relax, &mut inc, false) {
                     closed_bound = closed_bound.min(nbound);
                 } else {
                     // numerically doubtful: branch on the least integral free binary if any
@@ -425,7 +472,7 @@ impl<'a> MiqpSolver<'a> {
                     xr[j] = vals[k];
                 }
                 let mut closed = false;
-                if repaired && try_candidate(&xr, &mut relax, &mut inc) {
+                if repaired && try_candidate(&xr, &mut relax, &mut inc, true) {
                     closed = prune_at(&inc).is_some_and(|c| nbound >= c);
                 }
                 if !closed
@@ -650,6 +697,77 @@ mod tests {
             let r = solve(&p, s).unwrap();
             assert_eq!(r.status, Status::Infeasible);
             assert!(r.x.is_none());
+        }
+    }
+
+    #[test]
+    fn a_closing_root_skips_the_binary_warm_starts() {
+        // min (x - 0.3)^2 s.t. x <= 4 b: the root bound 0 is met by rounding b up, so one convex solve
+        // ends the search and the assignment b = 0 (cost 0.09) is never solved
+        let mut pb = ProblemBuilder::new(0);
+        let x = pb.add_var("x", 0.0, 4.0);
+        let b = pb.add_binary("b");
+        pb.quadratic(x, x, 2.0).linear(x, -0.6).constant(0.09);
+        pb.le(&[(x, 1.0), (b, -4.0)], 0.0);
+        let p = pb.build().unwrap();
+        let r = MiqpSolver::new(&p, Settings::default())
+            .unwrap()
+            .with_warm_start(WarmStart::Binaries(vec![0.0]))
+            .solve()
+            .unwrap();
+        assert_eq!(r.status, Status::Optimal);
+        assert!(r.objective.unwrap().abs() < 1e-7, "{:?}", r.objective);
+        assert_eq!(r.x.as_ref().unwrap()[b], 1.0);
+        assert_eq!((r.nodes, r.relaxations), (1, 1));
+        match &r.warm_start {
+            WarmStartOutcome::Rejected(why) => assert!(why.contains("not needed"), "{why}"),
+            w => panic!("{w:?}"),
+        }
+        // with a cost on b the root is fractional and its rounding does not meet the bound: the
+        // warm start is solved as before and the search proves b = 0 (0.09 < 0.5)
+        let mut pb = ProblemBuilder::new(0);
+        let x = pb.add_var("x", 0.0, 4.0);
+        let b = pb.add_binary("b");
+        pb.quadratic(x, x, 2.0).linear(x, -0.6).constant(0.09).linear(b, 0.5);
+        pb.le(&[(x, 1.0), (b, -4.0)], 0.0);
+        let p = pb.build().unwrap();
+        let r = MiqpSolver::new(&p, Settings::default())
+            .unwrap()
+            .with_warm_start(WarmStart::Binaries(vec![0.0]))
+            .solve()
+            .unwrap();
+        assert_eq!(r.status, Status::Optimal);
+        assert!((r.objective.unwrap() - 0.09).abs() < 1e-7, "{:?}", r.objective);
+        assert!(
+            matches!(r.warm_start, WarmStartOutcome::Accepted(_)),
+            "{:?}",
+            r.warm_start
+        );
+        assert!(r.relaxations >= 2);
+        // an infeasible root ends the search before any assignment is solved
+        let mut pb = ProblemBuilder::new(0);
+        let x = pb.add_var("x", 0.0, 1.0);
+        let b = pb.add_binary("b");
+        pb.ge(&[(x, 1.0), (b, 1.0)], 3.0);
+        let p = pb.build().unwrap();
+        let s = SettingsBuilder::new().propagate_bounds(false).build().unwrap();
+        let r = MiqpSolver::new(&p, s)
+            .unwrap()
+            .with_warm_start(WarmStart::Binaries(vec![1.0]))
+            .solve()
+            .unwrap();
+        assert_eq!(r.status, Status::Infeasible);
+        assert_eq!(r.relaxations, 1);
+    }
+
+    #[test]
+    fn refinement_on_and_off_agree() {
+        let (p, best) = separable();
+        for refine in [false, true] {
+            let s = SettingsBuilder::new().iterative_refinement(refine).build().unwrap();
+            let r = solve(&p, s).unwrap();
+            assert_eq!(r.status, Status::Optimal);
+            assert!((r.objective.unwrap() - best).abs() < 1e-6, "refine {refine}");
         }
     }
 

@@ -14,6 +14,10 @@
 //! `b` entry is finite; all-zero linear rows are never emitted (an all-zero row that cannot hold makes
 //! the relaxation trivially infeasible).
 //!
+//! The first attempt at every relaxation skips clarabel's iterative refinement unless
+//! [`Settings::iterative_refinement`](super::Settings::iterative_refinement) asks for it (it is about half of
+//! clarabel's time on the planner's problems); the retries always refine.
+//!
 //! Status mapping: `Solved` is trusted; `PrimalInfeasible` / `DualInfeasible` are trusted; the
 //! reduced-accuracy `Almost*` statuses and the failures (`MaxIterations`, `NumericalError`,
 //! `InsufficientProgress`, ...) trigger a retry with a freshly built solver (and then once more with
@@ -75,6 +79,7 @@ impl Relaxation {
         tol: f64,
         verbose: bool,
         feas_tol: f64,
+        refine: bool,
     ) -> Result<Self> {
         let n = problem.num_vars();
         let mut trivially_infeasible = false;
@@ -205,7 +210,11 @@ impl Relaxation {
             tol_feas: tol,
             ..DefaultSettings::default()
         };
-        let solver = DefaultSolver::new(&p, &q, &a, &b, &cones, settings.clone())
+        let first_settings = DefaultSettings {
+            iterative_refinement_enable: refine,
+            ..settings.clone()
+        };
+        let solver = DefaultSolver::new(&p, &q, &a, &b, &cones, first_settings)
             .map_err(|e| MiqpError::Relaxation(e.to_string()))?;
         Ok(Relaxation {
             solver,
@@ -318,7 +327,7 @@ mod tests {
 
     fn relax(p: &MiqpProblem) -> Relaxation {
         let bins = p.binaries();
-        Relaxation::new(p, p.rows(), &bins, 1e-9, false, 1e-6).unwrap()
+        Relaxation::new(p, p.rows(), &bins, 1e-9, false, 1e-6, false).unwrap()
     }
 
     #[test]

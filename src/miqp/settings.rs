@@ -44,6 +44,11 @@ pub struct Settings {
     pub feasibility_tol: f64,
     /// Clarabel's `tol_gap_abs`, `tol_gap_rel` and `tol_feas` for every relaxation. Default 1e-9.
     pub relaxation_tol: f64,
+    /// Clarabel's iterative refinement of each KKT solve in the first attempt at a relaxation. Default
+    /// false: on the planner's problems refinement is about half of clarabel's time and changes no verdict
+    /// (BENCHMARKS.md, issue 6); a relaxation that does not end `Solved` or infeasible is retried with a
+    /// fresh solver that always refines.
+    pub iterative_refinement: bool,
     /// Run the rounding heuristic at the root and then every this many nodes (0 disables it). Default 10.
     pub rounding_frequency: u64,
     /// Tighten big-M coefficients of binaries in inequality rows from the variable bounds. Default true.
@@ -76,6 +81,7 @@ impl Default for Settings {
             integrality_tol: 1e-6,
             feasibility_tol: 1e-6,
             relaxation_tol: 1e-9,
+            iterative_refinement: false,
             rounding_frequency: 10,
             tighten_big_m: true,
             propagate_bounds: true,
@@ -180,6 +186,11 @@ impl SettingsBuilder {
         self.s.relaxation_tol = v;
         self
     }
+    /// Sets [`Settings::iterative_refinement`].
+    pub fn iterative_refinement(mut self, v: bool) -> Self {
+        self.s.iterative_refinement = v;
+        self
+    }
     /// Sets [`Settings::rounding_frequency`].
     pub fn rounding_frequency(mut self, v: u64) -> Self {
         self.s.rounding_frequency = v;
@@ -242,6 +253,7 @@ mod tests {
         assert_eq!(s.branching, Branching::PseudoCost);
         assert_eq!(s.strong_branching, 8);
         assert_eq!(s.cutoff, None);
+        assert!(!s.iterative_refinement);
     }
 
     #[test]
