@@ -247,6 +247,8 @@ pub struct MiqpStats {
     pub objective: Option<f64>,
     /// Nodes solved.
     pub nodes: u64,
+    /// Convex solves (relaxations, warm-start and heuristic solves, retries included).
+    pub relaxations: u64,
     /// Wall-clock time (s).
     pub time_s: f64,
     /// Variables and binaries.
@@ -682,6 +684,7 @@ impl Planner {
             status: Status::NumericalFailure,
             objective: None,
             nodes: 0,
+            relaxations: 0,
             time_s: 0.0,
             size: (0, 0),
             warm_start_accepted: false,
@@ -716,6 +719,7 @@ impl Planner {
         stats.status = r.status;
         stats.objective = r.objective;
         stats.nodes = r.nodes;
+        stats.relaxations = r.relaxations;
         stats.time_s = r.time_s;
         stats.warm_start_accepted = matches!(r.warm_start, crate::miqp::WarmStartOutcome::Accepted(_));
         let usable = matches!(r.status, Status::Optimal | Status::LimitWithIncumbent { .. });

@@ -30,6 +30,8 @@ pub struct LoopRun {
     pub plan_ms: Vec<f64>,
     /// B&B nodes per step (all MIQPs).
     pub nodes: Vec<u64>,
+    /// Convex solves per step (all MIQPs).
+    pub relaxations: Vec<u64>,
     /// Steps whose MIQP hit a limit.
     pub limits: usize,
     /// Why the planner stayed put, per such step (step index, reason).
@@ -81,6 +83,7 @@ pub fn closed_loop(
         miqp_ms: Vec::new(),
         plan_ms: Vec::new(),
         nodes: Vec::new(),
+        relaxations: Vec::new(),
         limits: 0,
         stay_reasons: Vec::new(),
     };
@@ -90,6 +93,7 @@ pub fn closed_loop(
         run.plan_ms.push(t0.elapsed().as_secs_f64() * 1e3);
         run.miqp_ms.push(plan.stats.iter().map(|x| x.time_s * 1e3).sum());
         run.nodes.push(plan.stats.iter().map(|x| x.nodes).sum());
+        run.relaxations.push(plan.stats.iter().map(|x| x.relaxations).sum());
         run.limits += usize::from(plan.stats.iter().any(|x| {
             matches!(
                 x.status,
@@ -152,9 +156,9 @@ pub fn report(
             .join(" ")
     );
     println!(
-        "| strategy | run | reached | steps | stay put | limit hit | MIQP median (ms) | p99 (ms) | max (ms) | plan() median (ms) | nodes median / max |"
+        "| strategy | run | reached | steps | stay put | limit hit | MIQP median (ms) | p99 (ms) | max (ms) | plan() median (ms) | nodes median / max | convex solves median / max | ms per solve |"
     );
-    println!("|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|");
+    println!("|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
     for &strategy in strategies {
         let mut med = Vec::new();
         let mut p99 = Vec::new();
@@ -162,13 +166,16 @@ pub fn report(
         for r in 0..runs {
             let run = closed_loop(model, theta, robot, object, &scene, strategy, horizon, max_steps, tune)?;
             let nodes: Vec<f64> = run.nodes.iter().map(|&n| n as f64).collect();
+            let solves: Vec<f64> = run.relaxations.iter().map(|&n| n as f64).collect();
+            // MIQP time over convex solves, all steps together
+            let per_solve = run.miqp_ms.iter().sum::<f64>() / solves.iter().sum::<f64>().max(1.0);
             let (a, b, c) = (
                 quantile(&run.miqp_ms, 0.5),
                 quantile(&run.miqp_ms, 0.99),
                 quantile(&run.miqp_ms, 1.0),
             );
             println!(
-                "| {strategy:?} | {} | {} | {} | {} | {} | {a:.2} | {b:.2} | {c:.2} | {:.2} | {:.0} / {:.0} |",
+                "| {strategy:?} | {} | {} | {} | {} | {} | {a:.2} | {b:.2} | {c:.2} | {:.2} | {:.0} / {:.0} | {:.0} / {:.0} | {per_solve:.3} |",
                 r + 1,
                 run.reached,
                 run.miqp_ms.len(),
@@ -177,6 +184,8 @@ pub fn report(
                 quantile(&run.plan_ms, 0.5),
                 quantile(&nodes, 0.5),
                 quantile(&nodes, 1.0),
+                quantile(&solves, 0.5),
+                quantile(&solves, 1.0),
             );
             for (k, why) in &run.stay_reasons {
                 eprintln!("{strategy:?} run {}: stayed put at step {k}: {why}", r + 1);
@@ -186,7 +195,7 @@ pub fn report(
             max.push(c);
         }
         println!(
-            "| {strategy:?} | median of runs | | | | | {:.2} | {:.2} | {:.2} | | |",
+            "| {strategy:?} | median of runs | | | | | {:.2} | {:.2} | {:.2} | | | | |",
             quantile(&med, 0.5),
             quantile(&p99, 0.5),
             quantile(&max, 0.5)
