@@ -611,3 +611,36 @@ fn mpc_instances_match_gurobi_reference_optima() {
         );
     }
 }
+
+#[test]
+fn refinement_and_warm_starts_do_not_change_mpc_optima() {
+    use pamkit::miqp::{MiqpSolver, WarmStart};
+    // the default first attempt skips clarabel's iterative refinement, and a binary warm start lets
+    // the root relaxation end the search before it is solved: neither may change the optimum
+    for seed in 0..6u64 {
+        let p = pamkit::miqp::generate::mpc_instance(5, 300 + seed);
+        let refined = solve(&p, SettingsBuilder::new().iterative_refinement(true).build().unwrap()).unwrap();
+        let plain = solve(&p, Settings::default()).unwrap();
+        assert_eq!(refined.status, plain.status, "seed {seed}");
+        let bins = p.binaries();
+        let n = bins.len();
+        let mut warm_optimal = None;
+        if let (Some(fr), Some(fp)) = (refined.objective, plain.objective) {
+            assert!((fr - fp).abs() <= 1e-6 * fr.abs().max(1.0), "seed {seed}: {fr} vs {fp}");
+            let x = plain.x.as_ref().unwrap();
+            warm_optimal = Some(bins.iter().map(|&j| x[j]).collect::<Vec<f64>>());
+        }
+        for ws in [Some(vec![0.0; n]), Some(vec![1.0; n]), warm_optimal] {
+            let Some(ws) = ws else { continue };
+            let r = MiqpSolver::new(&p, Settings::default())
+                .unwrap()
+                .with_warm_start(WarmStart::Binaries(ws))
+                .solve()
+                .unwrap();
+            assert_eq!(r.status, plain.status, "seed {seed} with a warm start");
+            if let (Some(f), Some(fp)) = (r.objective, plain.objective) {
+                assert!((f - fp).abs() <= 1e-6 * fp.abs().max(1.0), "seed {seed}: {f} vs {fp}");
+            }
+        }
+    }
+}

@@ -236,8 +236,9 @@ impl<'a> MiqpSolver<'a> {
         // the convex problem with its binaries fixed, so incumbents carry the convex solver's
         // accuracy rather than the integrality tolerance's.
         //
-        // `polish: false` is for a node's own integral relaxation: it is already the optimum of the
-        // convex problem with those binaries, so a feasible snapped point is accepted as it is.
+        // `polish: false` is for a node's own integral relaxation (already the optimum of the convex
+        // problem with those binaries) and for a repaired point within the gaps of the node's bound
+        // (which closes the node): a feasible snapped point is then accepted as it is.
         let try_candidate = |x: &[f64], relax: &mut Relaxation, inc: &mut Option<Incumbent>, polish: bool| -> bool {
             let mut xs = x.to_vec();
             let mut bvals = Vec::with_capacity(nb);
@@ -472,7 +473,10 @@ impl<'a> MiqpSolver<'a> {
                     xr[j] = vals[k];
                 }
                 let mut closed = false;
-                if repaired && try_candidate(&xr, &mut relax, &mut inc, true) {
+                // a repaired point within the gaps of this node's bound closes the node as it is
+                let fr = prob.objective(&xr);
+                let polish = nbound < fr - s.abs_gap.max(s.rel_gap * fr.abs());
+                if repaired && try_candidate(&xr, &mut relax, &mut inc, polish) {
                     closed = prune_at(&inc).is_some_and(|c| nbound >= c);
                 }
                 if !closed
