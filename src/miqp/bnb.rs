@@ -12,7 +12,11 @@
 //!   their rounded relaxed values and the resulting convex problem is solved; a feasible result becomes
 //!   an incumbent if better.
 //! * **Warm start**: a caller-supplied point, or a binary assignment, checked for feasibility before it
-//!   is accepted as the first incumbent.
+//!   is accepted as the first incumbent. Before the first assignment is solved, the root relaxation
+//!   is: an infeasible root, an integral one, or one whose repaired rounding is feasible and within the
+//!   gaps of its bound ends the search in that one solve (the MPC's usual case).
+//! * **Polishing**: a candidate is re-solved with its binaries fixed only when that can improve it: not
+//!   for a node's own integral relaxation, nor for a repaired point within the gaps of its node's bound.
 //! * **Bound propagation** through the rows at the root (which may fix binaries), then **big-M
 //!   tightening** of binaries in one-sided rows from the propagated bounds
 //!   ([`tighten`](super::tighten)), before the relaxation is laid out.
