@@ -34,6 +34,7 @@ fn main() -> Result<ExitCode, Box<dyn Error>> {
         scene: Some(scene.clone()),
         object_start: scene.file.object.start,
         robot_start: scene.file.robot.start,
+        simulated_clock: true,
     })?;
     let result = deliver(&mut pam, &mut planner, &object, &scene, 160, |_, _, _| {});
     let _ = pam.shutdown();

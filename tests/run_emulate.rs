@@ -2,15 +2,14 @@
 //! true parameters, the emulated world moving it by the same model): the end-of-run summary says it was
 //! reached, with no collision of the object's footprint or the robot's disc and no fault.
 //!
-//! The emulators run in real time: this is the suite's slowest test (see BENCHMARKS.md for its time).
+//! The rig runs on a simulated clock (`pamkit::robot::clock`): the emulated physics advances only
+//! with the control loop, so a busy machine does not change the run, and the run takes seconds of
+//! CPU time rather than the minute and a half it emulates (BENCHMARKS.md has the tally).
 
 use std::path::PathBuf;
 use std::process::Command;
 
 #[test]
-#[ignore = "not yet reliable: the emulators run in real time and one CI-like run of the merged main \
-            stopped safely on a force-over-limit fault (62.9 N > 60 N) at step 27; run with \
-            `cargo test --release --test run_emulate -- --ignored`"]
 fn run_emulate_delivers_the_walker_to_the_bedside_without_collision() {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let out = Command::new(env!("CARGO_BIN_EXE_pamkit"))

@@ -7,6 +7,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
+use super::clock::{rank, Participant, SimClock};
 use super::emulator_handle::EmulatorHandle;
 use super::error::Result;
 use super::gripper::{frame_line, parse_request, GraspState, GripperMessage, GripperRequest, LineSplitter};
@@ -25,6 +26,8 @@ pub struct GripperEmulatorConfig {
     pub leg_diameter_mm: f64,
     /// Open aperture (mm).
     pub open_mm: f64,
+    /// Run on this simulated clock instead of the wall clock (see [`crate::robot::clock`]).
+    pub sim_clock: Option<Arc<SimClock>>,
 }
 
 impl Default for GripperEmulatorConfig {
@@ -35,6 +38,7 @@ impl Default for GripperEmulatorConfig {
             leg_present: true,
             leg_diameter_mm: 31.5,
             open_mm: 60.0,
+            sim_clock: None,
         }
     }
 }
@@ -68,7 +72,12 @@ pub type GripperEmulator = EmulatorHandle<GripperEmulatorState>;
 impl EmulatorHandle<GripperEmulatorState> {
     /// Open a pseudo-terminal pair and start the board (fingers open).
     pub fn spawn(cfg: GripperEmulatorConfig) -> Result<Self> {
-        let pty = PtyPair::open(Duration::from_millis(1))?;
+        let part = cfg.sim_clock.as_ref().map(|c| c.participant(rank::GRIPPER));
+        let pty = PtyPair::open(if part.is_some() {
+            Duration::ZERO
+        } else {
+            Duration::from_millis(1)
+        })?;
         let path = pty.path().to_string();
         let state = GripperEmulatorState {
             state: GraspState::Open,
@@ -83,7 +92,9 @@ impl EmulatorHandle<GripperEmulatorState> {
             silent_until: None,
             moving_since: None,
         };
-        EmulatorHandle::start("gripper-emulator", path, state, move |s2, st2| run(pty, cfg, s2, st2))
+        EmulatorHandle::start("gripper-emulator", path, state, move |s2, st2| {
+            run(pty, cfg, part, s2, st2)
+        })
     }
 
     /// Set the load on the cell (sensor units).
@@ -126,16 +137,30 @@ fn aperture(s: &GripperEmulatorState, cfg: &GripperEmulatorConfig, now: Instant)
     }
 }
 
-fn run(mut pty: PtyPair, cfg: GripperEmulatorConfig, shared: Arc<Mutex<GripperEmulatorState>>, stop: Arc<AtomicBool>) {
+fn run(
+    mut pty: PtyPair,
+    cfg: GripperEmulatorConfig,
+    part: Option<Participant>,
+    shared: Arc<Mutex<GripperEmulatorState>>,
+    stop: Arc<AtomicBool>,
+) {
     let mut splitter = LineSplitter::new();
     let mut seq: u16 = 0;
     let mut buf = [0u8; 256];
-    let start = Instant::now();
+    let start = part.as_ref().map(|p| p.clock()).unwrap_or_default().now();
     let mut next_force = start;
     let mut next_status = start;
     while !stop.load(Ordering::SeqCst) {
+        // on a simulated clock: wait for the turn, then run up to the time it gives
+        let tick = match &part {
+            Some(p) => match p.next(&stop) {
+                Some(t) => Some(t),
+                None => break,
+            },
+            None => None,
+        };
         let n = pty.read_some(&mut buf).unwrap_or(0);
-        let now = Instant::now();
+        let now = tick.unwrap_or_else(Instant::now);
         let mut msgs: Vec<GripperMessage> = Vec::new();
         let mut next_seq = || {
             let s = seq;
@@ -231,7 +256,12 @@ fn run(mut pty: PtyPair, cfg: GripperEmulatorConfig, shared: Arc<Mutex<GripperEm
                 out.push_str("\u{1}garbage $$ ** line\n");
             }
         }
-        if !out.is_empty() {
+        if let Some(p) = &part {
+            if !out.is_empty() {
+                pty.write_delivered(out.as_bytes());
+            }
+            p.done();
+        } else if !out.is_empty() {
             pty.write_lossy(out.as_bytes());
         }
     }

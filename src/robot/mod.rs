@@ -32,6 +32,7 @@
 //! assert!(emu.wait_until(Duration::from_secs(10), |s| s.mode == Mode::Passive));
 //! ```
 
+pub mod clock;
 pub mod collect;
 pub mod create2;
 pub mod emulated;

@@ -6,8 +6,10 @@
 use std::collections::BTreeMap;
 use std::net::{SocketAddr, UdpSocket};
 use std::sync::atomic::Ordering;
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
+use super::clock::{rank, SimClock};
 use super::emulator_handle::EmulatorHandle;
 use super::error::{Result, RobotError};
 use super::tracker::tracker_pose;
@@ -30,6 +32,19 @@ pub type NatNetServer = EmulatorHandle<NatNetServerState>;
 impl EmulatorHandle<NatNetServerState> {
     /// Send frames of `version` to `target` at `rate_hz` (a loopback address in tests).
     pub fn spawn(target: SocketAddr, version: natnet::Version, up: UpAxis, rate_hz: f64) -> Result<Self> {
+        Self::spawn_on(target, version, up, rate_hz, None)
+    }
+
+    /// [`Self::spawn`], on a simulated clock when `sim` is given (see [`crate::robot::clock`]): then
+    /// at most one frame goes out per turn of the clock.
+    pub fn spawn_on(
+        target: SocketAddr,
+        version: natnet::Version,
+        up: UpAxis,
+        rate_hz: f64,
+        sim: Option<Arc<SimClock>>,
+    ) -> Result<Self> {
+        let part = sim.map(|c| c.participant(rank::TRACKER));
         let bind: SocketAddr = if target.is_ipv4() {
             "127.0.0.1:0".parse().expect("literal address")
         } else {
@@ -44,16 +59,31 @@ impl EmulatorHandle<NatNetServerState> {
             target.to_string(),
             NatNetServerState::default(),
             move |sh, st| {
-                let start = Instant::now();
+                let start = part.as_ref().map(|p| p.clock()).unwrap_or_default().now();
                 let mut next = start;
                 let mut frame = 0i32;
                 while !st.load(Ordering::SeqCst) {
-                    let now = Instant::now();
+                    if let Some(p) = &part {
+                        // the turn before this one is done: what it sent has gone out
+                        p.done();
+                    }
+                    let now = match &part {
+                        Some(p) => match p.next(&st) {
+                            Some(t) => t,
+                            None => break,
+                        },
+                        None => Instant::now(),
+                    };
                     if now < next {
-                        std::thread::sleep((next - now).min(Duration::from_millis(5)));
+                        if part.is_none() {
+                            std::thread::sleep((next - now).min(Duration::from_millis(5)));
+                        }
                         continue;
                     }
                     next += period;
+                    if part.is_some() && next <= now {
+                        next = now + period;
+                    }
                     let bodies: Vec<natnet::PlannedBody> = {
                         let s = sh.lock().unwrap_or_else(|p| p.into_inner());
                         if s.silent_until.is_some_and(|t| now < t) {

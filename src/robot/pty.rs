@@ -6,7 +6,7 @@
 
 use std::io::{Read, Write};
 use std::os::unix::io::AsRawFd;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use serialport::{SerialPort, TTYPort};
 
@@ -15,7 +15,8 @@ use super::error::{Result, RobotError};
 /// A pseudo-terminal pair: the emulator's end and the path a client opens.
 pub struct PtyPair {
     master: TTYPort,
-    _slave: TTYPort,
+    no_wait: bool,
+    slave: TTYPort,
     path: String,
 }
 
@@ -26,7 +27,7 @@ impl std::fmt::Debug for PtyPair {
 }
 
 impl PtyPair {
-    /// Open a new pair; reads on the master end wait at most `read_timeout`.
+    /// Open a new pair; reads on the master end wait at most `read_timeout` (zero: never wait).
     pub fn open(read_timeout: Duration) -> Result<Self> {
         let (mut master, slave) = TTYPort::pair().map_err(|e| RobotError::Pty {
             reason: format!("cannot open a pseudo-terminal pair: {e}"),
@@ -52,8 +53,9 @@ impl PtyPair {
             });
         }
         Ok(Self {
+            no_wait: read_timeout.is_zero(),
             master,
-            _slave: slave,
+            slave,
             path,
         })
     }
@@ -65,12 +67,43 @@ impl PtyPair {
 
     /// Read what the client sent, waiting at most the read timeout; an empty result means nothing came.
     pub fn read_some(&mut self, buf: &mut [u8]) -> Result<usize> {
+        if self.no_wait {
+            // a read straight away: the kernel's read moves what the client wrote into the buffer
+            // first, where a poll with no timeout may not yet see it
+            // SAFETY: reading into a buffer this call owns, at most its length, from an fd this struct owns.
+            let n = unsafe { libc::read(self.master.as_raw_fd(), buf.as_mut_ptr().cast(), buf.len()) };
+            if n >= 0 {
+                return Ok(n as usize);
+            }
+            let e = std::io::Error::last_os_error();
+            return match e.kind() {
+                std::io::ErrorKind::WouldBlock | std::io::ErrorKind::Interrupted => Ok(0),
+                _ => Err(RobotError::io("read pty master", self.path.clone(), e)),
+            };
+        }
         match self.master.read(buf) {
             Ok(n) => Ok(n),
             Err(e) if matches!(e.kind(), std::io::ErrorKind::TimedOut | std::io::ErrorKind::WouldBlock) => Ok(0),
             Err(e) if e.kind() == std::io::ErrorKind::Interrupted => Ok(0),
             Err(e) => Err(RobotError::io("read pty master", self.path.clone(), e)),
         }
+    }
+
+    /// [`PtyPair::write_lossy`], then wait (at most 50 ms) until the bytes can be read at the client's
+    /// end: on a simulated clock ([`crate::robot::clock`]) the client reads only after the emulator's
+    /// turn, and must find what the turn sent.
+    pub fn write_delivered(&mut self, bytes: &[u8]) -> usize {
+        let before = self.slave.bytes_to_read().unwrap_or(0) as usize;
+        let done = self.write_lossy(bytes);
+        let want = before + done;
+        // a full buffer (a client that does not read) is not waited for
+        if want < 4000 {
+            let give_up = Instant::now() + Duration::from_millis(50);
+            while (self.slave.bytes_to_read().unwrap_or(0) as usize) < want && Instant::now() < give_up {
+                std::thread::yield_now();
+            }
+        }
+        done
     }
 
     /// Write to the client without ever blocking for long; returns the bytes that went out (the rest

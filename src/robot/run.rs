@@ -23,10 +23,18 @@ use super::error::Result;
 use super::session::{Pam, PERIOD};
 use crate::describe::{Leg, ObjectDesc, SceneDesc};
 use crate::model::grasp_world;
+use crate::plan::geometry::distance_to_polygon;
 use crate::plan::Planner;
 
 /// How far the base's heading may be from the plan's grasp heading before it re-grasps (rad).
 pub const REGRASP_HEADING: f64 = 2.0;
+
+/// While it pushes or pulls, the robot's disc keeps at least this clearance to the scene's obstacles
+/// and walls (m): closer, the MPC step ends at once (the base holds still) and the robot re-grasps at
+/// the next plan's grasp pose. The planner places the grasp pose, but while a leg is held the base's
+/// heading follows the gripper point's motion, so its disc can swing towards an obstacle the plan
+/// did not foresee; the Create 2's bumper would stop the run 5 mm from contact.
+pub const CLEARANCE_GUARD: f64 = 0.02;
 
 /// The run ends with [`RunEnd::StayedPut`] after this many MPC steps in a row without a feasible plan
 /// (as `pamkit sim` does by default).
@@ -63,6 +71,8 @@ pub struct RunReport {
     pub plan_times: Vec<f64>,
     /// MPC steps the planner proved no plan and the robot stayed put (holding still).
     pub stay_puts: usize,
+    /// MPC steps ended early because the robot's disc came within [`CLEARANCE_GUARD`] of the scene.
+    pub crowded_stops: usize,
 }
 
 /// The held leg's predicted position and velocity a fraction `tau` into the first step of the plan's
@@ -77,6 +87,38 @@ pub fn predicted_leg(trajectory: &[[f64; 6]], leg: &Leg, tau: f64) -> Option<([f
     let g = grasp_world(&s, leg.at);
     let v = [s[3] - s[5] * (g[1] - s[1]), s[4] + s[5] * (g[0] - s[0])];
     Some((g, v))
+}
+
+/// Clearance (m) of the robot's disc of `radius` at `p` to the scene's obstacles and walls
+/// (at most `-radius`: its centre inside an obstacle or outside the room).
+pub fn disc_clearance(scene: &SceneDesc, radius: f64, p: [f64; 2]) -> f64 {
+    let room = scene.room_polygon();
+    let wall = if room.contains(p, 0.0) {
+        room.distance_to_boundary(p)
+    } else {
+        0.0
+    };
+    scene
+        .obstacles
+        .iter()
+        .map(|ob| distance_to_polygon(p, ob))
+        .fold(wall, f64::min)
+        - radius
+}
+
+/// How far the robot backs off after letting go of a leg: [`STANDOFF`], or less where backing the
+/// whole way would bring its disc closer than [`CLEARANCE_GUARD`] to the scene.
+pub fn back_off_distance(scene: &SceneDesc, radius: f64, pose: [f64; 3]) -> f64 {
+    let (c, s) = (pose[2].cos(), pose[2].sin());
+    let mut d = 0.0;
+    for k in 1..=6 {
+        let e = STANDOFF * k as f64 / 6.0;
+        if disc_clearance(scene, radius, [pose[0] - e * c, pose[1] - e * s]) < CLEARANCE_GUARD {
+            break;
+        }
+        d = e;
+    }
+    d
 }
 
 fn goal_error(s: &[f64; 6], scene: &SceneDesc) -> (f64, f64) {
@@ -98,6 +140,9 @@ pub fn deliver<D: BaseDriver>(
     let dt = planner.settings().dt;
     let mut held: Option<usize> = None;
     let mut stay_run = 0;
+    let radius = pam.robot().file.base.radius;
+    // the last MPC step ended early: the robot's disc came too close to the scene
+    let mut crowded = false;
     let mut report = RunReport {
         end: RunEnd::OutOfSteps,
         steps: 0,
@@ -106,6 +151,7 @@ pub fn deliver<D: BaseDriver>(
         heading_error: f64::INFINITY,
         plan_times: Vec::new(),
         stay_puts: 0,
+        crowded_stops: 0,
     };
     for step in 0..max_steps {
         pam.tick()?;
@@ -139,21 +185,40 @@ pub fn deliver<D: BaseDriver>(
                 report.end = RunEnd::StayedPut { reason };
                 return Ok(report);
             }
-            let end = Instant::now() + Duration::from_secs_f64(dt);
-            while Instant::now() < end {
+            let end = pam.clock().now() + Duration::from_secs_f64(dt);
+            while pam.clock().now() < end {
                 pam.tick()?;
                 pam.hold_still()?;
-                std::thread::sleep(PERIOD);
+                pam.clock().sleep(PERIOD);
             }
             continue;
         };
         stay_run = 0;
         progress(step, &s, Some(leg));
         let r = pam.robot_pose()?;
-        if held != Some(leg) || (held.is_some() && wrap_angle(r[2] - gp[2]).abs() > REGRASP_HEADING) {
+        let turned = held.is_some() && wrap_angle(r[2] - gp[2]).abs() > REGRASP_HEADING;
+        let (mut plan, mut leg, mut gp) = (plan, leg, gp);
+        if held != Some(leg) || turned || (held.is_some() && crowded) {
             if held.is_some() {
                 pam.release()?;
-                pam.straight(-STANDOFF, Duration::from_secs(10))?;
+                let back = back_off_distance(scene, radius, r);
+                if back > 0.0 {
+                    pam.straight(-back, Duration::from_secs(10))?;
+                }
+                held = None;
+                // the plan's way to the grasp started where the robot held the leg: plan again from
+                // here, holding nothing, for a way around the scene (the same leg again has none)
+                pam.tick()?;
+                pam.hold_still()?;
+                let (s, r) = (pam.object_state()?, pam.robot_pose()?);
+                let t0 = Instant::now();
+                plan = planner.plan(&s, &r, None);
+                report.plan_times.push(t0.elapsed().as_secs_f64());
+                let (Some(l), Some(g), true) = (plan.leg, plan.grasp_pose, plan.is_ok()) else {
+                    // the next step plans again (and stays put if it still finds nothing)
+                    continue;
+                };
+                (leg, gp) = (l, g);
             }
             let pre = [gp[0] - STANDOFF * gp[2].cos(), gp[1] - STANDOFF * gp[2].sin(), gp[2]];
             pam.drive_to(&plan.robot_path, pre, Duration::from_secs(90))?;
@@ -162,24 +227,36 @@ pub fn deliver<D: BaseDriver>(
             held = Some(leg);
             report.grasps += 1;
         }
-        let start = Instant::now();
+        let start = pam.clock().now();
         let end = start + Duration::from_secs_f64(dt);
-        while Instant::now() < end {
+        crowded = false;
+        while pam.clock().now() < end {
             pam.tick()?;
-            let tau = (start.elapsed().as_secs_f64() / dt).min(1.0);
+            let p = pam.robot_pose()?;
+            if disc_clearance(scene, radius, [p[0], p[1]]) < CLEARANCE_GUARD {
+                pam.hold_still()?;
+                crowded = true;
+                report.crowded_stops += 1;
+                break;
+            }
+            let tau = (pam.clock().now().duration_since(start).as_secs_f64() / dt).min(1.0);
             let target = predicted_leg(&plan.trajectory, &object.legs[leg], tau);
             match target {
                 Some(t) => pam.force_track(&object.legs[leg], plan.force, t)?,
                 None => pam.force_step(&object.legs[leg], plan.force)?,
             }
-            std::thread::sleep(PERIOD);
+            pam.clock().sleep(PERIOD);
         }
         report.steps += 1;
     }
     pam.hold_still()?;
     if held.is_some() {
         pam.release()?;
-        pam.straight(-STANDOFF, Duration::from_secs(10))?;
+        let r = pam.robot_pose()?;
+        let back = back_off_distance(scene, radius, r);
+        if back > 0.0 {
+            pam.straight(-back, Duration::from_secs(10))?;
+        }
     }
     let s = pam.object_state()?;
     (report.distance, report.heading_error) = goal_error(&s, scene);

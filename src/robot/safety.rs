@@ -21,6 +21,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
+use super::clock::Clock;
 use super::create2::driver::BaseDriver;
 use super::error::{Result, RobotError};
 use crate::describe::RobotFile;
@@ -341,17 +342,25 @@ pub struct SafeBase<D: BaseDriver> {
     sup: Supervisor,
     last_stop: Option<Instant>,
     events: Vec<StopEvent>,
+    clock: Clock,
 }
 
 impl<D: BaseDriver> SafeBase<D> {
-    /// Wrap a base.
+    /// Wrap a base (on the wall clock).
     pub fn new(base: D, cfg: SafetyConfig) -> Self {
         Self {
             base,
             sup: Supervisor::new(cfg),
             last_stop: None,
             events: Vec::new(),
+            clock: Clock::Real,
         }
+    }
+
+    /// Time the watchdogs and the stops by `clock` (a simulated one for a rig of emulators, see
+    /// [`crate::robot::clock`]).
+    pub fn set_clock(&mut self, clock: Clock) {
+        self.clock = clock;
     }
 
     /// The base.
@@ -423,7 +432,7 @@ impl<D: BaseDriver> SafeBase<D> {
     /// Poll the base and check every watchdog; on a new fault, stop at once.
     pub fn tick(&mut self, now: Instant) -> Result<Option<StopEvent>> {
         self.base.poll()?;
-        let due = match self.sup.check(Instant::now().max(now)) {
+        let due = match self.sup.check(self.clock.now().max(now)) {
             Some(d) => Some(d),
             None if self.sup.latched().is_none() => self.base.state().fault.clone().map(|r| {
                 self.sup.latch(r.clone());
@@ -435,7 +444,7 @@ impl<D: BaseDriver> SafeBase<D> {
             let requested = reason == StopReason::StopRequested;
             // the stop goes out first, before anything else
             let _ = self.base.latch(reason.clone());
-            let sent_at = Instant::now();
+            let sent_at = self.clock.now();
             if requested {
                 let _ = self.base.shutdown();
             }

@@ -16,6 +16,7 @@
 
 use std::time::{Duration, Instant};
 
+use super::clock::Clock;
 use super::create2::driver::{BaseDriver, Create2Driver};
 use super::create2::odometry::wrap_angle;
 use super::error::{Result, RobotError};
@@ -54,6 +55,7 @@ pub struct Pam<D: BaseDriver = Create2Driver> {
     /// The tracker.
     pub tracker: Tracker,
     robot: RobotDesc,
+    clock: Clock,
 }
 
 impl<D: BaseDriver> std::fmt::Debug for Pam<D> {
@@ -77,7 +79,21 @@ impl<D: BaseDriver> Pam<D> {
             gripper,
             tracker,
             robot,
+            clock: Clock::Real,
         }
+    }
+
+    /// Run on `clock` (the base's watchdogs too): a simulated clock for a rig of emulators
+    /// ([`crate::robot::emulated`]); the wall clock is the default.
+    pub fn with_clock(mut self, clock: Clock) -> Self {
+        self.base.set_clock(clock.clone());
+        self.clock = clock;
+        self
+    }
+
+    /// The clock the behaviours run on.
+    pub fn clock(&self) -> &Clock {
+        &self.clock
     }
 
     /// The robot file.
@@ -91,9 +107,9 @@ impl<D: BaseDriver> Pam<D> {
         self.tracker.feed(&mut self.base);
         self.gripper.poll()?;
         if let Some((f, _)) = self.gripper.force {
-            self.base.force_reading(f, Instant::now())?;
+            self.base.force_reading(f, self.clock.now())?;
         }
-        self.base.tick(Instant::now())?;
+        self.base.tick(self.clock.now())?;
         match self.base.latched() {
             Some(r) => Err(RobotError::Latched { fault: r.to_string() }),
             None => Ok(()),
@@ -102,22 +118,22 @@ impl<D: BaseDriver> Pam<D> {
 
     /// Tick until robot and object have fresh poses (at most `timeout`).
     pub fn wait_for_poses(&mut self, timeout: Duration) -> Result<()> {
-        let end = Instant::now() + timeout;
+        let end = self.clock.now() + timeout;
         let limit = self.base.supervisor().config().feed_timeout;
         loop {
             // before the first pose the pose watchdog only forbids motion: nothing is moving yet
             let _ = self.gripper.poll()?;
             self.tracker.feed(&mut self.base);
-            if self.tracker.is_fresh(Instant::now(), limit) {
+            if self.tracker.is_fresh(self.clock.now(), limit) {
                 return Ok(());
             }
-            if Instant::now() >= end {
+            if self.clock.now() >= end {
                 return Err(RobotError::Timeout {
                     what: "poses of the robot and the object from the tracker".into(),
                     waited: timeout,
                 });
             }
-            std::thread::sleep(PERIOD);
+            self.clock.sleep(PERIOD);
         }
     }
 
@@ -144,7 +160,7 @@ impl<D: BaseDriver> Pam<D> {
 
     fn wheels(&mut self, v: f64, w: f64) -> Result<()> {
         let b = self.robot.file.base.wheel_base;
-        self.base.command(v - w * b / 2.0, v + w * b / 2.0, Instant::now())
+        self.base.command(v - w * b / 2.0, v + w * b / 2.0, self.clock.now())
     }
 
     /// Stop the wheels (a command, so the command watchdog stays quiet).
@@ -154,14 +170,14 @@ impl<D: BaseDriver> Pam<D> {
 
     /// Drive to `goal` `(x, y, heading)` through `waypoints` (turn, drive, turn), within `timeout`.
     pub fn drive_to(&mut self, waypoints: &[Point], goal: [f64; 3], timeout: Duration) -> Result<()> {
-        let end = Instant::now() + timeout;
+        let end = self.clock.now() + timeout;
         let vmax = self.robot.file.limits.max_speed;
         let mut targets: Vec<Point> = waypoints.to_vec();
         targets.push([goal[0], goal[1]]);
         let mut k = 0;
         loop {
             self.tick()?;
-            if Instant::now() >= end {
+            if self.clock.now() >= end {
                 self.hold_still()?;
                 return Err(RobotError::Timeout {
                     what: format!("the robot to reach {goal:?}"),
@@ -201,12 +217,12 @@ impl<D: BaseDriver> Pam<D> {
                 let w = if w.abs() < 0.15 { 0.15 * w.signum() } else { w };
                 self.wheels(0.0, w)?;
             }
-            std::thread::sleep(PERIOD);
+            self.clock.sleep(PERIOD);
         }
     }
 
     fn wait_grasp(&mut self, want: &[GraspState], timeout: Duration) -> Result<GraspState> {
-        let end = Instant::now() + timeout;
+        let end = self.clock.now() + timeout;
         loop {
             self.tick()?;
             self.hold_still()?;
@@ -215,13 +231,13 @@ impl<D: BaseDriver> Pam<D> {
                     return Ok(s);
                 }
             }
-            if Instant::now() >= end {
+            if self.clock.now() >= end {
                 return Err(RobotError::Timeout {
                     what: format!("the gripper to be {want:?} (it is {:?})", self.gripper.state),
                     waited: timeout,
                 });
             }
-            std::thread::sleep(PERIOD);
+            self.clock.sleep(PERIOD);
         }
     }
 
@@ -250,16 +266,16 @@ impl<D: BaseDriver> Pam<D> {
     /// Drive straight along the heading by `distance` (negative: backward).
     pub fn straight(&mut self, distance: f64, timeout: Duration) -> Result<()> {
         let start = self.robot_pose()?;
-        let end = Instant::now() + timeout;
+        let end = self.clock.now() + timeout;
         let v = 0.1 * distance.signum();
         loop {
             self.tick()?;
             let p = self.robot_pose()?;
-            if (p[0] - start[0]).hypot(p[1] - start[1]) >= distance.abs() || Instant::now() >= end {
+            if (p[0] - start[0]).hypot(p[1] - start[1]) >= distance.abs() || self.clock.now() >= end {
                 return self.hold_still();
             }
             self.wheels(v, 0.0)?;
-            std::thread::sleep(PERIOD);
+            self.clock.sleep(PERIOD);
         }
     }
 

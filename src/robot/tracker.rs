@@ -12,12 +12,13 @@
 
 use std::collections::HashMap;
 use std::net::{Ipv4Addr, SocketAddr, UdpSocket};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::mpsc::{self, Receiver, TryRecvError};
 use std::sync::Arc;
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
+use super::clock::Clock;
 use super::create2::driver::BaseDriver;
 use super::error::{Result, RobotError};
 use super::pose_feed::{PoseFeed, PoseSample};
@@ -107,6 +108,7 @@ pub struct NatNetSource {
     /// The last decoding error.
     pub last_error: Option<String>,
     ended: Option<String>,
+    datagrams: Arc<AtomicU64>,
 }
 
 impl std::fmt::Debug for NatNetSource {
@@ -118,9 +120,19 @@ impl std::fmt::Debug for NatNetSource {
 impl NatNetSource {
     /// Receive unicast datagrams on `addr` (port 0 picks a free port: see [`Self::local_addr`]).
     pub fn bind(addr: SocketAddr, version: natnet::Version, up: UpAxis) -> Result<Self> {
+        Self::bind_on(addr, version, up, Clock::Real)
+    }
+
+    /// [`Self::bind`], stamping arrivals with `clock` (a simulated one: see [`crate::robot::clock`]).
+    pub fn bind_on(addr: SocketAddr, version: natnet::Version, up: UpAxis, clock: Clock) -> Result<Self> {
         let socket =
             UdpSocket::bind(addr).map_err(|e| RobotError::io("bind NatNet data socket", addr.to_string(), e))?;
-        Self::from_socket(socket, version, up)
+        Self::from_socket(socket, version, up, clock)
+    }
+
+    /// How many datagrams the receiving thread has taken in so far (decoded or not).
+    pub fn datagrams(&self) -> Arc<AtomicU64> {
+        self.datagrams.clone()
     }
 
     /// Join the multicast group of the robot file's `tracker.natnet` section.
@@ -146,10 +158,10 @@ impl NatNetSource {
         socket
             .join_multicast_v4(&group, &interface)
             .map_err(|e| RobotError::io("join NatNet multicast group", where_, e))?;
-        Self::from_socket(socket, version, n.up_axis.unwrap_or(UpAxis::Y))
+        Self::from_socket(socket, version, n.up_axis.unwrap_or(UpAxis::Y), Clock::Real)
     }
 
-    fn from_socket(socket: UdpSocket, version: natnet::Version, up: UpAxis) -> Result<Self> {
+    fn from_socket(socket: UdpSocket, version: natnet::Version, up: UpAxis, clock: Clock) -> Result<Self> {
         let addr = socket
             .local_addr()
             .map_err(|e| RobotError::io("query NatNet socket", "udp", e))?;
@@ -163,9 +175,11 @@ impl NatNetSource {
         let (tx, rx) = mpsc::channel();
         let stop = Arc::new(AtomicBool::new(false));
         let st = stop.clone();
+        let datagrams = Arc::new(AtomicU64::new(0));
+        let count = datagrams.clone();
         let thread = std::thread::Builder::new()
             .name("natnet-receiver".into())
-            .spawn(move || receive(socket, decoder, up, tx, st))
+            .spawn(move || receive(socket, decoder, up, tx, st, clock, count))
             .map_err(|e| RobotError::io("start the NatNet receiver", addr.to_string(), e))?;
         Ok(Self {
             rx,
@@ -176,6 +190,7 @@ impl NatNetSource {
             bad_datagrams: 0,
             last_error: None,
             ended: None,
+            datagrams,
         })
     }
 
@@ -185,7 +200,15 @@ impl NatNetSource {
     }
 }
 
-fn receive(socket: UdpSocket, decoder: natnet::Decoder, up: UpAxis, tx: mpsc::Sender<Msg>, stop: Arc<AtomicBool>) {
+fn receive(
+    socket: UdpSocket,
+    decoder: natnet::Decoder,
+    up: UpAxis,
+    tx: mpsc::Sender<Msg>,
+    stop: Arc<AtomicBool>,
+    clock: Clock,
+    count: Arc<AtomicU64>,
+) {
     let mut buf = vec![0u8; 65_536];
     while !stop.load(Ordering::SeqCst) {
         let n = match socket.recv_from(&mut buf) {
@@ -196,39 +219,45 @@ fn receive(socket: UdpSocket, decoder: natnet::Decoder, up: UpAxis, tx: mpsc::Se
                 return;
             }
         };
-        let at = Instant::now();
-        let msg = match decoder.parse(&buf[..n]) {
-            Err(e) => Msg::Bad(format!("undecodable datagram of {n} bytes: {e}")),
-            Ok(d) => match d.into_message() {
-                natnet::Message::FrameOfData(frame) => {
-                    let t = frame.timing.timestamp;
-                    let mut ok = true;
-                    for rb in frame.rigid_bodies.iter().filter(|rb| rb.tracking_valid()) {
-                        let [x, y, theta] = floor_pose(rb.position, rb.orientation, up);
-                        if !(x.is_finite() && y.is_finite() && theta.is_finite() && t.is_finite()) {
-                            continue;
-                        }
-                        let p = PoseSample {
-                            t,
-                            body: rb.id,
-                            x,
-                            y,
-                            theta,
-                        };
-                        ok &= tx.send(Msg::Pose(p, at)).is_ok();
-                    }
-                    if !ok {
-                        return;
-                    }
-                    continue;
-                }
-                _ => continue, // model definitions, server info: not poses
-            },
-        };
-        if tx.send(msg).is_err() {
+        let at = clock.now();
+        let go_on = take_datagram(&decoder, &buf[..n], up, at, &tx);
+        // counted once its poses are in the channel (a simulated clock waits for this)
+        count.fetch_add(1, Ordering::SeqCst);
+        if !go_on {
             return;
         }
     }
+}
+
+/// Decode one datagram and send what it holds; false once the receiving end is gone.
+fn take_datagram(decoder: &natnet::Decoder, bytes: &[u8], up: UpAxis, at: Instant, tx: &mpsc::Sender<Msg>) -> bool {
+    let n = bytes.len();
+    let msg = match decoder.parse(bytes) {
+        Err(e) => Msg::Bad(format!("undecodable datagram of {n} bytes: {e}")),
+        Ok(d) => match d.into_message() {
+            natnet::Message::FrameOfData(frame) => {
+                let t = frame.timing.timestamp;
+                let mut ok = true;
+                for rb in frame.rigid_bodies.iter().filter(|rb| rb.tracking_valid()) {
+                    let [x, y, theta] = floor_pose(rb.position, rb.orientation, up);
+                    if !(x.is_finite() && y.is_finite() && theta.is_finite() && t.is_finite()) {
+                        continue;
+                    }
+                    let p = PoseSample {
+                        t,
+                        body: rb.id,
+                        x,
+                        y,
+                        theta,
+                    };
+                    ok &= tx.send(Msg::Pose(p, at)).is_ok();
+                }
+                return ok;
+            }
+            _ => return true, // model definitions, server info: not poses
+        },
+    };
+    tx.send(msg).is_ok()
 }
 
 impl PoseSource for NatNetSource {

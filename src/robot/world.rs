@@ -18,7 +18,9 @@
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
+use super::clock::{rank, SimClock};
 use super::create2::emulator::EmulatorState;
+use super::create2::odometry::wrap_angle;
 use super::emulator_handle::EmulatorHandle;
 use super::error::Result;
 use super::gripper::GraspState;
@@ -55,6 +57,8 @@ pub struct WorldConfig {
     pub grasp_tolerance: f64,
     /// Rigid-body ids the tracker reports `(robot, object)`.
     pub bodies: (i32, i32),
+    /// Run on this simulated clock instead of the wall clock (see [`crate::robot::clock`]).
+    pub sim_clock: Option<Arc<SimClock>>,
 }
 
 impl WorldConfig {
@@ -79,6 +83,7 @@ impl WorldConfig {
             damping: 150.0,
             grasp_tolerance: 0.04,
             bodies,
+            sim_clock: None,
         }
     }
 }
@@ -104,6 +109,8 @@ pub struct WorldState {
     pub collision: Option<String>,
     /// A model step that failed.
     pub error: Option<String>,
+    /// The largest load-cell reading so far, in magnitude (N along the robot's heading).
+    pub peak_load: f64,
 }
 
 /// A running emulated world.
@@ -124,12 +131,21 @@ impl EmulatorHandle<WorldState> {
             min_clearance: f64::INFINITY,
             ..Default::default()
         };
+        let part = cfg.sim_clock.as_ref().map(|c| c.participant(rank::WORLD));
         EmulatorHandle::start("world", "world".into(), state, move |shared, stop| {
             let mut w = Sim::new(cfg);
-            let mut last = Instant::now();
+            let mut last = part.as_ref().map(|p| p.clock()).unwrap_or_default().now();
             while !stop.load(std::sync::atomic::Ordering::SeqCst) {
-                std::thread::sleep(Duration::from_millis(1));
-                let now = Instant::now();
+                let now = match &part {
+                    Some(p) => match p.next(&stop) {
+                        Some(t) => t,
+                        None => break,
+                    },
+                    None => {
+                        std::thread::sleep(Duration::from_millis(1));
+                        Instant::now()
+                    }
+                };
                 let elapsed = now.duration_since(last).as_secs_f64().min(0.05);
                 last = now;
                 let (pose, wheels) = {
@@ -151,6 +167,9 @@ impl EmulatorHandle<WorldState> {
                         .insert(w.cfg.bodies.1, Some([ws.object[0], ws.object[1], ws.object[2]]));
                 }
                 *shared.lock().unwrap_or_else(|p| p.into_inner()) = ws;
+                if let Some(p) = &part {
+                    p.done();
+                }
             }
         })
     }
@@ -163,6 +182,8 @@ struct Sim {
     /// where on the gripper (robot frame) the held leg sits
     held_at: Option<Point>,
     carry: f64,
+    /// the base's pose at the end of the last advance (the fine steps move it on from there)
+    last_pose: Option<[f64; 3]>,
 }
 
 impl Sim {
@@ -180,6 +201,7 @@ impl Sim {
             legs,
             held_at: None,
             carry: 0.0,
+            last_pose: None,
         }
     }
 
@@ -227,7 +249,6 @@ impl Sim {
                 self.held_at = None;
             }
         }
-        let (c, s) = (pose[2].cos(), pose[2].sin());
         let v = 0.5 * (wheels[0] + wheels[1]);
         let w = (wheels[1] - wheels[0]) / self.cfg.robot.file.base.wheel_base;
         let dt = self.cfg.dt;
@@ -239,12 +260,23 @@ impl Sim {
             .and_then(|i| self.legs.iter().find(|l| l.0 == i).map(|l| l.1));
         let capacity = self.cfg.robot.file.force_sensor.capacity;
         let mut force = [0.0; 2];
-        for _ in 0..n {
+        // the base moved from where it was to `pose` over these steps: each step sees it part-way
+        let from = self.last_pose.unwrap_or(pose);
+        self.last_pose = Some(pose);
+        let turn = wrap_angle(pose[2] - from[2]);
+        for j in 0..n {
+            let f = (j + 1) as f64 / n as f64;
+            let p = [
+                from[0] + f * (pose[0] - from[0]),
+                from[1] + f * (pose[1] - from[1]),
+                from[2] + f * turn,
+            ];
+            let (c, s) = (p[2].cos(), p[2].sin());
             force = [0.0; 2];
             let mut g = [0.0; 2];
             if let (Some(at), Some(h)) = (leg_at, self.held_at) {
                 g = grasp_world(&ws.object, at);
-                let held = [pose[0] + c * h[0] - s * h[1], pose[1] + s * h[0] + c * h[1]];
+                let held = [p[0] + c * h[0] - s * h[1], p[1] + s * h[0] + c * h[1]];
                 // velocities of the held point (kinematic base) and of the leg (rigid object)
                 let vh = [v * c - w * (s * h[0] + c * h[1]), v * s + w * (c * h[0] - s * h[1])];
                 let o = &ws.object;
@@ -270,14 +302,18 @@ impl Sim {
             }
             ws.time += dt;
             ws.steps += 1;
+            ws.robot = p;
             self.check(ws);
         }
         if n == 0 {
             force = ws.force;
         }
         ws.force = force;
+        let (c, s) = (pose[2].cos(), pose[2].sin());
         // the cell measures the force on the robot along its heading: minus the force on the object
-        let reading = -(force[0] * c + force[1] * s) / self.cfg.robot.file.force_sensor.scale;
+        let along = -(force[0] * c + force[1] * s);
+        ws.peak_load = ws.peak_load.max(along.abs());
+        let reading = along / self.cfg.robot.file.force_sensor.scale;
         (near.is_some() || ws.grasped.is_some(), reading)
     }
 

@@ -77,6 +77,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             scene: None,
             object_start: [0.0, 0.0, 0.0],
             robot_start: [-1.0, 0.0, 0.0],
+            simulated_clock: false,
         })?;
         (Some(rig), pam)
     } else {

@@ -92,6 +92,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             scene: Some(scene.clone()),
             object_start: scene.file.object.start,
             robot_start: scene.file.robot.start,
+            simulated_clock: true,
         })?;
         (Some(rig), pam)
     } else {
@@ -117,10 +118,12 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         times.sort_by(f64::total_cmp);
         let median = times.get(times.len() / 2).copied().unwrap_or(0.0);
         crate::out::println(&format!(
-            "{:?} after {} steps and {} grasps: {:.3} m and {:.3} rad from the goal; planning median {:.0} ms per step",
+            "{:?} after {} steps and {} grasps ({} stopped early near an obstacle, {} stayed put): {:.3} m and {:.3} rad from the goal; planning median {:.0} ms per step",
             report.end,
             report.steps,
             report.grasps,
+            report.crowded_stops,
+            report.stay_puts,
             report.distance,
             report.heading_error,
             median * 1e3
@@ -133,9 +136,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             let w = rig.world.state();
             collision = w.collision.clone();
             format!(
-                ", collisions: {}, min clearance {:.3} m ({:.1} s emulated)",
+                ", collisions: {}, min clearance {:.3} m, peak load {:.1} N ({:.1} s emulated)",
                 if w.collision.is_some() { 1 } else { 0 },
                 w.min_clearance,
+                w.peak_load,
                 w.time
             )
         }

@@ -35,6 +35,7 @@ use super::odometry::Odometry;
 use super::oi::{packet, Command, Sensors};
 use super::stream::{frame_size, StreamParser, StreamStats};
 use crate::describe::{Base, OiMode, RobotFile};
+use crate::robot::clock::Clock;
 use crate::robot::error::{Result, RobotError};
 use crate::robot::safety::StopReason;
 
@@ -218,6 +219,7 @@ pub struct Create2Driver {
     last_attempt: Instant,
     buf: Vec<u8>,
     sent: Vec<(Instant, Command)>,
+    clock: Clock,
 }
 
 impl std::fmt::Debug for Create2Driver {
@@ -245,9 +247,19 @@ impl Create2Driver {
             last_attempt: now,
             buf: vec![0; 1024],
             sent: Vec::new(),
+            clock: Clock::Real,
         };
         d.connect()?;
         Ok(d)
+    }
+
+    /// Time the link watchdog and the stamps by `clock` from now on (a simulated one for an emulated
+    /// rig, see [`crate::robot::clock`]); the silence before the first frame counts from here.
+    pub fn set_clock(&mut self, clock: Clock) {
+        self.opened_at = clock.now();
+        self.last_attempt = self.opened_at;
+        self.state.last_frame = None;
+        self.clock = clock;
     }
 
     /// The settings.
@@ -266,7 +278,7 @@ impl Create2Driver {
     }
 
     fn connect(&mut self) -> Result<()> {
-        self.last_attempt = Instant::now();
+        self.last_attempt = self.clock.now();
         let mut port = serialport::new(self.cfg.port.clone(), self.cfg.baud)
             .timeout(Duration::from_millis(50))
             .exclusive(false)
@@ -289,7 +301,7 @@ impl Create2Driver {
         self.tracker = ModeTracker::new();
         self.state.link = LinkState::Connecting;
         self.state.last_frame = None;
-        self.opened_at = Instant::now();
+        self.opened_at = self.clock.now();
         self.write_bytes(&[0u8; FLUSH_LEN], "flush")?;
         self.send_now(&Command::stop_wheels())?;
         self.send_now(&Command::Start)?;
@@ -323,7 +335,7 @@ impl Create2Driver {
         if self.sent.len() >= 4096 {
             self.sent.drain(..1024);
         }
-        self.sent.push((Instant::now(), cmd.clone()));
+        self.sent.push((self.clock.now(), cmd.clone()));
         Ok(())
     }
 
@@ -406,7 +418,7 @@ impl Create2Driver {
     fn ingest(&mut self, bytes: &[u8]) {
         for frame in self.parser.feed(bytes) {
             frame.apply(&mut self.state.sensors);
-            self.state.last_frame = Some(Instant::now());
+            self.state.last_frame = Some(self.clock.now());
             if self.state.link != LinkState::Up {
                 self.state.link = LinkState::Up;
             }
@@ -486,7 +498,7 @@ impl BaseDriver for Create2Driver {
     }
 
     fn poll(&mut self) -> Result<()> {
-        let now = Instant::now();
+        let now = self.clock.now();
         if self.port.is_none() {
             if now.duration_since(self.last_attempt) >= self.cfg.reconnect_every && self.connect().is_ok() {
                 self.state.reconnects += 1;

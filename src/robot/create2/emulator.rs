@@ -23,6 +23,7 @@ use super::odometry::Odometry;
 use super::oi::{packet_len, Command, CommandDecoder, Radius, Sensors};
 use super::stream::{encode_frame, frame_size};
 use crate::describe::SceneDesc;
+use crate::robot::clock::{rank, Participant, SimClock};
 use crate::robot::emulator_handle::EmulatorHandle;
 use crate::robot::error::Result;
 use crate::robot::pty::PtyPair;
@@ -145,6 +146,8 @@ pub struct EmulatorConfig {
     pub mode_one_high: bool,
     /// Random seed of the fault injector.
     pub seed: u64,
+    /// Run on this simulated clock instead of the wall clock (see [`crate::robot::clock`]).
+    pub sim_clock: Option<Arc<SimClock>>,
 }
 
 impl Default for EmulatorConfig {
@@ -159,6 +162,7 @@ impl Default for EmulatorConfig {
             baud: 115_200,
             mode_one_high: false,
             seed: 1,
+            sim_clock: None,
         }
     }
 }
@@ -213,7 +217,13 @@ pub type Create2Emulator = EmulatorHandle<EmulatorState>;
 impl EmulatorHandle<EmulatorState> {
     /// Open a pseudo-terminal pair and start emulating in Off mode.
     pub fn spawn(cfg: EmulatorConfig) -> Result<Self> {
-        let pty = PtyPair::open(Duration::from_millis(2))?;
+        // on a simulated clock the emulator reads what is there and waits for the clock instead
+        let part = cfg.sim_clock.as_ref().map(|c| c.participant(rank::BASE));
+        let pty = PtyPair::open(if part.is_some() {
+            Duration::ZERO
+        } else {
+            Duration::from_millis(2)
+        })?;
         let path = pty.path().to_string();
         let state = EmulatorState {
             mode: Mode::Off,
@@ -236,7 +246,9 @@ impl EmulatorHandle<EmulatorState> {
             charger_until: None,
             requested: [0; 2],
         };
-        EmulatorHandle::start("create2-emulator", path, state, move |s2, st2| run(pty, cfg, s2, st2))
+        EmulatorHandle::start("create2-emulator", path, state, move |s2, st2| {
+            run(pty, cfg, part, s2, st2)
+        })
     }
 
     /// The OI mode.
@@ -334,7 +346,7 @@ impl Model {
     }
 }
 
-fn apply(cmd: &Command, s: &mut EmulatorState, m: &Model, out: &mut Vec<u8>) {
+fn apply(cmd: &Command, s: &mut EmulatorState, m: &Model, out: &mut Vec<u8>, now: Instant) {
     let before = s.mode;
     s.mode = s.mode.after(cmd);
     if !s.mode.drives() && before.drives() {
@@ -377,11 +389,11 @@ fn apply(cmd: &Command, s: &mut EmulatorState, m: &Model, out: &mut Vec<u8>) {
             s.wheels = [f(*left), f(*right)];
         }
         Command::Sensors(id) => {
-            let sensors = sensors_of(s, m);
+            let sensors = sensors_of(s, m, now);
             sensors.encode_packet(*id, out);
         }
         Command::QueryList(ids) => {
-            let sensors = sensors_of(s, m);
+            let sensors = sensors_of(s, m, now);
             for id in ids {
                 sensors.encode_packet(*id, out);
             }
@@ -395,8 +407,7 @@ fn apply(cmd: &Command, s: &mut EmulatorState, m: &Model, out: &mut Vec<u8>) {
     }
 }
 
-fn sensors_of(s: &EmulatorState, m: &Model) -> Sensors {
-    let now = Instant::now();
+fn sensors_of(s: &EmulatorState, m: &Model, now: Instant) -> Sensors {
     let mut x = Sensors::new();
     let (mut bl, mut br) = (s.contact[0], s.contact[1]);
     if let Some((until, l, r)) = s.bump_until {
@@ -428,8 +439,7 @@ fn sensors_of(s: &EmulatorState, m: &Model) -> Sensors {
     x
 }
 
-fn step(s: &mut EmulatorState, m: &Model, dt: f64) {
-    let now = Instant::now();
+fn step(s: &mut EmulatorState, m: &Model, dt: f64, now: Instant) {
     // Safe mode falls back on a wheel drop, or a cliff while driving forward
     let dropped = s.drop_until.is_some_and(|t| now < t);
     let cliff = s.cliff_until.is_some_and(|t| now < t);
@@ -477,7 +487,14 @@ fn corrupt(frame: &mut Vec<u8>, s: &mut EmulatorState, rng: &mut StdRng) {
     }
 }
 
-fn run(mut pty: PtyPair, cfg: EmulatorConfig, shared: Arc<Mutex<EmulatorState>>, stop: Arc<AtomicBool>) {
+fn run(
+    mut pty: PtyPair,
+    cfg: EmulatorConfig,
+    part: Option<Participant>,
+    shared: Arc<Mutex<EmulatorState>>,
+    stop: Arc<AtomicBool>,
+) {
+    let clock = part.as_ref().map(|p| p.clock()).unwrap_or_default();
     let m = Model {
         metres_per_count: std::f64::consts::PI * cfg.wheel_diameter / cfg.counts_per_rev,
         rng: StdRng::seed_from_u64(cfg.seed),
@@ -487,9 +504,17 @@ fn run(mut pty: PtyPair, cfg: EmulatorConfig, shared: Arc<Mutex<EmulatorState>>,
     let budget = (m.cfg.baud as usize * 15) / 10_000;
     let mut decoder = CommandDecoder::new();
     let mut buf = [0u8; 512];
-    let mut last = Instant::now();
-    let mut next_frame = Instant::now() + STREAM_PERIOD;
+    let mut last = clock.now();
+    let mut next_frame = clock.now() + STREAM_PERIOD;
     while !stop.load(Ordering::SeqCst) {
+        // on a simulated clock: wait for the turn, then run up to the time it gives
+        let tick = match &part {
+            Some(p) => match p.next(&stop) {
+                Some(t) => Some(t),
+                None => break,
+            },
+            None => None,
+        };
         let n = match pty.read_some(&mut buf) {
             Ok(n) => n,
             Err(_) => {
@@ -497,7 +522,7 @@ fn run(mut pty: PtyPair, cfg: EmulatorConfig, shared: Arc<Mutex<EmulatorState>>,
                 0
             }
         };
-        let arrived = Instant::now();
+        let arrived = tick.unwrap_or_else(Instant::now);
         let mut out = Vec::new();
         {
             let mut s = shared.lock().unwrap_or_else(|p| p.into_inner());
@@ -505,7 +530,7 @@ fn run(mut pty: PtyPair, cfg: EmulatorConfig, shared: Arc<Mutex<EmulatorState>>,
             if !silent {
                 for &b in &buf[..n] {
                     if let Some(cmd) = decoder.push(b) {
-                        apply(&cmd, &mut s, &m, &mut out);
+                        apply(&cmd, &mut s, &m, &mut out, arrived);
                         if s.received.len() >= 100_000 {
                             s.received.drain(..10_000);
                         }
@@ -513,10 +538,10 @@ fn run(mut pty: PtyPair, cfg: EmulatorConfig, shared: Arc<Mutex<EmulatorState>>,
                     }
                 }
             }
-            let now = Instant::now();
+            let now = tick.unwrap_or_else(Instant::now);
             let dt = now.duration_since(last).as_secs_f64().min(0.1);
             last = now;
-            step(&mut s, &m, dt);
+            step(&mut s, &m, dt, now);
             if now >= next_frame {
                 next_frame += STREAM_PERIOD;
                 if next_frame < now {
@@ -527,7 +552,7 @@ fn run(mut pty: PtyPair, cfg: EmulatorConfig, shared: Arc<Mutex<EmulatorState>>,
                         s.ascii_lines -= 1;
                         out.extend(b"bat:   min 0  sec 12  mV 15996  mA -204  tenths-deg-C 272  mAH 2512  state 5\r\n");
                     }
-                    let sensors = sensors_of(&s, &m);
+                    let sensors = sensors_of(&s, &m, now);
                     if let Some(mut frame) = encode_frame(&s.stream, &sensors) {
                         if frame_size(&s.stream).unwrap_or(0) > budget {
                             // over the byte budget the real stream corrupts
@@ -543,6 +568,13 @@ fn run(mut pty: PtyPair, cfg: EmulatorConfig, shared: Arc<Mutex<EmulatorState>>,
             if silent {
                 out.clear();
             }
+        }
+        if let Some(p) = &part {
+            if !out.is_empty() {
+                pty.write_delivered(&out);
+            }
+            p.done();
+            continue;
         }
         if !out.is_empty() {
             pty.write_lossy(&out);
@@ -576,18 +608,18 @@ mod tests {
         let mut s = Create2Emulator::spawn(EmulatorConfig::default()).unwrap().state();
         s.mode = Mode::Safe;
         let mut out = Vec::new();
-        apply(&Command::drive(200, 500), &mut s, &m, &mut out);
+        apply(&Command::drive(200, 500), &mut s, &m, &mut out, Instant::now());
         // left slower than right on a left turn
         assert!(s.wheels[0] < s.wheels[1] && s.wheels[0] > 0.0);
-        apply(&Command::drive(-200, 32767), &mut s, &m, &mut out);
+        apply(&Command::drive(-200, 32767), &mut s, &m, &mut out, Instant::now());
         assert_eq!(s.wheels, [-0.2, -0.2]);
-        apply(&Command::drive_pwm(255, -255), &mut s, &m, &mut out);
+        apply(&Command::drive_pwm(255, -255), &mut s, &m, &mut out, Instant::now());
         assert_eq!(s.wheels, [-0.5, 0.5]);
-        apply(&Command::Start, &mut s, &m, &mut out);
+        apply(&Command::Start, &mut s, &m, &mut out, Instant::now());
         assert_eq!(s.wheels, [0.0, 0.0]);
-        apply(&Command::drive_direct(100, 100), &mut s, &m, &mut out);
+        apply(&Command::drive_direct(100, 100), &mut s, &m, &mut out, Instant::now());
         assert_eq!(s.wheels, [0.0, 0.0], "Passive ignores motion");
-        apply(&Command::Sensors(100), &mut s, &m, &mut out);
+        apply(&Command::Sensors(100), &mut s, &m, &mut out, Instant::now());
         assert_eq!(out.len(), 80);
     }
 }
