@@ -147,7 +147,12 @@ pub fn start(setup: RigSetup) -> Result<(EmulatedRig, Pam)> {
         driver.poll()?;
         clock.sleep(Duration::from_millis(2));
     }
-    let grip = GripperDriver::open(gripper.path(), 115_200, setup.robot.file.force_sensor.scale)?;
+    let mut grip = GripperDriver::open(gripper.path(), 115_200, setup.robot.file.force_sensor.scale)?;
+    if sim.is_some() {
+        // each emulator's turn reads everything its driver wrote before the clock moved on
+        driver.count_writes(base.lock().client_bytes.start_counting());
+        grip.count_writes(gripper.lock().client_bytes.start_counting());
+    }
     let safe = SafeBase::new(driver, SafetyConfig::from_robot(&setup.robot.file));
     let pam = Pam::new(safe, grip, Tracker::new(Box::new(source), map), setup.robot).with_clock(clock);
     Ok((

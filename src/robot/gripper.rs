@@ -40,6 +40,8 @@
 //! ```
 
 use std::io::{Read, Write};
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use serialport::{ClearBuffer, SerialPort};
@@ -362,6 +364,7 @@ pub struct GripperDriver {
     pub aperture_mm: Option<f64>,
     /// Counters.
     pub stats: GripperStats,
+    written: Option<Arc<AtomicU64>>,
 }
 
 impl std::fmt::Debug for GripperDriver {
@@ -396,6 +399,7 @@ impl GripperDriver {
             state: None,
             aperture_mm: None,
             stats: GripperStats::default(),
+            written: None,
         })
     }
 
@@ -414,7 +418,17 @@ impl GripperDriver {
         self.port
             .write_all(line.as_bytes())
             .and_then(|_| self.port.flush())
-            .map_err(|e| RobotError::io(format!("write {}", req.body()), self.name.clone(), e))
+            .map_err(|e| RobotError::io(format!("write {}", req.body()), self.name.clone(), e))?;
+        if let Some(w) = &self.written {
+            w.fetch_add(line.len() as u64, Ordering::SeqCst);
+        }
+        Ok(())
+    }
+
+    /// Count every byte written from now on in `counter` (an emulator on a simulated clock reads
+    /// until it has them all: [`crate::robot::pty::PtyPair::read_sent`]).
+    pub fn count_writes(&mut self, counter: Arc<AtomicU64>) {
+        self.written = Some(counter);
     }
 
     /// Read what arrived; every good message comes out in order.

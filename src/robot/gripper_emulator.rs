@@ -11,7 +11,7 @@ use super::clock::{rank, Participant, SimClock};
 use super::emulator_handle::EmulatorHandle;
 use super::error::Result;
 use super::gripper::{frame_line, parse_request, GraspState, GripperMessage, GripperRequest, LineSplitter};
-use super::pty::PtyPair;
+use super::pty::{ClientBytes, PtyPair};
 
 /// Emulator settings.
 #[derive(Debug, Clone)]
@@ -60,6 +60,8 @@ pub struct GripperEmulatorState {
     pub received: Vec<(Instant, GripperRequest)>,
     /// Lines sent.
     pub sent: u64,
+    /// The counts of the client's bytes (a driver on a simulated clock counts its writes here).
+    pub client_bytes: ClientBytes,
     bad_checksums: u32,
     garbage: u32,
     silent_until: Option<Instant>,
@@ -87,6 +89,7 @@ impl EmulatorHandle<GripperEmulatorState> {
             leg_present: cfg.leg_present,
             received: Vec::new(),
             sent: 0,
+            client_bytes: pty.client_bytes(),
             bad_checksums: 0,
             garbage: 0,
             silent_until: None,
@@ -159,7 +162,12 @@ fn run(
             },
             None => None,
         };
-        let n = pty.read_some(&mut buf).unwrap_or(0);
+        let n = if part.is_some() {
+            pty.read_sent(&mut buf)
+        } else {
+            pty.read_some(&mut buf)
+        }
+        .unwrap_or(0);
         let now = tick.unwrap_or_else(Instant::now);
         let mut msgs: Vec<GripperMessage> = Vec::new();
         let mut next_seq = || {

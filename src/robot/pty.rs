@@ -6,16 +6,39 @@
 
 use std::io::{Read, Write};
 use std::os::unix::io::AsRawFd;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use serialport::{SerialPort, TTYPort};
 
 use super::error::{Result, RobotError};
 
+/// Counts of the bytes a client sent an emulator: `written` by the client (a driver on a simulated
+/// clock adds what it writes, from a baseline of `read` when it starts counting), `read` by the
+/// emulator.
+#[derive(Debug, Clone, Default)]
+pub struct ClientBytes {
+    /// Bytes the client wrote.
+    pub written: Arc<AtomicU64>,
+    /// Bytes the emulator read.
+    pub read: Arc<AtomicU64>,
+}
+
+impl ClientBytes {
+    /// Start counting the client's writes from what has been read so far; returns the counter the
+    /// client adds to.
+    pub fn start_counting(&self) -> Arc<AtomicU64> {
+        self.written.store(self.read.load(Ordering::SeqCst), Ordering::SeqCst);
+        self.written.clone()
+    }
+}
+
 /// A pseudo-terminal pair: the emulator's end and the path a client opens.
 pub struct PtyPair {
     master: TTYPort,
     no_wait: bool,
+    bytes: ClientBytes,
     slave: TTYPort,
     path: String,
 }
@@ -54,10 +77,36 @@ impl PtyPair {
         }
         Ok(Self {
             no_wait: read_timeout.is_zero(),
+            bytes: ClientBytes::default(),
             master,
             slave,
             path,
         })
+    }
+
+    /// The counts of the client's bytes (see [`PtyPair::read_sent`]).
+    pub fn client_bytes(&self) -> ClientBytes {
+        self.bytes.clone()
+    }
+
+    /// [`PtyPair::read_some`], then read on (at most 50 ms) until every byte the client counted in
+    /// [`ClientBytes::written`] has been read: on a simulated clock ([`crate::robot::clock`]) the
+    /// emulator's turn must see what the client wrote before the clock moved on, even if the kernel
+    /// has not yet passed it along. Giving up (bytes lost) forgets the missing ones.
+    pub fn read_sent(&mut self, buf: &mut [u8]) -> Result<usize> {
+        let mut n = self.read_some(buf)?;
+        let give_up = Instant::now() + Duration::from_millis(50);
+        while n < buf.len() && self.bytes.read.load(Ordering::SeqCst) < self.bytes.written.load(Ordering::SeqCst) {
+            if Instant::now() >= give_up {
+                self.bytes
+                    .written
+                    .store(self.bytes.read.load(Ordering::SeqCst), Ordering::SeqCst);
+                break;
+            }
+            std::thread::yield_now();
+            n += self.read_some(&mut buf[n..])?;
+        }
+        Ok(n)
     }
 
     /// The path a client opens (`/dev/pts/N`).
@@ -73,6 +122,7 @@ impl PtyPair {
             // SAFETY: reading into a buffer this call owns, at most its length, from an fd this struct owns.
             let n = unsafe { libc::read(self.master.as_raw_fd(), buf.as_mut_ptr().cast(), buf.len()) };
             if n >= 0 {
+                self.bytes.read.fetch_add(n as u64, Ordering::SeqCst);
                 return Ok(n as usize);
             }
             let e = std::io::Error::last_os_error();
@@ -82,7 +132,10 @@ impl PtyPair {
             };
         }
         match self.master.read(buf) {
-            Ok(n) => Ok(n),
+            Ok(n) => {
+                self.bytes.read.fetch_add(n as u64, Ordering::SeqCst);
+                Ok(n)
+            }
             Err(e) if matches!(e.kind(), std::io::ErrorKind::TimedOut | std::io::ErrorKind::WouldBlock) => Ok(0),
             Err(e) if e.kind() == std::io::ErrorKind::Interrupted => Ok(0),
             Err(e) => Err(RobotError::io("read pty master", self.path.clone(), e)),

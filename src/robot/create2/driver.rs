@@ -26,6 +26,8 @@
 //! pseudo-terminal, and their failure is ignored.
 
 use std::io::{Read, Write};
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use serialport::{ClearBuffer, SerialPort};
@@ -220,6 +222,7 @@ pub struct Create2Driver {
     buf: Vec<u8>,
     sent: Vec<(Instant, Command)>,
     clock: Clock,
+    written: Option<Arc<AtomicU64>>,
 }
 
 impl std::fmt::Debug for Create2Driver {
@@ -248,6 +251,7 @@ impl Create2Driver {
             buf: vec![0; 1024],
             sent: Vec::new(),
             clock: Clock::Real,
+            written: None,
         };
         d.connect()?;
         Ok(d)
@@ -260,6 +264,12 @@ impl Create2Driver {
         self.last_attempt = self.opened_at;
         self.state.last_frame = None;
         self.clock = clock;
+    }
+
+    /// Count every byte written from now on in `counter` (an emulator on a simulated clock reads
+    /// until it has them all: [`crate::robot::pty::PtyPair::read_sent`]).
+    pub fn count_writes(&mut self, counter: Arc<AtomicU64>) {
+        self.written = Some(counter);
     }
 
     /// The settings.
@@ -320,7 +330,12 @@ impl Create2Driver {
             });
         };
         match port.write_all(bytes).and_then(|_| port.flush()) {
-            Ok(()) => Ok(()),
+            Ok(()) => {
+                if let Some(w) = &self.written {
+                    w.fetch_add(bytes.len() as u64, Ordering::SeqCst);
+                }
+                Ok(())
+            }
             Err(e) => {
                 let reason = format!("write {what}: {e}");
                 self.lose_link(reason.clone());

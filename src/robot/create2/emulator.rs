@@ -26,7 +26,7 @@ use crate::describe::SceneDesc;
 use crate::robot::clock::{rank, Participant, SimClock};
 use crate::robot::emulator_handle::EmulatorHandle;
 use crate::robot::error::Result;
-use crate::robot::pty::PtyPair;
+use crate::robot::pty::{ClientBytes, PtyPair};
 
 /// Stream period.
 pub const STREAM_PERIOD: Duration = Duration::from_millis(15);
@@ -199,6 +199,8 @@ pub struct EmulatorState {
     pub contact: [bool; 2],
     /// Commands received with their arrival time.
     pub received: Vec<(Instant, Command)>,
+    /// The counts of the client's bytes (a driver on a simulated clock counts its writes here).
+    pub client_bytes: ClientBytes,
     mode_one_high: bool,
     bit_flips: u32,
     drop_bytes: u32,
@@ -235,6 +237,7 @@ impl EmulatorHandle<EmulatorState> {
             frames_sent: 0,
             contact: [false; 2],
             received: Vec::new(),
+            client_bytes: pty.client_bytes(),
             mode_one_high: cfg.mode_one_high,
             bit_flips: 0,
             drop_bytes: 0,
@@ -515,7 +518,12 @@ fn run(
             },
             None => None,
         };
-        let n = match pty.read_some(&mut buf) {
+        let read = if part.is_some() {
+            pty.read_sent(&mut buf)
+        } else {
+            pty.read_some(&mut buf)
+        };
+        let n = match read {
             Ok(n) => n,
             Err(_) => {
                 std::thread::sleep(Duration::from_millis(2));
