@@ -5,8 +5,9 @@
 //! [`pamkit::robot::session::connect`]. Prints the run's summary; exits with status 1 if the walker is
 //! not delivered, anything collides or a fault stopped the robot.
 //!
-//! Run: `cargo run --release --example walker_pam` (about a minute and a half: the emulators run in
-//! real time).
+//! The rig runs on a simulated clock that the control loop advances (`simulated_clock: true`, see
+//! [`pamkit::robot::clock`]): the run repeats exactly and takes seconds, not the minute and a half it
+//! emulates. Run: `cargo run --release --example walker_pam`.
 
 use std::error::Error;
 use std::path::Path;

@@ -84,3 +84,15 @@ fn walker_sim_delivers_the_walker_and_writes_the_page() {
     }
     assert!(page.contains("delivered"), "index.html lacks the summary table");
 }
+
+#[test]
+fn walker_pam_delivers_the_walker_on_the_emulators() {
+    let out = run_example("walker_pam", &[]);
+    let line = out
+        .lines()
+        .find(|l| l.starts_with("reached "))
+        .unwrap_or_else(|| panic!("no `reached` line:\n{out}"));
+    assert!(line.starts_with("reached true, collision none,"), "{out}");
+    assert!(line.ends_with("faults: none"), "{out}");
+    assert!(out.contains("Delivered after"), "{out}");
+}

@@ -39,6 +39,10 @@ pub struct Args {
     /// Run on emulators (the object moves by its model with the parameters of `--truth`).
     #[arg(long)]
     emulate: bool,
+    /// With `--emulate`: run the emulators on the wall clock, as hardware runs, instead of the
+    /// simulated clock the control loop advances (slower, and a busy machine changes the run).
+    #[arg(long, requires = "emulate")]
+    real_time: bool,
     /// Leg strategy: enumerate or binaries.
     #[arg(long, default_value = "enumerate")]
     strategy: String,
@@ -92,7 +96,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             scene: Some(scene.clone()),
             object_start: scene.file.object.start,
             robot_start: scene.file.robot.start,
-            simulated_clock: true,
+            simulated_clock: !args.real_time,
         })?;
         (Some(rig), pam)
     } else {
