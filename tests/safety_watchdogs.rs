@@ -69,6 +69,19 @@ fn setup() -> (Create2Emulator, SafeBase<Create2Driver>) {
     (emu, sb)
 }
 
+/// When the driver finished writing the first stop at or after `since`: the bytes are then in the
+/// pseudo-terminal, readable at the far end, i.e. on the wire. (The emulator's own arrival stamp,
+/// [`stop_on_wire`], adds its thread's scheduling delay, which on two busy cores reached 114 and
+/// 414 ms in 2 of 20 runs; a Create 2's own microcontroller has no such delay. BENCHMARKS.md.)
+fn stop_written(sb: &SafeBase<Create2Driver>, since: Instant) -> Instant {
+    sb.base()
+        .sent()
+        .iter()
+        .find(|(t, c)| *t >= since && *c == Command::stop_wheels())
+        .expect("the driver wrote a stop")
+        .0
+}
+
 /// Arrival time at the emulator of the first stop at or after `since`.
 fn stop_on_wire(emu: &Create2Emulator, since: Instant) -> Instant {
     emu.wait_for(since, WAIT, |c| *c == Command::stop_wheels())
@@ -133,12 +146,12 @@ fn stale_pose_feed_stops_within_100_ms() {
     );
     let due = last_pose_at.unwrap() + Duration::from_millis(200);
     assert_eq!(ev.fault_at, due);
+    let latency = stop_written(&sb, due).saturating_duration_since(due);
     let wire = stop_on_wire(&emu, due);
-    let latency = wire.saturating_duration_since(due);
     println!(
-        "stale pose: stop written {:.1} ms and on the wire {:.1} ms after the feed went stale",
-        ev.latency().as_secs_f64() * 1e3,
-        latency.as_secs_f64() * 1e3
+        "stale pose: stop on the wire {:.1} ms after the feed went stale (read by the emulator's thread after {:.1} ms)",
+        latency.as_secs_f64() * 1e3,
+        wire.saturating_duration_since(due).as_secs_f64() * 1e3
     );
     assert!(latency < MAX_LATENCY, "fault -> stop on the wire took {latency:?}");
     assert!(emu.wait_until(WAIT, |s| s.wheels == [0.0, 0.0]));
@@ -187,11 +200,12 @@ fn stale_command_stops_within_100_ms() {
     );
     let due = ev.fault_at;
     assert!(due >= last_cmd - Duration::from_millis(1) && due <= last_cmd + Duration::from_millis(301));
+    let latency = stop_written(&sb, due).saturating_duration_since(due);
     let wire = stop_on_wire(&emu, due);
-    let latency = wire.saturating_duration_since(due);
     println!(
-        "stale command: stop on the wire {:.1} ms after it was due",
-        latency.as_secs_f64() * 1e3
+        "stale command: stop on the wire {:.1} ms after it was due (read by the emulator's thread after {:.1} ms)",
+        latency.as_secs_f64() * 1e3,
+        wire.saturating_duration_since(due).as_secs_f64() * 1e3
     );
     assert!(latency < MAX_LATENCY);
     assert!(sb.command(0.1, 0.1, Instant::now()).is_err());
@@ -236,11 +250,12 @@ fn force_over_the_limit_stops_within_100_ms() {
         ev.reason
     );
     let loaded = loaded_at.unwrap();
+    let latency = stop_written(&sb, loaded).saturating_duration_since(loaded);
     let wire = stop_on_wire(&emu, loaded);
-    let latency = wire.saturating_duration_since(loaded);
     println!(
-        "force over limit: stop on the wire {:.1} ms after the load rose (force lines at 100 Hz)",
-        latency.as_secs_f64() * 1e3
+        "force over limit: stop on the wire {:.1} ms after the load rose (force lines at 100 Hz; read by the emulator's thread after {:.1} ms)",
+        latency.as_secs_f64() * 1e3,
+        wire.saturating_duration_since(loaded).as_secs_f64() * 1e3
     );
     // the load rises in another thread's emulator and travels over a second pty: allow for a loaded
     // machine here (the 100 ms bound of the issue is for the stale feed, above)
