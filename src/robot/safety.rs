@@ -297,6 +297,22 @@ extern "C" fn on_sigint(_: libc::c_int) {
     CTRL_C.store(true, Ordering::SeqCst);
 }
 
+/// The real-time priority [`realtime_priority`] asks for (SCHED_FIFO, 1-99).
+pub const REALTIME_PRIORITY: i32 = 10;
+
+/// Run the calling thread at real-time priority ([`REALTIME_PRIORITY`] under SCHED_FIFO), as the
+/// thread that runs the watchdogs on the robot should: on a busy machine a thread of normal priority
+/// can wait hundreds of milliseconds for a core, and a stale feed's stop waits with it. Returns
+/// whether the system granted it (it needs root or an `rtprio` limit); without it the thread runs
+/// on at normal priority. The thread must sleep between ticks, as [`SafeBase::tick`]'s callers do.
+pub fn realtime_priority() -> bool {
+    let param = libc::sched_param {
+        sched_priority: REALTIME_PRIORITY,
+    };
+    // SAFETY: sets the scheduling policy of the calling thread, with a parameter this call owns.
+    unsafe { libc::pthread_setschedparam(libc::pthread_self(), libc::SCHED_FIFO, &param) == 0 }
+}
+
 /// Install a SIGINT (Ctrl-C) handler that only raises a flag; every [`Supervisor`] that
 /// [`Supervisor::watch_ctrl_c`] then stops its base and leaves it Passive on the next tick.
 pub fn install_ctrl_c_handler() -> Result<()> {

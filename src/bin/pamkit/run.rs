@@ -103,6 +103,15 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         (None, connect(&robot, object.name())?)
     };
     pam.base.watch_ctrl_c()?;
+    if !args.emulate || args.real_time {
+        // the control loop runs the watchdogs: on the wall clock it must get a core when it needs one
+        if !pamkit::robot::safety::realtime_priority() {
+            crate::out::println(
+                "note: no real-time priority for the control loop (needs root or an rtprio limit); \
+                 a busy machine can delay its stops",
+            );
+        }
+    }
     let result = deliver(&mut pam, &mut planner, &object, &scene, args.max_steps, |k, s, leg| {
         crate::out::println(&format!(
             "step {k}: object ({:.3}, {:.3}, {:.3}), leg {}",
