@@ -1,6 +1,8 @@
 //! PAM with every device emulated, on one machine: the Create 2 on a pseudo-terminal, the gripper
 //! board on another, a synthetic NatNet server on loopback UDP, and the [`World`] that moves the
 //! object by its model. The [`Pam`] returned talks to them through the same drivers as to hardware.
+//! With [`RigSetup::simulated_clock`] they all run on one simulated clock that the control loop
+//! advances ([`crate::robot::clock`]), so a run repeats exactly whatever the machine's load.
 
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};

@@ -10,6 +10,14 @@
 //! `scenes/bedside.yaml` (`pamkit run --emulate`) it delivers the walker with no collision, with the
 //! true parameters and with a learned posterior (BENCHMARKS.md, "Manipulation runs on the emulators").
 //!
+//! Letting go of a held leg, the robot backs off (less where that would bring it near the scene) and
+//! plans again from there holding nothing, so its way to the next grasp is planned around the scene.
+//! While it pushes or pulls, its disc keeps [`CLEARANCE_GUARD`] to the scene: closer, the step ends
+//! and it re-grasps.
+//!
+//! Every wait and period is timed by [`Pam::clock`]: the wall clock on the robot, the simulated clock
+//! of an emulated rig ([`crate::robot::clock`]).
+//!
 //! A plan not proven feasible means stay put: the base stops (still holding, which brakes the object)
 //! for one MPC step and plans again; after [`MAX_STAY_PUT`] such steps in a row it lets go and the run
 //! ends with [`RunEnd::StayedPut`]. Any fault stops the base and latches (the error of [`deliver`]).
