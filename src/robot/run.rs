@@ -270,3 +270,42 @@ pub fn deliver<D: BaseDriver>(
     (report.distance, report.heading_error) = goal_error(&s, scene);
     Ok(report)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scene() -> SceneDesc {
+        let text = "name: t\nroom: {min: [0.0, 0.0], max: [5.0, 6.0]}\nobstacles:\n  - {name: bed, box: {center: [2.0, 1.5], size: [2.0, 1.0], yaw: 0.0}}\nobject: {start: [2.0, 4.0, 0.7]}\nrobot: {start: [4.5, 5.5, 3.2]}\ngoal: {pose: [3.5, 2.5, 0.2], tolerance: {position: 0.3, heading: 0.3}}\n";
+        SceneDesc::from_yaml_str(text, "t.yaml").unwrap()
+    }
+
+    #[test]
+    fn disc_clearance_to_obstacles_and_walls() {
+        let s = scene();
+        // 0.5 m above the bed's top edge (y = 2), far from the walls
+        assert!((disc_clearance(&s, 0.17, [2.0, 2.5]) - 0.33).abs() < 1e-9);
+        // 0.3 m from the left wall, nearer than the bed
+        assert!((disc_clearance(&s, 0.17, [0.3, 3.0]) - 0.13).abs() < 1e-9);
+        // touching the bed's corner (3, 2)
+        assert!(disc_clearance(&s, 0.17, [3.1, 2.1]) < 0.0);
+        // outside the room
+        assert!(disc_clearance(&s, 0.17, [-1.0, 3.0]) <= -0.17);
+    }
+
+    #[test]
+    fn back_off_stops_short_of_an_obstacle() {
+        let s = scene();
+        // in the open: the whole standoff
+        assert_eq!(back_off_distance(&s, 0.17, [2.0, 3.5, 0.0]), STANDOFF);
+        // facing away from the bed, 0.26 m above it: backing 0.08 m would leave 0.01 m, 0.06 m leaves 0.03 m
+        let d = back_off_distance(&s, 0.17, [2.0, 2.26, std::f64::consts::FRAC_PI_2]);
+        assert!((d - 0.06).abs() < 1e-9, "{d}");
+        assert!(disc_clearance(&s, 0.17, [2.0, 2.26 - d]) >= CLEARANCE_GUARD, "{d}");
+        // already too close: no back-off at all
+        assert_eq!(
+            back_off_distance(&s, 0.17, [2.0, 2.18, std::f64::consts::FRAC_PI_2]),
+            0.0
+        );
+    }
+}
