@@ -5,8 +5,9 @@
 //! [`pamkit::robot::session::connect`]. Prints the run's summary; exits with status 1 if the walker is
 //! not delivered, anything collides or a fault stopped the robot.
 //!
-//! Run: `cargo run --release --example walker_pam` (about a minute and a half: the emulators run in
-//! real time).
+//! The rig runs on a simulated clock that the control loop advances (`simulated_clock: true`, see
+//! [`pamkit::robot::clock`]): the run repeats exactly and takes seconds, not the minute and a half it
+//! emulates. Run: `cargo run --release --example walker_pam`.
 
 use std::error::Error;
 use std::path::Path;
@@ -34,6 +35,7 @@ fn main() -> Result<ExitCode, Box<dyn Error>> {
         scene: Some(scene.clone()),
         object_start: scene.file.object.start,
         robot_start: scene.file.robot.start,
+        simulated_clock: true,
     })?;
     let result = deliver(&mut pam, &mut planner, &object, &scene, 160, |_, _, _| {});
     let _ = pam.shutdown();

@@ -9,6 +9,7 @@ use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
 use pamkit::describe::RobotDesc;
+use pamkit::robot::safety::realtime_priority;
 use pamkit::robot::{
     Command, Create2Config, Create2Driver, Create2Emulator, EmulatorConfig, GripperDriver, GripperEmulator,
     GripperEmulatorConfig, Mode, PoseFeed, SafeBase, SafetyConfig, StopReason,
@@ -51,6 +52,9 @@ fn robot() -> RobotDesc {
 }
 
 fn setup() -> (Create2Emulator, SafeBase<Create2Driver>) {
+    // as on the robot, the watchdogs' thread asks for real-time priority (granted to root or with an
+    // rtprio limit; otherwise it runs at normal priority and a busy machine can delay it)
+    println!("watchdog thread at real-time priority: {}", realtime_priority());
     let emu = Create2Emulator::spawn(EmulatorConfig::default()).unwrap();
     let r = robot();
     let mut cfg = Create2Config::from_robot(&r.file).unwrap();
@@ -67,6 +71,19 @@ fn setup() -> (Create2Emulator, SafeBase<Create2Driver>) {
     }
     let sb = SafeBase::new(d, SafetyConfig::from_robot(&r.file));
     (emu, sb)
+}
+
+/// When the driver finished writing the first stop at or after `since`: the bytes are then in the
+/// pseudo-terminal, readable at the far end, i.e. on the wire. (The emulator's own arrival stamp,
+/// [`stop_on_wire`], adds its thread's scheduling delay, which on two busy cores reached 114 and
+/// 414 ms in 2 of 20 runs; a Create 2's own microcontroller has no such delay. BENCHMARKS.md.)
+fn stop_written(sb: &SafeBase<Create2Driver>, since: Instant) -> Instant {
+    sb.base()
+        .sent()
+        .iter()
+        .find(|(t, c)| *t >= since && *c == Command::stop_wheels())
+        .expect("the driver wrote a stop")
+        .0
 }
 
 /// Arrival time at the emulator of the first stop at or after `since`.
@@ -133,12 +150,12 @@ fn stale_pose_feed_stops_within_100_ms() {
     );
     let due = last_pose_at.unwrap() + Duration::from_millis(200);
     assert_eq!(ev.fault_at, due);
+    let latency = stop_written(&sb, due).saturating_duration_since(due);
     let wire = stop_on_wire(&emu, due);
-    let latency = wire.saturating_duration_since(due);
     println!(
-        "stale pose: stop written {:.1} ms and on the wire {:.1} ms after the feed went stale",
-        ev.latency().as_secs_f64() * 1e3,
-        latency.as_secs_f64() * 1e3
+        "stale pose: stop on the wire {:.1} ms after the feed went stale (read by the emulator's thread after {:.1} ms)",
+        latency.as_secs_f64() * 1e3,
+        wire.saturating_duration_since(due).as_secs_f64() * 1e3
     );
     assert!(latency < MAX_LATENCY, "fault -> stop on the wire took {latency:?}");
     assert!(emu.wait_until(WAIT, |s| s.wheels == [0.0, 0.0]));
@@ -187,11 +204,12 @@ fn stale_command_stops_within_100_ms() {
     );
     let due = ev.fault_at;
     assert!(due >= last_cmd - Duration::from_millis(1) && due <= last_cmd + Duration::from_millis(301));
+    let latency = stop_written(&sb, due).saturating_duration_since(due);
     let wire = stop_on_wire(&emu, due);
-    let latency = wire.saturating_duration_since(due);
     println!(
-        "stale command: stop on the wire {:.1} ms after it was due",
-        latency.as_secs_f64() * 1e3
+        "stale command: stop on the wire {:.1} ms after it was due (read by the emulator's thread after {:.1} ms)",
+        latency.as_secs_f64() * 1e3,
+        wire.saturating_duration_since(due).as_secs_f64() * 1e3
     );
     assert!(latency < MAX_LATENCY);
     assert!(sb.command(0.1, 0.1, Instant::now()).is_err());
@@ -236,11 +254,12 @@ fn force_over_the_limit_stops_within_100_ms() {
         ev.reason
     );
     let loaded = loaded_at.unwrap();
+    let latency = stop_written(&sb, loaded).saturating_duration_since(loaded);
     let wire = stop_on_wire(&emu, loaded);
-    let latency = wire.saturating_duration_since(loaded);
     println!(
-        "force over limit: stop on the wire {:.1} ms after the load rose (force lines at 100 Hz)",
-        latency.as_secs_f64() * 1e3
+        "force over limit: stop on the wire {:.1} ms after the load rose (force lines at 100 Hz; read by the emulator's thread after {:.1} ms)",
+        latency.as_secs_f64() * 1e3,
+        wire.saturating_duration_since(loaded).as_secs_f64() * 1e3
     );
     // the load rises in another thread's emulator and travels over a second pty: allow for a loaded
     // machine here (the 100 ms bound of the issue is for the stale feed, above)
@@ -273,12 +292,14 @@ fn stop_request_stops_and_leaves_the_robot_passive() {
     }
     let raised_at = raised.join().unwrap();
     assert_eq!(event.unwrap().reason, StopReason::StopRequested);
+    let latency = stop_written(&sb, raised_at).saturating_duration_since(raised_at);
     let wire = stop_on_wire(&emu, raised_at);
     println!(
-        "stop request: on the wire {:.1} ms later",
+        "stop request: on the wire {:.1} ms later (read by the emulator's thread after {:.1} ms)",
+        latency.as_secs_f64() * 1e3,
         wire.saturating_duration_since(raised_at).as_secs_f64() * 1e3
     );
-    assert!(wire.saturating_duration_since(raised_at) < MAX_LATENCY);
+    assert!(latency < MAX_LATENCY, "{latency:?}");
     assert!(emu.wait_until(WAIT, |s| s.mode == Mode::Passive && s.wheels == [0.0, 0.0]));
     assert!(sb.command(0.1, 0.1, Instant::now()).is_err());
     no_motion_after(&emu, wire);
@@ -349,12 +370,14 @@ fn ctrl_c_stops_and_leaves_the_robot_passive() {
         std::thread::sleep(Duration::from_millis(2));
     }
     assert_eq!(event.unwrap().reason, StopReason::StopRequested);
+    let latency = stop_written(&sb, raised).saturating_duration_since(raised);
     let wire = stop_on_wire(&emu, raised);
     println!(
-        "Ctrl-C: stop on the wire {:.1} ms later",
-        (wire - raised).as_secs_f64() * 1e3
+        "Ctrl-C: stop on the wire {:.1} ms later (read by the emulator's thread after {:.1} ms)",
+        latency.as_secs_f64() * 1e3,
+        wire.saturating_duration_since(raised).as_secs_f64() * 1e3
     );
-    assert!(wire - raised < MAX_LATENCY);
+    assert!(latency < MAX_LATENCY, "{latency:?}");
     assert!(emu.wait_until(WAIT, |s| s.mode == Mode::Passive && s.wheels == [0.0, 0.0]));
     assert!(sb.command(0.1, 0.1, Instant::now()).is_err());
     no_motion_after(&emu, wire);

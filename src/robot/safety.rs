@@ -21,6 +21,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
+use super::clock::Clock;
 use super::create2::driver::BaseDriver;
 use super::error::{Result, RobotError};
 use crate::describe::RobotFile;
@@ -296,6 +297,22 @@ extern "C" fn on_sigint(_: libc::c_int) {
     CTRL_C.store(true, Ordering::SeqCst);
 }
 
+/// The real-time priority [`realtime_priority`] asks for (SCHED_FIFO, 1-99).
+pub const REALTIME_PRIORITY: i32 = 10;
+
+/// Run the calling thread at real-time priority ([`REALTIME_PRIORITY`] under SCHED_FIFO), as the
+/// thread that runs the watchdogs on the robot should: on a busy machine a thread of normal priority
+/// can wait hundreds of milliseconds for a core, and a stale feed's stop waits with it. Returns
+/// whether the system granted it (it needs root or an `rtprio` limit); without it the thread runs
+/// on at normal priority. The thread must sleep between ticks, as [`SafeBase::tick`]'s callers do.
+pub fn realtime_priority() -> bool {
+    let param = libc::sched_param {
+        sched_priority: REALTIME_PRIORITY,
+    };
+    // SAFETY: sets the scheduling policy of the calling thread, with a parameter this call owns.
+    unsafe { libc::pthread_setschedparam(libc::pthread_self(), libc::SCHED_FIFO, &param) == 0 }
+}
+
 /// Install a SIGINT (Ctrl-C) handler that only raises a flag; every [`Supervisor`] that
 /// [`Supervisor::watch_ctrl_c`] then stops its base and leaves it Passive on the next tick.
 pub fn install_ctrl_c_handler() -> Result<()> {
@@ -341,17 +358,25 @@ pub struct SafeBase<D: BaseDriver> {
     sup: Supervisor,
     last_stop: Option<Instant>,
     events: Vec<StopEvent>,
+    clock: Clock,
 }
 
 impl<D: BaseDriver> SafeBase<D> {
-    /// Wrap a base.
+    /// Wrap a base (on the wall clock).
     pub fn new(base: D, cfg: SafetyConfig) -> Self {
         Self {
             base,
             sup: Supervisor::new(cfg),
             last_stop: None,
             events: Vec::new(),
+            clock: Clock::Real,
         }
+    }
+
+    /// Time the watchdogs and the stops by `clock` (a simulated one for a rig of emulators, see
+    /// [`crate::robot::clock`]).
+    pub fn set_clock(&mut self, clock: Clock) {
+        self.clock = clock;
     }
 
     /// The base.
@@ -423,7 +448,7 @@ impl<D: BaseDriver> SafeBase<D> {
     /// Poll the base and check every watchdog; on a new fault, stop at once.
     pub fn tick(&mut self, now: Instant) -> Result<Option<StopEvent>> {
         self.base.poll()?;
-        let due = match self.sup.check(Instant::now().max(now)) {
+        let due = match self.sup.check(self.clock.now().max(now)) {
             Some(d) => Some(d),
             None if self.sup.latched().is_none() => self.base.state().fault.clone().map(|r| {
                 self.sup.latch(r.clone());
@@ -435,7 +460,7 @@ impl<D: BaseDriver> SafeBase<D> {
             let requested = reason == StopReason::StopRequested;
             // the stop goes out first, before anything else
             let _ = self.base.latch(reason.clone());
-            let sent_at = Instant::now();
+            let sent_at = self.clock.now();
             if requested {
                 let _ = self.base.shutdown();
             }

@@ -39,6 +39,10 @@ pub struct Args {
     /// Run on emulators (the object moves by its model with the parameters of `--truth`).
     #[arg(long)]
     emulate: bool,
+    /// With `--emulate`: run the emulators on the wall clock, as hardware runs, instead of the
+    /// simulated clock the control loop advances (slower, and a busy machine changes the run).
+    #[arg(long, requires = "emulate")]
+    real_time: bool,
     /// Leg strategy: enumerate or binaries.
     #[arg(long, default_value = "enumerate")]
     strategy: String,
@@ -92,12 +96,22 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             scene: Some(scene.clone()),
             object_start: scene.file.object.start,
             robot_start: scene.file.robot.start,
+            simulated_clock: !args.real_time,
         })?;
         (Some(rig), pam)
     } else {
         (None, connect(&robot, object.name())?)
     };
     pam.base.watch_ctrl_c()?;
+    if !args.emulate || args.real_time {
+        // the control loop runs the watchdogs: on the wall clock it must get a core when it needs one
+        if !pamkit::robot::safety::realtime_priority() {
+            crate::out::println(
+                "note: no real-time priority for the control loop (needs root or an rtprio limit); \
+                 a busy machine can delay its stops",
+            );
+        }
+    }
     let result = deliver(&mut pam, &mut planner, &object, &scene, args.max_steps, |k, s, leg| {
         crate::out::println(&format!(
             "step {k}: object ({:.3}, {:.3}, {:.3}), leg {}",
@@ -117,10 +131,12 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         times.sort_by(f64::total_cmp);
         let median = times.get(times.len() / 2).copied().unwrap_or(0.0);
         crate::out::println(&format!(
-            "{:?} after {} steps and {} grasps: {:.3} m and {:.3} rad from the goal; planning median {:.0} ms per step",
+            "{:?} after {} steps and {} grasps ({} stopped early near an obstacle, {} stayed put): {:.3} m and {:.3} rad from the goal; planning median {:.0} ms per step",
             report.end,
             report.steps,
             report.grasps,
+            report.crowded_stops,
+            report.stay_puts,
             report.distance,
             report.heading_error,
             median * 1e3
@@ -133,9 +149,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             let w = rig.world.state();
             collision = w.collision.clone();
             format!(
-                ", collisions: {}, min clearance {:.3} m ({:.1} s emulated)",
+                ", collisions: {}, min clearance {:.3} m, peak load {:.1} N ({:.1} s emulated)",
                 if w.collision.is_some() { 1 } else { 0 },
                 w.min_clearance,
+                w.peak_load,
                 w.time
             )
         }
