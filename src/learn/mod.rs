@@ -1,6 +1,7 @@
 //! Learning: Bayesian regression of an object's dynamic parameters from trial logs, with convergence
 //! diagnostics and posterior summaries, and prediction of held-out trials ([`predict::predict`]).
 
+mod adapt;
 pub mod diagnostics;
 mod fit;
 pub mod metric;

@@ -1,7 +1,8 @@
 //! The No-U-Turn Sampler: Stan's multinomial NUTS with the generalised no-U-turn criterion
 //! (including the checks across merged subtrees), a diagonal or dense mass matrix ([`MassMatrix`],
-//! see [`super::metric`]) and Stan's windowed warm-up (dual-averaging step size, mass matrix from the
-//! variance or covariance of each window's draws).
+//! see [`super::metric`]) and a dual-averaging step size. Warm-up (see `super::adapt`): a diagonal
+//! metric from draws and gradients on nuts-rs' schedule of overlapping windows, with a final window
+//! that adapts only the step size; a dense metric on Stan's windows (covariance of each window's draws).
 //!
 //! The sampler sees only a [`LogDensity`]: an unnormalised log density over `R^n` that writes its
 //! gradient into a caller's buffer. Adaptation state ([`Adaptation`]) can be handed to a later run so
@@ -11,6 +12,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use rand::{Rng, SeedableRng};
 
+use super::adapt::{initial_inv_mass_from_gradient, stan_windows, DiagSchedule, DualAverage, Phase};
 pub use super::metric::MassMatrix;
 use super::metric::{Metric, WindowEstimator};
 
@@ -123,6 +125,14 @@ struct State {
     p: Vec<f64>,
     grad: Vec<f64>,
     lp: f64,
+}
+
+/// What one transition did.
+struct Transition {
+    depth: u32,
+    accept: f64,
+    diverged: bool,
+    moved: bool,
 }
 
 struct Sampler<'a, D: LogDensity> {
@@ -252,8 +262,9 @@ impl<D: LogDensity> Sampler<'_, D> {
         })
     }
 
-    /// One NUTS transition from `(q, grad, lp)`; returns (new point, depth, accept stat, diverged).
-    fn transition(&mut self, cur: &mut State, max_depth: u32) -> (u32, f64, bool) {
+    /// One NUTS transition from `(q, grad, lp)` (replaced by the new point); returns the tree depth,
+    /// the mean acceptance statistic, whether it diverged and whether the point moved.
+    fn transition(&mut self, cur: &mut State, max_depth: u32) -> Transition {
         self.metric.sample_momentum(&mut self.rng, &mut cur.p);
         let h0 = self.hamiltonian(cur);
         let mut fwd = State {
@@ -276,6 +287,7 @@ impl<D: LogDensity> Sampler<'_, D> {
         let mut proposal = (cur.q.clone(), cur.grad.clone(), cur.lp);
         let mut stats = (0.0, 0u64, false);
         let mut depth = 0;
+        let mut moved = false;
         while depth < max_depth {
             let forward = self.rng.random::<bool>();
             let (tree, rho_old) = if forward {
@@ -287,6 +299,7 @@ impl<D: LogDensity> Sampler<'_, D> {
             depth += 1;
             if tree.log_weight > log_weight || self.rng.random::<f64>() < (tree.log_weight - log_weight).exp() {
                 proposal = tree.proposal.clone();
+                moved = true;
             }
             log_weight = log_add(log_weight, tree.log_weight);
             rho = rho_old.iter().zip(&tree.rho).map(|(a, b)| a + b).collect();
@@ -315,7 +328,12 @@ impl<D: LogDensity> Sampler<'_, D> {
         cur.grad.copy_from_slice(&proposal.1);
         cur.lp = proposal.2;
         let accept = if stats.1 > 0 { stats.0 / stats.1 as f64 } else { 0.0 };
-        (depth, accept, stats.2)
+        Transition {
+            depth,
+            accept,
+            diverged: stats.2,
+            moved,
+        }
     }
 
     /// Stan's heuristic: double or halve the step size until one leapfrog step's acceptance crosses 0.8.
@@ -357,54 +375,6 @@ impl<D: LogDensity> Sampler<'_, D> {
 
 fn add(a: &[f64], b: &[f64]) -> Vec<f64> {
     a.iter().zip(b).map(|(x, y)| x + y).collect()
-}
-
-/// Stan's warm-up windows for `tune` iterations: (initial fast buffer, first slow window, final fast buffer).
-fn windows(tune: usize) -> (usize, usize, usize) {
-    let (init, base, term) = (75, 25, 50);
-    if tune < 20 {
-        (tune, 0, 0)
-    } else if init + base + term > tune {
-        let i = (0.15 * tune as f64) as usize;
-        let t = (0.1 * tune as f64) as usize;
-        (i, tune - i - t, t)
-    } else {
-        (init, base, term)
-    }
-}
-
-struct DualAverage {
-    mu: f64,
-    s_bar: f64,
-    x_bar: f64,
-    counter: f64,
-    target: f64,
-}
-
-impl DualAverage {
-    fn new(eps: f64, target: f64) -> Self {
-        Self {
-            mu: (10.0 * eps).ln(),
-            s_bar: 0.0,
-            x_bar: 0.0,
-            counter: 0.0,
-            target,
-        }
-    }
-    fn update(&mut self, accept: f64) -> f64 {
-        let (gamma, t0, kappa) = (0.05, 10.0, 0.75);
-        self.counter += 1.0;
-        let accept = accept.clamp(0.0, 1.0);
-        let eta = 1.0 / (self.counter + t0);
-        self.s_bar = (1.0 - eta) * self.s_bar + eta * (self.target - accept);
-        let x = self.mu - self.s_bar * self.counter.sqrt() / gamma;
-        let x_eta = self.counter.powf(-kappa);
-        self.x_bar = (1.0 - x_eta) * self.x_bar + x_eta * x;
-        x.exp()
-    }
-    fn final_step(&self) -> f64 {
-        self.x_bar.exp()
-    }
 }
 
 /// Run one chain: warm-up, then `settings.draws` kept draws. `warm` starts adaptation from an earlier
@@ -470,44 +440,10 @@ pub fn sample_chain<D: LogDensity>(
     if !found {
         return Err(NutsError::NoInitialPoint { tries });
     }
-    if warm.is_none() {
-        sampler.init_step_size(&cur);
-    }
-    let (init_buf, first_window, term_buf) = windows(settings.tune);
-    let mut da = DualAverage::new(sampler.eps, settings.target_accept);
-    let mut window_end = init_buf + first_window;
-    let mut window_len = first_window;
-    let mut window = WindowEstimator::new(settings.mass_matrix, dim);
-    let mut tune_divergences = 0;
-    for it in 0..settings.tune {
-        tick();
-        let (_, accept, div) = sampler.transition(&mut cur, settings.max_depth);
-        tune_divergences += div as usize;
-        sampler.eps = da.update(accept);
-        let in_slow = it >= init_buf && it < settings.tune - term_buf && first_window > 0;
-        if in_slow {
-            window.add(&cur.q);
-            if it + 1 == window_end {
-                // a dense estimate that is not positive definite keeps the previous metric
-                if let Some(m) = window.finish() {
-                    sampler.metric = m;
-                }
-                sampler.init_step_size(&cur);
-                da = DualAverage::new(sampler.eps, settings.target_accept);
-                window_len *= 2;
-                let next_end = window_end + window_len;
-                // the last slow window stretches to the final fast buffer
-                window_end = if next_end + 2 * window_len > settings.tune - term_buf {
-                    settings.tune - term_buf
-                } else {
-                    next_end
-                };
-            }
-        }
-    }
-    if settings.tune > 0 {
-        sampler.eps = da.final_step();
-    }
+    let tune_divergences = match settings.mass_matrix {
+        MassMatrix::Diag => warm_up_diag(&mut sampler, &mut cur, settings, warm.is_some(), &tick),
+        MassMatrix::Dense => warm_up_stan(&mut sampler, &mut cur, settings, warm.is_some(), &tick),
+    };
     let mut out = ChainDraws {
         dim,
         positions: Vec::with_capacity(settings.draws * dim),
@@ -528,15 +464,112 @@ pub fn sample_chain<D: LogDensity>(
     };
     for _ in 0..settings.draws {
         tick();
-        let (depth, accept, div) = sampler.transition(&mut cur, settings.max_depth);
+        let t = sampler.transition(&mut cur, settings.max_depth);
         out.positions.extend_from_slice(&cur.q);
         out.lp.push(cur.lp);
-        out.diverging.push(div);
-        out.depth.push(depth);
-        out.accept.push(accept);
+        out.diverging.push(t.diverged);
+        out.depth.push(t.depth);
+        out.accept.push(t.accept);
     }
     out.gradient_evals = sampler.n_grad;
     Ok(out)
+}
+
+/// Warm-up with a diagonal metric on [`DiagSchedule`] (see [`super::adapt`]); returns the divergences.
+fn warm_up_diag<D: LogDensity>(
+    sampler: &mut Sampler<'_, D>,
+    cur: &mut State,
+    settings: &NutsSettings,
+    warm: bool,
+    tick: &dyn Fn(),
+) -> usize {
+    let mut schedule = DiagSchedule::new(settings.tune, cur.q.len(), warm);
+    let mut inv_mass = sampler.metric.diagonal();
+    if !warm {
+        inv_mass = initial_inv_mass_from_gradient(&cur.grad);
+        sampler.metric = Metric::Diag(inv_mass.clone());
+        schedule.add_initial(&cur.q, &cur.grad);
+        sampler.init_step_size(cur);
+    }
+    let mut da = DualAverage::new(sampler.eps, settings.target_accept);
+    // a cold chain searches the step size again after the first estimate from draws (nuts-rs)
+    let mut first_estimate = !warm;
+    let mut divergences = 0;
+    for it in 0..settings.tune {
+        tick();
+        match schedule.phase(it) {
+            Phase::FinalStart => {
+                sampler.init_step_size(cur);
+                da = DualAverage::new(sampler.eps, settings.target_accept);
+            }
+            Phase::Metric | Phase::Final => {}
+        }
+        let t = sampler.transition(cur, settings.max_depth);
+        divergences += t.diverged as usize;
+        sampler.eps = da.update(t.accept);
+        if schedule.phase(it) == Phase::Metric && schedule.update(it, &cur.q, &cur.grad, t.moved, &mut inv_mass) {
+            sampler.metric = Metric::Diag(inv_mass.clone());
+            if first_estimate {
+                first_estimate = false;
+                sampler.init_step_size(cur);
+                da = DualAverage::new(sampler.eps, settings.target_accept);
+            }
+        }
+    }
+    if settings.tune > 0 {
+        sampler.eps = da.final_step();
+    }
+    divergences
+}
+
+/// Stan's windowed warm-up (used for the dense metric); returns the divergences.
+fn warm_up_stan<D: LogDensity>(
+    sampler: &mut Sampler<'_, D>,
+    cur: &mut State,
+    settings: &NutsSettings,
+    warm: bool,
+    tick: &dyn Fn(),
+) -> usize {
+    if !warm {
+        sampler.init_step_size(cur);
+    }
+    let dim = cur.q.len();
+    let (init_buf, first_window, term_buf) = stan_windows(settings.tune);
+    let mut da = DualAverage::new(sampler.eps, settings.target_accept);
+    let mut window_end = init_buf + first_window;
+    let mut window_len = first_window;
+    let mut window = WindowEstimator::new(settings.mass_matrix, dim);
+    let mut tune_divergences = 0;
+    for it in 0..settings.tune {
+        tick();
+        let t = sampler.transition(cur, settings.max_depth);
+        tune_divergences += t.diverged as usize;
+        sampler.eps = da.update(t.accept);
+        let in_slow = it >= init_buf && it < settings.tune - term_buf && first_window > 0;
+        if in_slow {
+            window.add(&cur.q);
+            if it + 1 == window_end {
+                // a dense estimate that is not positive definite keeps the previous metric
+                if let Some(m) = window.finish() {
+                    sampler.metric = m;
+                }
+                sampler.init_step_size(cur);
+                da = DualAverage::new(sampler.eps, settings.target_accept);
+                window_len *= 2;
+                let next_end = window_end + window_len;
+                // the last slow window stretches to the final fast buffer
+                window_end = if next_end + 2 * window_len > settings.tune - term_buf {
+                    settings.tune - term_buf
+                } else {
+                    next_end
+                };
+            }
+        }
+    }
+    if settings.tune > 0 {
+        sampler.eps = da.final_step();
+    }
+    tune_divergences
 }
 
 /// Run `chains` chains in parallel threads, each on its own clone of `density`; `progress` counts
