@@ -121,6 +121,30 @@ impl TrialLog {
         parse(&bytes, path)
     }
 
+    /// [`TrialLog::read`], also running `with` on the file's bytes while they are parsed (in parallel),
+    /// so that for example a checksum of exactly the bytes learned from costs no second read.
+    ///
+    /// ```
+    /// use pamkit::data::{TrialLog, COLUMNS};
+    ///
+    /// let dir = tempfile::tempdir().unwrap();
+    /// let path = dir.path().join("log.csv");
+    /// std::fs::write(&path, format!("{}\n0,0.5,0,0,0,0,0,0,1,2,0.5,0,0,0,-3.5\n", COLUMNS.join(","))).unwrap();
+    /// let (log, bytes) = TrialLog::read_with(&path, |b| b.len()).unwrap();
+    /// assert_eq!(log.rows(), 1);
+    /// assert_eq!(bytes, std::fs::metadata(&path).unwrap().len() as usize);
+    /// ```
+    pub fn read_with<T: Send>(path: impl AsRef<Path>, with: impl FnOnce(&[u8]) -> T + Send) -> Result<(Self, T)> {
+        let path = path.as_ref();
+        let bytes = std::fs::read(path).map_err(|source| LogError::Io {
+            file: path.to_path_buf(),
+            action: "cannot read the file",
+            source,
+        })?;
+        let (log, extra) = rayon::join(|| parse(&bytes, path), || with(&bytes));
+        Ok((log?, extra))
+    }
+
     /// Read a trial log from any reader; `source` names it in errors.
     pub fn from_reader<R: Read>(mut reader: R, source: impl AsRef<Path>) -> Result<Self> {
         let source = source.as_ref();
@@ -465,18 +489,32 @@ fn parse_chunked(bytes: &[u8], file: &Path, chunks: usize) -> Result<TrialLog> {
     // Split the body at line ends into pieces, each with the number of its first line.
     let body = rest;
     let target = (body.len() / chunks.max(1)).max(1);
-    let mut pieces: Vec<(usize, &str)> = Vec::with_capacity(chunks.max(1));
+    let mut ranges: Vec<(usize, usize)> = Vec::with_capacity(chunks.max(1));
     let mut from = 0;
-    let mut first_line = header_line + 1;
     while from < body.len() {
         let mut to = (from + target).min(body.len());
         if to < body.len() {
-            to = body[to..].find('\n').map_or(body.len(), |i| to + i + 1);
+            to = body.as_bytes()[to..]
+                .iter()
+                .position(|&b| b == b'\n')
+                .map_or(body.len(), |i| to + i + 1);
         }
-        let piece = &body[from..to];
-        pieces.push((first_line, piece));
-        first_line += piece.bytes().filter(|&b| b == b'\n').count();
+        ranges.push((from, to));
         from = to;
+    }
+    // Line ends of each piece, counted in parallel, give each piece its first line number.
+    let count = |&(a, b): &(usize, usize)| count_newlines(&body.as_bytes()[a..b]);
+    let newlines: Vec<usize> = if ranges.len() > 1 {
+        use rayon::prelude::*;
+        ranges.par_iter().map(count).collect()
+    } else {
+        ranges.iter().map(count).collect()
+    };
+    let mut pieces: Vec<(usize, &str)> = Vec::with_capacity(ranges.len());
+    let mut first_line = header_line + 1;
+    for (&(a, b), n) in ranges.iter().zip(newlines) {
+        pieces.push((first_line, &body[a..b]));
+        first_line += n;
     }
     let last_line = if body.is_empty() {
         header_line
@@ -546,6 +584,30 @@ fn parse_chunked(bytes: &[u8], file: &Path, chunks: usize) -> Result<TrialLog> {
         });
     }
     Ok(TrialLog { trials })
+}
+
+/// The number of `\n` bytes in `bytes`, in blocks of 255 whose byte-wide sums the compiler vectorises.
+fn count_newlines(bytes: &[u8]) -> usize {
+    let mut blocks = bytes.chunks_exact(255);
+    let mut n = 0usize;
+    for block in &mut blocks {
+        n += block.iter().fold(0u8, |a, &b| a + u8::from(b == b'\n')) as usize;
+    }
+    n + blocks.remainder().iter().filter(|&&b| b == b'\n').count()
+}
+
+/// `s` without surrounding whitespace; the common case, no space at either end, costs two byte tests.
+fn trim_field(s: &str) -> &str {
+    match (s.as_bytes().first(), s.as_bytes().last()) {
+        (Some(a), Some(b)) if a.is_ascii_alphanumeric() || *a == b'-' || *a == b'.' => {
+            if b.is_ascii_alphanumeric() || *b == b'.' {
+                s
+            } else {
+                s.trim()
+            }
+        }
+        _ => s.trim(),
+    }
 }
 
 /// Parse the lines of one piece of the body (its first line is `first_line`) into segments, stopping at
@@ -621,7 +683,7 @@ fn parse_row<'a>(
             column: (fields.len() < expected).then(|| layout.names[fields.len()].to_string()),
         });
     }
-    let index_text = fields[layout.pos[0]].trim();
+    let index_text = trim_field(fields[layout.pos[0]]);
     let index: usize = index_text.parse().map_err(|_| LogError::NotNumeric {
         file: file.to_path_buf(),
         line: n,
@@ -631,7 +693,7 @@ fn parse_row<'a>(
     })?;
     let mut v = [0.0f64; 14];
     for (k, slot) in v.iter_mut().enumerate() {
-        let s = fields[layout.pos[k + 1]].trim();
+        let s = trim_field(fields[layout.pos[k + 1]]);
         let x: f64 = s.parse().map_err(|_| LogError::NotNumeric {
             file: file.to_path_buf(),
             line: n,
@@ -675,6 +737,39 @@ mod tests {
             }
         }
         s
+    }
+
+    #[test]
+    fn newline_count_and_field_trim_agree_with_the_plain_versions() {
+        let text: String = (0..2000)
+            .map(|i| {
+                if i % 7 == 0 {
+                    '\n'
+                } else {
+                    (b'a' + (i % 26) as u8) as char
+                }
+            })
+            .collect();
+        for end in [0, 1, 254, 255, 256, 511, 1000, 2000] {
+            let b = &text.as_bytes()[..end];
+            assert_eq!(count_newlines(b), b.iter().filter(|&&c| c == b'\n').count(), "{end}");
+        }
+        for f in [
+            "1.5",
+            " 1.5",
+            "1.5 ",
+            "\t-2\t",
+            "-3",
+            ".5",
+            "5.",
+            "1e-3",
+            "",
+            " ",
+            "x",
+            "\u{a0}7\u{a0}",
+        ] {
+            assert_eq!(trim_field(f), f.trim(), "{f:?}");
+        }
     }
 
     #[test]

@@ -192,7 +192,12 @@ pub fn sha256_file(path: &Path) -> std::result::Result<String, OutputError> {
         file: path.into(),
         source,
     })?;
-    Ok(Sha256::digest(&bytes).iter().map(|b| format!("{b:02x}")).collect())
+    Ok(sha256_hex(&bytes))
+}
+
+/// SHA-256 of `bytes`, hex (as [`sha256_file`] gives for a file of these bytes).
+pub fn sha256_hex(bytes: &[u8]) -> String {
+    Sha256::digest(bytes).iter().map(|b| format!("{b:02x}")).collect()
 }
 
 /// Write `bytes` to `path` atomically (see [`crate::atomic`]).
@@ -205,14 +210,17 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::result::Result<(), Output
 
 /// `draws.csv`: `chain, draw, <every parameter>, lp, diverging, tree_depth`.
 pub fn draws_csv(fit: &Fit) -> String {
+    use std::fmt::Write as _;
     let mut s = format!("chain,draw,{},lp,diverging,tree_depth\n", fit.names.join(","));
+    s.reserve(fit.draws.len() * (fit.names.len() + 5) * 20);
+    // writing into a String cannot fail
     for (c, (draws, raw)) in fit.draws.chains.iter().zip(&fit.chains).enumerate() {
         for (i, d) in draws.iter().enumerate() {
-            s.push_str(&format!("{c},{i}"));
+            let _ = write!(s, "{c},{i}");
             for v in d {
-                s.push_str(&format!(",{v}"));
+                let _ = write!(s, ",{v}");
             }
-            s.push_str(&format!(",{},{},{}\n", raw.lp[i], raw.diverging[i] as u8, raw.depth[i]));
+            let _ = writeln!(s, ",{},{},{}", raw.lp[i], raw.diverging[i] as u8, raw.depth[i]);
         }
     }
     s

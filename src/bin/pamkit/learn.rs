@@ -10,7 +10,7 @@ use anyhow::Context;
 use clap::{Args as ClapArgs, ValueEnum};
 use pamkit::data::{LowPass, PrepareOptions, TrialLog};
 use pamkit::describe::{ObjectDesc, RobotDesc};
-use pamkit::learn::output::{sha256_file, write_outputs, DataInfo, PosteriorFile};
+use pamkit::learn::output::{sha256_hex, write_outputs, DataInfo, PosteriorFile};
 use pamkit::learn::{fit_with_progress, Init, LearnSettings, MassMatrix};
 use pamkit::model::{compile, CompileOptions, EvalPath};
 
@@ -102,7 +102,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let start = Instant::now();
     let object = ObjectDesc::from_path(&args.object)?;
     let robot = RobotDesc::from_path(&args.robot)?;
-    let log = TrialLog::read(&args.data)?;
+    // the checksum is of the very bytes parsed, computed while they are parsed
+    let (log, data_sha256) = TrialLog::read_with(&args.data, sha256_hex)?;
     let lowpass = (args.lowpass_hz > 0.0).then_some(LowPass {
         order: args.lowpass_order,
         cutoff_hz: args.lowpass_hz,
@@ -152,7 +153,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let wall_s = start.elapsed().as_secs_f64();
     let data = DataInfo {
         file: args.data.display().to_string(),
-        sha256: sha256_file(&args.data)?,
+        sha256: data_sha256,
         trials: trials.len(),
         transitions: fit.transitions,
     };
