@@ -502,19 +502,13 @@ fn parse_chunked(bytes: &[u8], file: &Path, chunks: usize) -> Result<TrialLog> {
         ranges.push((from, to));
         from = to;
     }
-    // Line ends of each piece, counted in parallel, give each piece its first line number.
-    let count = |&(a, b): &(usize, usize)| count_newlines(&body.as_bytes()[a..b]);
-    let newlines: Vec<usize> = if ranges.len() > 1 {
-        use rayon::prelude::*;
-        ranges.par_iter().map(count).collect()
-    } else {
-        ranges.iter().map(count).collect()
-    };
+    // Line ends of each piece give each piece its first line number (a vectorised count: a few ms for
+    // 70 MB, so not worth a parallel phase of its own, which costs more on a busy machine).
     let mut pieces: Vec<(usize, &str)> = Vec::with_capacity(ranges.len());
     let mut first_line = header_line + 1;
-    for (&(a, b), n) in ranges.iter().zip(newlines) {
+    for &(a, b) in &ranges {
         pieces.push((first_line, &body[a..b]));
-        first_line += n;
+        first_line += count_newlines(&body.as_bytes()[a..b]);
     }
     let last_line = if body.is_empty() {
         header_line
