@@ -6,17 +6,20 @@
 //!   depth-first mode the child in the direction of the rounded relaxed value is explored first.
 //! * **Branching**: pseudocosts (the bound gain per unit moved, learnt per binary and direction;
 //!   product score; untried candidates are first initialised by strong branching, up to 8 per node
-//!   and 100 in a search, and a candidate with an infeasible child is chosen at once), most fractional, or first fractional, always restricted to the binaries of the
-//!   rows that the repair heuristic could not satisfy when there are any.
+//!   and 100 in a search, and a candidate with an infeasible child is chosen at once), most
+//!   fractional, or first fractional, always restricted to the binaries of the rows that the repair
+//!   heuristic could not satisfy when there are any.
 //! * **Heuristic**: at the root and every `rounding_frequency` nodes, all free binaries are fixed to
 //!   their rounded relaxed values and the resulting convex problem is solved; a feasible result becomes
 //!   an incumbent if better.
-//! * **Warm start**: a caller-supplied point, or a binary assignment, checked for feasibility before it
-//!   is accepted as the first incumbent. Before the first assignment is solved, the root relaxation
-//!   is: an infeasible root, an integral one, or one whose repaired rounding is feasible and within the
-//!   gaps of its bound ends the search in that one solve (the MPC's usual case).
-//! * **Polishing**: a candidate is re-solved with its binaries fixed only when that can improve it: not
-//!   for a node's own integral relaxation, nor for a repaired point within the gaps of its node's bound.
+//! * **Warm start** ([`warm_start`](super::warm_start)): a caller-supplied point, or a binary
+//!   assignment, checked for feasibility before it is accepted as the first incumbent. Before the first
+//!   assignment is solved, the root relaxation is: an infeasible root, an integral one, or one whose
+//!   repaired rounding is feasible and within the gaps of its bound ends the search in that one solve
+//!   (the MPC's usual case).
+//! * **Polishing** ([`candidate`](super::candidate)): a candidate is re-solved with its binaries fixed
+//!   only when that can improve it: not for a node's own integral relaxation, nor for a repaired point
+//!   within the gaps of its node's bound.
 //! * **Bound propagation** through the rows at the root (which may fix binaries), then **big-M
 //!   tightening** of binaries in one-sided rows from the propagated bounds
 //!   ([`tighten`](super::tighten)), before the relaxation is laid out.
@@ -35,24 +38,16 @@ use std::collections::BinaryHeap;
 use std::time::Instant;
 
 use super::branching::PseudoCosts;
-use super::error::{MiqpError, Result};
+use super::candidate::{fixed_solve, Candidates, Repaired};
+use super::error::Result;
 use super::heuristic::Repair;
 use super::problem::MiqpProblem;
 use super::relax::{RelaxOutcome, Relaxation};
 use super::settings::{Branching, NodeSelection, Settings};
-use super::status::{Limit, MiqpResult, Status, WarmStartOutcome};
+use super::status::{Limit, MiqpResult, Status};
 use super::tighten::{propagate_bounds, tighten_rows};
 use super::tree::{branch, Node, Open};
-
-/// A caller-supplied starting incumbent.
-#[derive(Clone, Debug, PartialEq)]
-pub enum WarmStart {
-    /// A full point (`num_vars` entries); accepted if its binaries are integral and it is feasible.
-    Point(Vec<f64>),
-    /// Values for the binaries in the order of [`MiqpProblem::binaries`]; the convex problem with the
-    /// binaries fixed to them (rounded) is solved and its solution is accepted if feasible.
-    Binaries(Vec<f64>),
-}
+use super::warm_start::{self, WarmStart};
 
 /// The branch-and-bound solver. The problem and settings are separate values, as in Clarabel.rs.
 ///
@@ -89,11 +84,6 @@ pub struct MiqpSolver<'a> {
     warm_start: Vec<WarmStart>,
 }
 
-struct Incumbent {
-    x: Vec<f64>,
-    f: f64,
-}
-
 impl<'a> MiqpSolver<'a> {
     /// A solver for `problem`; fails if the settings are invalid.
     pub fn new(problem: &'a MiqpProblem, settings: Settings) -> Result<Self> {
@@ -122,22 +112,7 @@ impl<'a> MiqpSolver<'a> {
         let itol = s.integrality_tol;
         let bins = prob.binaries();
         let nb = bins.len();
-        for ws in &self.warm_start {
-            let (len, want, vals) = match ws {
-                WarmStart::Point(x) => (x.len(), prob.num_vars(), x),
-                WarmStart::Binaries(v) => (v.len(), nb, v),
-            };
-            if len != want {
-                return Err(MiqpError::InvalidWarmStart {
-                    reason: format!("{len} values given, {want} expected"),
-                });
-            }
-            if let Some(i) = vals.iter().position(|v| !v.is_finite()) {
-                return Err(MiqpError::InvalidWarmStart {
-                    reason: format!("entry {i} is {}", vals[i]),
-                });
-            }
-        }
+        warm_start::validate(&self.warm_start, prob.num_vars(), nb)?;
         let mut result = MiqpResult {
             status: Status::Infeasible,
             x: None,
@@ -147,11 +122,7 @@ impl<'a> MiqpSolver<'a> {
             nodes: 0,
             relaxations: 0,
             time_s: 0.0,
-            warm_start: if self.warm_start.is_empty() {
-                WarmStartOutcome::None
-            } else {
-                WarmStartOutcome::Rejected("not examined".into())
-            },
+            warm_start: warm_start::not_examined(&self.warm_start),
         };
 
         // Root binary domains.
@@ -204,168 +175,22 @@ impl<'a> MiqpSolver<'a> {
         )?;
 
         let repair = Repair::new(prob.num_vars(), prob.rows(), &bins);
-        let mut inc: Option<Incumbent> = None;
-        // Accepts a candidate point (binaries snapped) if feasible and better.
-        let consider = |x: &[f64], inc: &mut Option<Incumbent>| -> Option<f64> {
-            let mut xs = x.to_vec();
-            for &j in &bins {
-                if (xs[j] - xs[j].round()).abs() > itol {
-                    return None;
-                }
-                xs[j] = xs[j].round();
-            }
-            if prob.max_violation(&xs) > s.feasibility_tol {
-                return None;
-            }
-            let f = prob.objective(&xs);
-            if s.cutoff.is_some_and(|c| f >= c) {
-                return None; // not better than the caller's known solution
-            }
-            if inc.as_ref().is_none_or(|i| f < i.f) {
-                *inc = Some(Incumbent { x: xs, f });
-            }
-            Some(f)
-        };
-        // Fixes every binary to `vals` (rounded) and solves the convex problem.
-        let fixed_solve = |vals: &[f64], relax: &mut Relaxation| -> Option<Vec<f64>> {
-            let fix: Vec<f64> = vals.iter().map(|v| v.round().clamp(0.0, 1.0)).collect();
-            match relax.solve(&fix, &fix) {
-                RelaxOutcome::Solved { x, .. } => Some(x),
-                _ => None,
-            }
-        };
-
-        // A candidate with binaries within `itol` of integral: when it would improve the incumbent
-        // (or fails the check only because snapping moved big-M rows), it is polished by solving
-        // the convex problem with its binaries fixed, so incumbents carry the convex solver's
-        // accuracy rather than the integrality tolerance's.
-        //
-        // `polish: false` is for a node's own integral relaxation (already the optimum of the convex
-        // problem with those binaries) and for a repaired point within the gaps of the node's bound
-        // (which closes the node): a feasible snapped point is then accepted as it is.
-        let try_candidate = |x: &[f64], relax: &mut Relaxation, inc: &mut Option<Incumbent>, polish: bool| -> bool {
-            let mut xs = x.to_vec();
-            let mut bvals = Vec::with_capacity(nb);
-            for &j in &bins {
-                if (xs[j] - xs[j].round()).abs() > itol {
-                    return false;
-                }
-                xs[j] = xs[j].round();
-                bvals.push(xs[j]);
-            }
-            let f = prob.objective(&xs);
-            let feasible = prob.max_violation(&xs) <= s.feasibility_tol;
-            if feasible && (inc.as_ref().is_some_and(|i| f >= i.f) || s.cutoff.is_some_and(|c| f >= c)) {
-                return true;
-            }
-            if feasible && !polish {
-                return consider(&xs, inc).is_some();
-            }
-            if let Some(xf) = fixed_solve(&bvals, relax) {
-                if consider(&xf, inc).is_some() {
-                    return true;
-                }
-            }
-            consider(&xs, inc).is_some()
-        };
-
-        let mut rejected = Vec::new();
-        // full points first (a feasibility check each), then binary assignments (a convex solve
-        // each) in the order given, until one is accepted
-        let mut order: Vec<&WarmStart> = self
-            .warm_start
-            .iter()
-            .filter(|w| matches!(w, WarmStart::Point(_)))
-            .collect();
-        order.extend(self.warm_start.iter().filter(|w| matches!(w, WarmStart::Binaries(_))));
-        // The root relaxation, solved before the first binary assignment when no point was accepted and
-        // time remains: an infeasible root, an integral one, or one whose repaired rounding is feasible
-        // and within the gaps of its bound ends the search in one convex solve, so the assignments'
-        // solves are skipped; otherwise its outcome is kept for the root node.
-        let mut root_outcome: Option<RelaxOutcome> = None;
-        let mut root_closes = false;
-        for ws in order {
-            if inc.is_some() && matches!(ws, WarmStart::Binaries(_)) {
-                break;
-            }
-            if matches!(ws, WarmStart::Binaries(_))
-                && root_outcome.is_none()
-                && s.time_limit.is_none_or(|t| start.elapsed() < t)
-            {
-                let out = relax.solve(&root_lo, &root_hi);
-                root_closes = match &out {
-                    RelaxOutcome::Infeasible => true,
-                    RelaxOutcome::Solved { x, .. } if bins.iter().all(|&j| (x[j] - x[j].round()).abs() <= itol) => true,
-                    RelaxOutcome::Solved { x, bound } => {
-                        // a fractional root whose repaired rounding (continuous part kept, no convex
-                        // solve) is feasible and within the gaps of the root bound also ends the search
-                        let (vals, still_bad) =
-                            repair.run(prob.rows(), x, &bins, &root_lo, &root_hi, 0.1 * s.feasibility_tol);
-                        let mut xr = x.clone();
-                        for (k, &j) in bins.iter().enumerate() {
-                            xr[j] = vals[k];
-                        }
-                        let f = prob.objective(&xr);
-                        still_bad.is_empty()
-                            && prob.max_violation(&xr) <= s.feasibility_tol
-                            && *bound >= f - s.abs_gap.max(s.rel_gap * f.abs())
-                            && consider(&xr, &mut inc).is_some()
-                    }
-                    _ => false,
-                };
-                root_outcome = Some(out);
-            }
-            if root_closes && matches!(ws, WarmStart::Binaries(_)) {
-                rejected.push("not needed: the root relaxation ended the search");
-                continue;
-            }
-            let outcome = match ws {
-                WarmStart::Point(x) => match consider(x, &mut inc) {
-                    Some(f) => Ok(f),
-                    None => Err("binaries not integral or constraints violated"),
-                },
-                WarmStart::Binaries(v) => {
-                    let in_domain = v
-                        .iter()
-                        .enumerate()
-                        .all(|(k, &b)| b.round() >= root_lo[k] && b.round() <= root_hi[k]);
-                    if !in_domain {
-                        Err("assignment outside the binaries' bounds")
-                    } else {
-                        match fixed_solve(v, &mut relax) {
-                            Some(x) => {
-                                consider(&x, &mut inc).ok_or("the fixed convex solution violates the constraints")
-                            }
-                            None => Err("the convex problem with these binaries has no solution"),
-                        }
-                    }
-                }
-            };
-            if let Err(why) = outcome {
-                rejected.push(why);
-            }
-        }
-        if !self.warm_start.is_empty() {
-            result.warm_start = match (&inc, rejected.len() < self.warm_start.len()) {
-                (Some(i), true) => WarmStartOutcome::Accepted(i.f),
-                _ => WarmStartOutcome::Rejected(rejected.join("; ")),
-            };
-        }
-
-        let cutoff = |f: f64| f - s.abs_gap.max(s.rel_gap * f.abs());
-        // the pruning threshold: the incumbent's objective or the caller's cutoff, less the gaps
-        let prune_at = |inc: &Option<Incumbent>| -> Option<f64> {
-            match (inc.as_ref().map(|i| i.f), s.cutoff) {
-                (Some(f), Some(c)) => Some(cutoff(f.min(c))),
-                (Some(f), None) | (None, Some(f)) => Some(cutoff(f)),
-                (None, None) => None,
-            }
-        };
+        let mut cand = Candidates::new(prob, s, &bins);
+        let (mut root_outcome, outcome) = warm_start::try_warm_starts(
+            &self.warm_start,
+            &mut cand,
+            &mut relax,
+            &repair,
+            &root_lo,
+            &root_hi,
+            start,
+        );
+        result.warm_start = outcome;
         let mut open = Open {
             stack: Vec::new(),
             heap: BinaryHeap::new(),
             best_bound_mode: s.node_selection == NodeSelection::BestBound
-                || (s.node_selection == NodeSelection::DepthFirstThenBestBound && inc.is_some()),
+                || (s.node_selection == NodeSelection::DepthFirstThenBestBound && cand.best.is_some()),
         };
         open.push(Node {
             lo: root_lo,
@@ -381,7 +206,7 @@ impl<'a> MiqpSolver<'a> {
         let mut unbounded = false;
 
         while let Some(node) = open.pop() {
-            if let Some(c) = prune_at(&inc) {
+            if let Some(c) = cand.prune_at() {
                 if node.bound >= c {
                     closed_bound = closed_bound.min(node.bound);
                     continue;
@@ -418,7 +243,7 @@ impl<'a> MiqpSolver<'a> {
                     }
                 );
             }
-            let had_incumbent = inc.is_some();
+            let had_incumbent = cand.best.is_some();
             let (x, nbound) = match outcome {
                 RelaxOutcome::Infeasible => continue,
                 RelaxOutcome::Unbounded => {
@@ -442,7 +267,7 @@ impl<'a> MiqpSolver<'a> {
                     pseudo.record(k, up, dist, nbound - node.bound);
                 }
             }
-            if let Some(c) = prune_at(&inc) {
+            if let Some(c) = cand.prune_at() {
                 if nbound >= c {
                     closed_bound = closed_bound.min(nbound);
                     continue;
@@ -453,7 +278,7 @@ impl<'a> MiqpSolver<'a> {
             let free_frac: Vec<usize> = (0..nb).filter(|&k| node.lo[k] < node.hi[k] && frac(k) > itol).collect();
             if free_frac.is_empty() {
                 // integral relaxation: the subtree's optimum is this node's
-                if try_candidate(&x, &mut relax, &mut inc, false) {
+                if cand.try_candidate(&x, &mut relax, false) {
                     closed_bound = closed_bound.min(nbound);
                 } else {
                     // numerically doubtful: branch on the least integral free binary if any
@@ -470,26 +295,22 @@ impl<'a> MiqpSolver<'a> {
                 }
             } else {
                 // repair rounding with the continuous part fixed (no convex solve)
-                let (vals, still_bad) = repair.run(prob.rows(), &x, &bins, &node.lo, &node.hi, 0.1 * s.feasibility_tol);
+                let Repaired { vals, still_bad, x: xr } = cand.repair_rounding(&repair, &x, &node.lo, &node.hi);
                 let repaired = still_bad.is_empty();
-                let mut xr = x.clone();
-                for (k, &j) in bins.iter().enumerate() {
-                    xr[j] = vals[k];
-                }
                 let mut closed = false;
                 // a repaired point within the gaps of this node's bound closes the node as it is
                 let fr = prob.objective(&xr);
-                let polish = nbound < fr - s.abs_gap.max(s.rel_gap * fr.abs());
-                if repaired && try_candidate(&xr, &mut relax, &mut inc, polish) {
-                    closed = prune_at(&inc).is_some_and(|c| nbound >= c);
+                let polish = nbound < cand.gap_cutoff(fr);
+                if repaired && cand.try_candidate(&xr, &mut relax, polish) {
+                    closed = cand.prune_at().is_some_and(|c| nbound >= c);
                 }
                 if !closed
                     && s.rounding_frequency > 0
                     && (result.nodes == 1 || result.nodes.is_multiple_of(s.rounding_frequency))
                 {
                     if let Some(xf) = fixed_solve(&vals, &mut relax) {
-                        consider(&xf, &mut inc);
-                        closed = prune_at(&inc).is_some_and(|c| nbound >= c);
+                        cand.consider(&xf);
+                        closed = cand.prune_at().is_some_and(|c| nbound >= c);
                     }
                 }
                 if closed {
@@ -515,11 +336,12 @@ impl<'a> MiqpSolver<'a> {
                     branch(&mut open, &node, k, nbound, bx[k]);
                 }
             }
-            if !had_incumbent && inc.is_some() && s.node_selection == NodeSelection::DepthFirstThenBestBound {
+            if !had_incumbent && cand.best.is_some() && s.node_selection == NodeSelection::DepthFirstThenBestBound {
                 open.switch_to_best_bound();
             }
         }
 
+        let inc = cand.best;
         result.relaxations = relax.solves;
         result.time_s = start.elapsed().as_secs_f64();
         if unbounded {
@@ -573,14 +395,14 @@ pub fn solve(problem: &MiqpProblem, settings: Settings) -> Result<MiqpResult> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::miqp::problem::ProblemBuilder;
     use crate::miqp::settings::SettingsBuilder;
 
     /// min sum (x_i - t_i)^2 + c_i b_i with x_i <= 4 b_i, x in [0, 4]: the optimum picks b_i = 1 iff
     /// t_i^2 > c_i.
-    fn separable() -> (MiqpProblem, f64) {
+    pub(crate) fn separable() -> (MiqpProblem, f64) {
         let t = [1.0, 2.5, 0.3, 3.0, 0.9, 1.7];
         let c = [2.0, 1.0, 0.5, 4.0, 1.0, 3.0];
         let mut pb = ProblemBuilder::new(0);
@@ -635,56 +457,6 @@ mod tests {
     }
 
     #[test]
-    fn warm_starts_are_checked() {
-        let (p, best) = separable();
-        let n = p.num_vars();
-        // all binaries off, x = 0: feasible
-        let r = MiqpSolver::new(&p, Settings::default())
-            .unwrap()
-            .with_warm_start(WarmStart::Point(vec![0.0; n]))
-            .solve()
-            .unwrap();
-        assert!(matches!(r.warm_start, WarmStartOutcome::Accepted(_)));
-        assert!((r.objective.unwrap() - best).abs() < 1e-6);
-        // x = 1 with binaries off violates x <= 4 b
-        let r = MiqpSolver::new(&p, Settings::default())
-            .unwrap()
-            .with_warm_start(WarmStart::Point(
-                vec![1.0; n]
-                    .iter()
-                    .enumerate()
-                    .map(|(j, &v)| if j % 2 == 1 { 0.0 } else { v })
-                    .collect(),
-            ))
-            .solve()
-            .unwrap();
-        assert!(matches!(r.warm_start, WarmStartOutcome::Rejected(_)));
-        assert!((r.objective.unwrap() - best).abs() < 1e-6);
-        let r = MiqpSolver::new(&p, Settings::default())
-            .unwrap()
-            .with_warm_start(WarmStart::Binaries(vec![1.0; 6]))
-            .solve()
-            .unwrap();
-        assert!(matches!(r.warm_start, WarmStartOutcome::Accepted(_)));
-        // several candidates: an infeasible one and a feasible one; the feasible one is taken
-        let r = MiqpSolver::new(&p, Settings::default())
-            .unwrap()
-            .with_warm_start(WarmStart::Point(
-                (0..n).map(|j| if j % 2 == 1 { 0.0 } else { 1.0 }).collect(),
-            ))
-            .with_warm_start(WarmStart::Point(vec![0.0; n]))
-            .solve()
-            .unwrap();
-        assert_eq!(r.warm_start, WarmStartOutcome::Accepted(p.objective(&vec![0.0; n])));
-        assert!((r.objective.unwrap() - best).abs() < 1e-6);
-        let bad = MiqpSolver::new(&p, Settings::default())
-            .unwrap()
-            .with_warm_start(WarmStart::Binaries(vec![1.0; 5]))
-            .solve();
-        assert!(matches!(bad, Err(MiqpError::InvalidWarmStart { .. })));
-    }
-
-    #[test]
     fn a_cutoff_prunes_what_is_not_better() {
         let (p, best) = separable();
         for sb in [0, 8] {
@@ -706,66 +478,6 @@ mod tests {
             assert_eq!(r.status, Status::Infeasible);
             assert!(r.x.is_none());
         }
-    }
-
-    #[test]
-    fn a_closing_root_skips_the_binary_warm_starts() {
-        // min (x - 0.3)^2 s.t. x <= 4 b: the root bound 0 is met by rounding b up, so one convex solve
-        // ends the search and the assignment b = 0 (cost 0.09) is never solved
-        let mut pb = ProblemBuilder::new(0);
-        let x = pb.add_var("x", 0.0, 4.0);
-        let b = pb.add_binary("b");
-        pb.quadratic(x, x, 2.0).linear(x, -0.6).constant(0.09);
-        pb.le(&[(x, 1.0), (b, -4.0)], 0.0);
-        let p = pb.build().unwrap();
-        let r = MiqpSolver::new(&p, Settings::default())
-            .unwrap()
-            .with_warm_start(WarmStart::Binaries(vec![0.0]))
-            .solve()
-            .unwrap();
-        assert_eq!(r.status, Status::Optimal);
-        assert!(r.objective.unwrap().abs() < 1e-7, "{:?}", r.objective);
-        assert_eq!(r.x.as_ref().unwrap()[b], 1.0);
-        assert_eq!((r.nodes, r.relaxations), (1, 1));
-        match &r.warm_start {
-            WarmStartOutcome::Rejected(why) => assert!(why.contains("not needed"), "{why}"),
-            w => panic!("{w:?}"),
-        }
-        // with a cost on b the root is fractional and its rounding does not meet the bound: the
-        // warm start is solved as before and the search proves b = 0 (0.09 < 0.5)
-        let mut pb = ProblemBuilder::new(0);
-        let x = pb.add_var("x", 0.0, 4.0);
-        let b = pb.add_binary("b");
-        pb.quadratic(x, x, 2.0).linear(x, -0.6).constant(0.09).linear(b, 0.5);
-        pb.le(&[(x, 1.0), (b, -4.0)], 0.0);
-        let p = pb.build().unwrap();
-        let r = MiqpSolver::new(&p, Settings::default())
-            .unwrap()
-            .with_warm_start(WarmStart::Binaries(vec![0.0]))
-            .solve()
-            .unwrap();
-        assert_eq!(r.status, Status::Optimal);
-        assert!((r.objective.unwrap() - 0.09).abs() < 1e-7, "{:?}", r.objective);
-        assert!(
-            matches!(r.warm_start, WarmStartOutcome::Accepted(_)),
-            "{:?}",
-            r.warm_start
-        );
-        assert!(r.relaxations >= 2);
-        // an infeasible root ends the search before any assignment is solved
-        let mut pb = ProblemBuilder::new(0);
-        let x = pb.add_var("x", 0.0, 1.0);
-        let b = pb.add_binary("b");
-        pb.ge(&[(x, 1.0), (b, 1.0)], 3.0);
-        let p = pb.build().unwrap();
-        let s = SettingsBuilder::new().propagate_bounds(false).build().unwrap();
-        let r = MiqpSolver::new(&p, s)
-            .unwrap()
-            .with_warm_start(WarmStart::Binaries(vec![1.0]))
-            .solve()
-            .unwrap();
-        assert_eq!(r.status, Status::Infeasible);
-        assert_eq!(r.relaxations, 1);
     }
 
     #[test]

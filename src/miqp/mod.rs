@@ -26,6 +26,7 @@
 
 mod bnb;
 mod branching;
+mod candidate;
 mod error;
 pub mod generate;
 mod heuristic;
@@ -36,9 +37,11 @@ mod settings;
 mod status;
 mod tighten;
 mod tree;
+mod warm_start;
 
-pub use bnb::{solve, MiqpSolver, WarmStart};
+pub use bnb::{solve, MiqpSolver};
 pub use error::{MiqpError, Result};
 pub use problem::{ConeHead, LinearRow, MiqpProblem, ProblemBuilder, SocBlock};
 pub use settings::{Branching, NodeSelection, Settings, SettingsBuilder};
 pub use status::{Limit, MiqpResult, Status, WarmStartOutcome};
+pub use warm_start::WarmStart;
