@@ -339,3 +339,64 @@ fn one_step_exports_to_mps_and_solves_the_same() {
         );
     }
 }
+
+const WALL: &str = "name: wall\nroom: {min: [0.0, 0.0], max: [5.0, 3.0]}\nobstacles: []\n\
+object: {start: [1.0, 0.42, 0.0]}\nrobot: {start: [1.438, 0.147, 3.14159]}\n\
+goal: {pose: [3.5, 0.45, 0.0], tolerance: {position: 0.15, heading: 0.3}}\n";
+
+/// The smallest distance of the robot's base to the room's walls over the grasp poses of every horizon
+/// step, at the step's start and end (the base follows the grasp pose as the object moves), minus the
+/// robot's radius: negative means the disc is in a wall.
+fn robot_wall_clearance(f: &Fixture, plan: &Plan, sc: &SceneDesc) -> f64 {
+    let (lo, hi) = (sc.file.room.min, sc.file.room.max);
+    let offset = f.robot.file.gripper.offset;
+    let mut worst = f64::INFINITY;
+    for (t, (u, &l)) in plan.forces.iter().zip(&plan.legs).enumerate() {
+        for s in &plan.trajectory[t..t + 2] {
+            let p = pamkit::plan::grasp_pose(s, &f.walker.legs[l], offset, *u);
+            let d = (p[0] - lo[0]).min(hi[0] - p[0]).min(p[1] - lo[1]).min(hi[1] - p[1]);
+            worst = worst.min(d - f.robot.file.base.radius);
+        }
+    }
+    worst
+}
+
+/// Pulling the walker along a wall by the leg next to it: without the robot-clearance rows (and the
+/// grasp-pose check) the plan puts the robot's base in the wall; with them (the default) every grasp
+/// pose of the horizon keeps the robot's disc out of the walls and the walker still moves toward the
+/// goal.
+#[test]
+fn pulling_along_a_wall_keeps_the_robot_out_of_it() {
+    let f = fixture();
+    let sc = scene(WALL);
+    let s0 = [1.0, 0.42, 0.0, 0.0, 0.0, 0.0];
+    let robot = sc.file.robot.start;
+    let held = Some(1); // front_right, 0.147 m from the wall
+    let goal = sc.file.goal.pose;
+    for strategy in [LegStrategy::Enumerate, LegStrategy::Binaries] {
+        let off = PlannerSettingsBuilder::new()
+            .strategy(strategy)
+            .robot_clearance(false)
+            .robot_check_steps(0)
+            .build()
+            .unwrap();
+        let plan = planner(&f, &sc, off).plan(&s0, &robot, held);
+        assert_eq!(plan.status, PlanStatus::Ok, "{strategy:?}");
+        let c = robot_wall_clearance(&f, &plan, &sc);
+        assert!(
+            c < 0.0,
+            "{strategy:?}: without the rows the base is {c} m clear of the wall"
+        );
+
+        let on = PlannerSettingsBuilder::new().strategy(strategy).build().unwrap();
+        let plan = planner(&f, &sc, on).plan(&s0, &robot, held);
+        assert_eq!(plan.status, PlanStatus::Ok, "{strategy:?}");
+        let c = robot_wall_clearance(&f, &plan, &sc);
+        assert!(c >= 0.0, "{strategy:?}: the base is {} m inside a wall", -c);
+        let end = plan.trajectory.last().unwrap();
+        assert!(
+            dist(end, goal) < dist(&s0, goal) - 0.3,
+            "{strategy:?}: predicted end {end:?}"
+        );
+    }
+}

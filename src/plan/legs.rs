@@ -100,12 +100,18 @@ pub fn pregrasp_pose(s: &[f64; 6], leg: &Leg, offset: f64) -> [f64; 3] {
     [g[0] + offset * o[0], g[1] + offset * o[1], (-o[1]).atan2(-o[0])]
 }
 
-/// The robot's workspace with the object's footprint at `s` added as an obstacle (it is the last
-/// obstacle, index `scene.obstacles.len()`).
-pub fn robot_workspace(scene: &SceneDesc, footprint: &Polygon, s: &[f64; 6], robot: &RobotDesc) -> Workspace {
+/// The robot's workspace (obstacles grown by its radius plus `margin`) with the object's footprint at
+/// `s` added as an obstacle (it is the last obstacle, index `scene.obstacles.len()`).
+pub fn robot_workspace(
+    scene: &SceneDesc,
+    footprint: &Polygon,
+    s: &[f64; 6],
+    robot: &RobotDesc,
+    margin: f64,
+) -> Workspace {
     let mut sc = scene.clone();
     sc.obstacles.push(footprint_world(footprint, s));
-    Workspace::new(&sc, robot.file.base.radius)
+    Workspace::new(&sc, robot.file.base.radius + margin.max(0.0))
 }
 
 /// CostOfAction for `leg` (index `index`): `None` when the pre-grasp pose collides with the scene or

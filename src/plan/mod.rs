@@ -9,6 +9,7 @@ pub mod legs;
 pub mod nominal;
 pub mod opt_traj;
 pub mod planner;
+pub mod robot_clearance;
 
 pub use export::{step_models, write_step_mps};
 pub use legs::{cost_of_action, grasp_pose, pregrasp_pose, push_or_pull, GraspApproach, PushPull};

@@ -36,6 +36,7 @@
 use nalgebra::{SMatrix, SVector};
 
 use super::geometry::HalfPlanes;
+use super::robot_clearance::{Corridor, StateRow};
 use crate::miqp::{ConeHead, MiqpProblem, ProblemBuilder, Result};
 
 /// The shape of the force limit.
@@ -263,8 +264,16 @@ fn big_m(a: [f64; 2], b: f64, lo: [f64; 2], hi: [f64; 2]) -> f64 {
 
 impl OptTraj {
     /// Builds the MIQP; `Err` only when the engine rejects the data (for example a non-finite entry).
-    #[allow(clippy::needless_range_loop)] // matrix indices read best as indices
     pub fn build(spec: &OptTrajSpec) -> Result<Self> {
+        Self::build_with_rows(spec, &Corridor::default())
+    }
+
+    /// As [`OptTraj::build`], with extra linear rows on the predicted states and locked force lines (the
+    /// robot-disc clearance of [`super::robot_clearance`]); rows on `xi(0)` or beyond the horizon are
+    /// ignored.
+    #[allow(clippy::needless_range_loop)] // matrix indices read best as indices
+    pub fn build_with_rows(spec: &OptTrajSpec, extra: &Corridor) -> Result<Self> {
+        let rows: &[StateRow] = &extra.rows;
         let h = spec.a.len();
         assert!(h >= 1 && spec.d.len() == h, "one A and d per step");
         assert!(!spec.legs.is_empty() && (spec.one_hot || spec.legs.len() == 1));
@@ -427,6 +436,34 @@ impl OptTraj {
                     }
                 }
                 pb.ge(&sum, 1.0);
+            }
+        }
+
+        // extra state rows; in the joint problem tied to their leg binary by a big-M over the state's box
+        for r in rows.iter().filter(|r| (1..=h).contains(&r.t)) {
+            let v = state[r.t];
+            let mut row = vec![(v[0], r.coef[0]), (v[1], r.coef[1]), (v[2], r.coef[2])];
+            let (lo, hi) = step_box(spec, r.t);
+            let turn = reach(spec, r.t).1;
+            let m = r.big_m(lo, hi, [spec.start[2] - turn, spec.start[2] + turn]);
+            if m <= 0.0 {
+                continue; // holds wherever xi(t) can be
+            }
+            match r.leg.filter(|_| spec.one_hot) {
+                Some((slot, step)) if slot < nl && step < h => {
+                    row.push((leg_bin[slot][step], -m));
+                    pb.ge(&row, r.lower - m);
+                }
+                _ => {
+                    pb.ge(&row, r.lower);
+                }
+            }
+        }
+
+        for l in &extra.lines {
+            let slot = if spec.one_hot { l.slot } else { 0 };
+            if let Some(u) = force.get(slot).and_then(|f| f.get(l.step)) {
+                pb.eq(&[(u[0], l.normal[0]), (u[1], l.normal[1])], 0.0);
             }
         }
 

@@ -40,6 +40,7 @@ use super::geometry::distance_to_polygon;
 use super::legs::{cost_of_action, grasp_pose, push_or_pull, robot_workspace, GraspApproach, PushPull};
 use super::nominal::{path_length, resample, Workspace};
 use super::opt_traj::{step_limit, ForceLimit, LegTerm, ObstaclePart, OptTraj, OptTrajSolution, OptTrajSpec, Weights};
+use super::robot_clearance::{clear_line, clearance_rows, Corridor, ForceLine, RobotRef};
 use crate::describe::{ObjectDesc, RobotDesc, SceneDesc};
 use crate::geometry::Point;
 use crate::miqp::{MiqpSolver, Settings, Status, WarmStart};
@@ -87,10 +88,15 @@ pub struct PlannerSettings {
     pub seed_binaries: bool,
     /// How many horizon steps of a solution must keep the robot's disc at its grasp pose clear of the
     /// scene ([`Planner::robot_collision`]); a solution that fails is rejected like one entering a
-    /// grown obstacle. 0 (the default) turns the check off: on the shipped scenes the check trades
-    /// robot collisions for leg changes, which the planner still treats as instantaneous and which
-    /// then cost object collisions and stuck runs (BENCHMARKS.md, "closed-loop acceptance").
+    /// grown obstacle (with [`PlannerSettings::robot_clearance`] after one re-solve about it). Default 1:
+    /// the executed step, at its start and end. 0 turns the check off.
     pub robot_check_steps: usize,
+    /// Constrain the robot's disc at its grasp pose to the free space in the MIQP itself, by linear
+    /// rows about a reference ([`super::robot_clearance`]). Default true.
+    pub robot_clearance: bool,
+    /// Growth of the obstacles beyond the robot's radius (m) for its grasp poses and its travel between
+    /// grasps. Default 0.02.
+    pub robot_margin: f64,
 }
 
 impl Default for PlannerSettings {
@@ -108,7 +114,9 @@ impl Default for PlannerSettings {
             warm_start: true,
             strong_branching: 0,
             seed_binaries: true,
-            robot_check_steps: 0,
+            robot_check_steps: 1,
+            robot_clearance: true,
+            robot_margin: 0.02,
         }
     }
 }
@@ -189,6 +197,16 @@ impl PlannerSettingsBuilder {
         self.s.robot_check_steps = v;
         self
     }
+    /// Sets [`PlannerSettings::robot_margin`].
+    pub fn robot_margin(mut self, v: f64) -> Self {
+        self.s.robot_margin = v;
+        self
+    }
+    /// Sets [`PlannerSettings::robot_clearance`].
+    pub fn robot_clearance(mut self, v: bool) -> Self {
+        self.s.robot_clearance = v;
+        self
+    }
     /// Validates and returns the settings.
     pub fn build(self) -> Result<PlannerSettings, String> {
         self.s.validate()?;
@@ -208,8 +226,10 @@ impl PlannerSettings {
                 return Err(format!("{name} = {v} must be finite and > 0"));
             }
         }
-        if !(s.margin.is_finite() && s.margin >= 0.0) {
-            return Err(format!("margin = {} must be finite and >= 0", s.margin));
+        for (name, v) in [("margin", s.margin), ("robot_margin", s.robot_margin)] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(format!("{name} = {v} must be finite and >= 0"));
+            }
         }
         let w = &s.weights;
         if w.terminal
@@ -334,9 +354,18 @@ struct Solved {
 struct Guess {
     states: Vec<[f64; 6]>,
     legs: Vec<usize>,
+    forces: Vec<[f64; 2]>,
 }
 
 impl Guess {
+    fn of(sol: &OptTrajSolution) -> Guess {
+        Guess {
+            states: sol.states.clone(),
+            legs: sol.legs.clone(),
+            forces: sol.forces.clone(),
+        }
+    }
+
     fn shifted(&self, start: [f64; 6], h: usize) -> Guess {
         let n = self.states.len();
         let mut states = vec![start];
@@ -345,7 +374,17 @@ impl Guess {
         }
         let m = self.legs.len();
         let legs = (0..h).map(|t| self.legs[(t + 1).min(m - 1)]).collect();
-        Guess { states, legs }
+        let f = self.forces.len();
+        let forces = (0..h)
+            .map(|t| {
+                if f == 0 {
+                    [0.0; 2]
+                } else {
+                    self.forces[(t + 1).min(f - 1)]
+                }
+            })
+            .collect();
+        Guess { states, legs, forces }
     }
 }
 
@@ -414,7 +453,20 @@ pub struct Planner {
     robot_space: Workspace,
     prev_joint: Option<Guess>,
     prev_leg: Vec<Option<Guess>>,
+    /// Set while a step is re-planned without the robot-clearance rows.
+    rows_off: bool,
 }
+
+/// All legs' corridors together (the joint problem's).
+fn joint(parts: &[Corridor]) -> Corridor {
+    Corridor {
+        rows: parts.iter().flat_map(|c| c.rows.iter().copied()).collect(),
+        lines: parts.iter().flat_map(|c| c.lines.iter().copied()).collect(),
+    }
+}
+
+/// Added to every robot-clearance row's bound (m): room for the heading's linearisation error.
+const ROBOT_ROW_SLACK: f64 = 0.01;
 
 fn wrap(a: f64) -> f64 {
     let t = std::f64::consts::TAU;
@@ -434,7 +486,7 @@ impl Planner {
         let radius = object.footprint.radius_about_origin() + settings.margin;
         Self {
             workspace: Workspace::new(scene, radius),
-            robot_space: Workspace::new(scene, robot.file.base.radius + settings.margin),
+            robot_space: Workspace::new(scene, robot.file.base.radius + settings.robot_margin),
             prev_leg: vec![None; object.legs.len()],
             model,
             theta,
@@ -443,6 +495,7 @@ impl Planner {
             scene: scene.clone(),
             settings,
             prev_joint: None,
+            rows_off: false,
         }
     }
 
@@ -456,7 +509,7 @@ impl Planner {
         &self.workspace
     }
 
-    /// The robot's free space (obstacles grown and the room shrunk by the robot's radius plus the margin):
+    /// The robot's free space (obstacles grown and the room shrunk by the robot's radius plus [`PlannerSettings::robot_margin`]):
     /// every grasp pose of an executable plan has its base centre in it.
     pub fn robot_space(&self) -> &Workspace {
         &self.robot_space
@@ -467,14 +520,13 @@ impl Planner {
     /// at the start and the end of each of the first [`PlannerSettings::robot_check_steps`] steps (the base follows the
     /// grasp pose as the object moves with the force held); `None` when the robot stays clear there.
     pub fn robot_collision(&self, sol: &OptTrajSolution) -> Option<(usize, [f64; 2])> {
+        self.robot_collision_within(sol, self.settings.robot_check_steps)
+    }
+
+    /// As [`Planner::robot_collision`] over the first `steps` steps.
+    fn robot_collision_within(&self, sol: &OptTrajSolution, steps: usize) -> Option<(usize, [f64; 2])> {
         let offset = self.robot.file.gripper.offset;
-        for (t, (f, &l)) in sol
-            .forces
-            .iter()
-            .zip(&sol.legs)
-            .enumerate()
-            .take(self.settings.robot_check_steps)
-        {
+        for (t, (f, &l)) in sol.forces.iter().zip(&sol.legs).enumerate().take(steps) {
             let Some(leg) = self.object.legs.get(l) else {
                 return Some((t, [f64::NAN; 2]));
             };
@@ -551,7 +603,7 @@ impl Planner {
 
         // legs and their costs of action
         let obj_idx = self.scene.obstacles.len();
-        let rws = robot_workspace(&self.scene, &self.object.footprint, &s0, &self.robot);
+        let rws = robot_workspace(&self.scene, &self.object.footprint, &s0, &self.robot, st.robot_margin);
         let mut approaches = Vec::new();
         for (i, leg) in self.object.legs.iter().enumerate() {
             if !self.robot.can_grasp(leg) {
@@ -665,10 +717,10 @@ impl Planner {
             nominal,
         })
     }
-
-    /// Builds and solves one OptTraj; `seeds` are extra starting incumbents and `cutoff` a known better
-    /// total (then `Infeasible` means "nothing cheaper"). Returns the solution with the problem and its
-    /// point (for seeding), the statistics and, without a solution, why.
+    /// Builds and solves one OptTraj with the extra state `rows`; `seeds` are extra starting incumbents
+    /// and `cutoff` a known better total (then `Infeasible` means "nothing cheaper"). Returns the
+    /// solution with the problem and its point (for seeding), the statistics, without a solution why,
+    /// and the solution itself when only the robot's grasp-pose check rejected it.
     fn solve_one(
         &self,
         spec: &OptTrajSpec,
@@ -676,7 +728,8 @@ impl Planner {
         guesses: &[Guess],
         seeds: Vec<WarmStart>,
         cutoff: Option<f64>,
-    ) -> (Option<Solved>, MiqpStats, String) {
+        rows: &Corridor,
+    ) -> (Option<Solved>, MiqpStats, String, Option<OptTrajSolution>) {
         let mut stats = MiqpStats {
             leg,
             status: Status::NumericalFailure,
@@ -686,9 +739,9 @@ impl Planner {
             size: (0, 0),
             warm_start_accepted: false,
         };
-        let ot = match OptTraj::build(spec) {
+        let ot = match OptTraj::build_with_rows(spec, rows) {
             Ok(o) => o,
-            Err(e) => return (None, stats, format!("building the MIQP failed: {e}")),
+            Err(e) => return (None, stats, format!("building the MIQP failed: {e}"), None),
         };
         stats.size = (ot.problem.num_vars(), ot.problem.binaries().len());
         let settings = Settings {
@@ -699,7 +752,7 @@ impl Planner {
         };
         let mut solver = match MiqpSolver::new(&ot.problem, settings) {
             Ok(s) => s,
-            Err(e) => return (None, stats, format!("solver setup failed: {e}")),
+            Err(e) => return (None, stats, format!("solver setup failed: {e}"), None),
         };
         for g in guesses {
             if g.states.len() == spec.a.len() + 1 && !ot.problem.binaries().is_empty() {
@@ -711,7 +764,7 @@ impl Planner {
         }
         let r = match solver.solve() {
             Ok(r) => r,
-            Err(e) => return (None, stats, format!("the MIQP solve failed: {e}")),
+            Err(e) => return (None, stats, format!("the MIQP solve failed: {e}"), None),
         };
         stats.status = r.status;
         stats.objective = r.objective;
@@ -735,33 +788,143 @@ impl Planner {
                     })
                     .fold(f64::INFINITY, f64::min);
                 if worst < -1e-4 {
-                    return (
-                        None,
-                        stats,
-                        format!("the solution enters a grown obstacle by {:.2e} m", -worst),
-                    );
+                    let why = format!("the solution enters a grown obstacle by {:.2e} m", -worst);
+                    return (None, stats, why, None);
                 }
-                // safety: the robot's disc at every grasp pose along the horizon clear of the scene
+                // safety: the robot's disc at the grasp poses of the checked steps clear of the scene
                 if let Some((t, p)) = self.robot_collision(&sol) {
-                    return (
-                        None,
-                        stats,
-                        format!(
-                            "the robot's disc at its grasp pose ({:.2}, {:.2}) of horizon step {t} would hit an \
-                             obstacle or a wall",
-                            p[0], p[1]
-                        ),
+                    let why = format!(
+                        "the robot's disc at its grasp pose ({:.2}, {:.2}) of horizon step {t} would hit an \
+                         obstacle or a wall",
+                        p[0], p[1]
                     );
+                    return (None, stats, why, Some(sol));
                 }
-                (Some(Solved { sol, ot, x }), stats, String::new())
+                (Some(Solved { sol, ot, x }), stats, String::new(), None)
             }
             _ if cutoff.is_some() && r.status == Status::Infeasible => {
-                (None, stats, "nothing cheaper than a leg solved before".into())
+                (None, stats, "nothing cheaper than a leg solved before".into(), None)
             }
             _ => {
                 let why = format!("MIQP status {}", r.status);
-                (None, stats, why)
+                (None, stats, why, None)
             }
+        }
+    }
+
+    /// The reference of the robot-clearance rows of `leg`: its own previous solution shifted by one step
+    /// when it has one, else the nominal path with the force line along the nominal motion.
+    fn robot_ref(&self, step: &StepProblem, own: Option<&Guess>, object_state: &[f64; 6]) -> RobotRef {
+        let h = self.settings.horizon;
+        if let Some(g) = own.filter(|g| g.states.len() == h + 1 && g.forces.len() == h) {
+            let s = g.shifted(*object_state, h);
+            return RobotRef {
+                states: s.states,
+                forces: s.forces,
+            };
+        }
+        let n = &step.nominal;
+        RobotRef {
+            states: n.clone(),
+            forces: (0..h).map(|t| [n[t + 1][0] - n[t][0], n[t + 1][1] - n[t][1]]).collect(),
+        }
+    }
+
+    /// The robot-clearance rows of `step.spec.legs[slot]` about `reference` (none when
+    /// [`PlannerSettings::robot_clearance`] is off), tied to the leg's binaries in the joint problem.
+    fn clearance(&self, step: &StepProblem, slot: usize, reference: &RobotRef) -> Corridor {
+        if !self.settings.robot_clearance || self.rows_off {
+            return Corridor::default();
+        }
+        let spec = &step.spec;
+        let leg = &self.object.legs[spec.legs[slot].leg];
+        let offset = self.robot.file.gripper.offset;
+        let v0 = spec.start[3].hypot(spec.start[4]);
+        let h = spec.a.len();
+        let reach = |t: usize| {
+            let r: f64 = (1..=t).map(|k| step_limit(spec.v_max, v0, k, h) * spec.dt).sum();
+            2.0 * std::f64::consts::SQRT_2 * r + 2.0 * offset + 0.1
+        };
+        Corridor {
+            rows: clearance_rows(&self.robot_space, leg, offset, reference, reach, ROBOT_ROW_SLACK, slot),
+            lines: Vec::new(),
+        }
+    }
+
+    /// The reference and locked lines for a re-solve about `sol`: each step whose grasp pose leaves the
+    /// robot's free space gets the nearest clear force line, locked.
+    fn relock(&self, sol: &OptTrajSolution, slot: usize, leg: usize) -> (RobotRef, Vec<ForceLine>) {
+        let l = &self.object.legs[leg];
+        let offset = self.robot.file.gripper.offset;
+        let mut forces = sol.forces.clone();
+        let mut lines = Vec::new();
+        for (t, u) in forces.iter_mut().enumerate() {
+            let (a, b) = (&sol.states[t], &sol.states[t + 1]);
+            let clear = |s: &[f64; 6]| {
+                let p = grasp_pose(s, l, offset, *u);
+                self.robot_space.is_free([p[0], p[1]])
+            };
+            if clear(a) && clear(b) {
+                continue;
+            }
+            if let Some(e) = clear_line(&self.robot_space, a, b, l, offset, *u) {
+                *u = e;
+                lines.push(ForceLine {
+                    slot,
+                    step: t,
+                    normal: [-e[1], e[0]],
+                });
+            }
+        }
+        let reference = RobotRef {
+            states: sol.states.clone(),
+            forces,
+        };
+        (reference, lines)
+    }
+
+    /// Solves the single-leg problem of `step.spec.legs[slot]` with its robot-clearance rows about
+    /// `reference`; when the solution's grasp poses leave the robot's free space somewhere in the horizon
+    /// (its force lines differ from the reference's), solves once more about that solution and keeps
+    /// the second solution if there is one, else the first if the grasp-pose check accepted it. Returns the
+    /// solution, the statistics (both solves together), why not, and the rows of the kept solution.
+    #[allow(clippy::too_many_arguments)]
+    fn solve_leg(
+        &self,
+        step: &StepProblem,
+        slot: usize,
+        guesses: &[Guess],
+        cutoff: Option<f64>,
+        reference: RobotRef,
+    ) -> (Option<Solved>, MiqpStats, String, Corridor) {
+        let spec = step.single_leg(slot);
+        let leg = step.spec.legs[slot].leg;
+        let rows = self.clearance(step, slot, &reference);
+        let (sol, mut stats, why, rejected) = self.solve_one(&spec, Some(leg), guesses, Vec::new(), cutoff, &rows);
+        let h = self.settings.horizon;
+        let off_reference = match (&sol, rejected) {
+            (Some(s), _) if self.robot_collision_within(&s.sol, h).is_some() => Some(s.sol.clone()),
+            (_, r) => r,
+        };
+        match off_reference {
+            Some(r) if self.settings.robot_clearance && !self.rows_off => {
+                let (again, lines) = self.relock(&r, slot, leg);
+                let mut rows2 = self.clearance(step, slot, &again);
+                rows2.lines = lines;
+                let mut g = vec![Guess::of(&r)];
+                g.extend_from_slice(guesses);
+                let (sol2, st, why2, _) = self.solve_one(&spec, Some(leg), &g, Vec::new(), cutoff, &rows2);
+                stats.time_s += st.time_s;
+                stats.nodes += st.nodes;
+                if sol2.is_some() || sol.is_none() {
+                    stats.status = st.status;
+                    stats.objective = st.objective;
+                    (sol2, stats, why2, rows2)
+                } else {
+                    (sol, stats, why, rows)
+                }
+            }
+            _ => (sol, stats, why, rows),
         }
     }
 
@@ -781,6 +944,7 @@ impl Planner {
         out.push(Guess {
             states: step.nominal.clone(),
             legs: vec![leg; h],
+            forces: Vec::new(),
         });
         out
     }
@@ -807,15 +971,14 @@ impl Planner {
                 self.prev_leg[leg] = None;
                 continue;
             }
-            let guesses = self.guesses(step, self.prev_leg[leg].as_ref(), leg, object_state);
-            let (sol, st, why) = self.solve_one(&step.single_leg(slot), Some(leg), &guesses, Vec::new(), cutoff);
+            let own = self.prev_leg[leg].as_ref();
+            let guesses = self.guesses(step, own, leg, object_state);
+            let reference = self.robot_ref(step, own, object_state);
+            let (sol, st, why, _) = self.solve_leg(step, slot, &guesses, cutoff, reference);
             stats.push(st);
             match sol {
                 Some(Solved { sol, .. }) => {
-                    self.prev_leg[leg] = Some(Guess {
-                        states: sol.states.clone(),
-                        legs: sol.legs.clone(),
-                    });
+                    self.prev_leg[leg] = Some(Guess::of(&sol));
                     if best.as_ref().is_none_or(|(b, _)| sol.total() < b.total()) {
                         *best = Some((sol, slot));
                     }
@@ -835,15 +998,35 @@ impl Planner {
             Ok(s) => s,
             Err(reason) => return Plan::stay(reason, Vec::new()),
         };
-        let h = self.settings.horizon;
-        let warm = self.settings.warm_start;
         let mut stats = Vec::new();
         let mut reasons = Vec::new();
+        let mut best = self.solve_strategy(&step, object_state, grasped_leg, &mut stats, &mut reasons);
+        if best.is_none() && self.settings.robot_clearance {
+            // the corridor of the robot-clearance rows can be empty where the free space is tight (a
+            // doorway): plan without the rows; the executed step's grasp poses are still checked exactly
+            self.rows_off = true;
+            best = self.solve_strategy(&step, object_state, grasped_leg, &mut stats, &mut reasons);
+            self.rows_off = false;
+        }
+        self.finish(&step, object_state, best, stats, reasons)
+    }
+
+    /// Solves the step's problem with the configured leg strategy: the best solution and its slot.
+    fn solve_strategy(
+        &mut self,
+        step: &StepProblem,
+        object_state: &[f64; 6],
+        grasped_leg: Option<usize>,
+        stats: &mut Vec<MiqpStats>,
+        reasons: &mut Vec<String>,
+    ) -> Option<(OptTrajSolution, usize)> {
+        let h = self.settings.horizon;
+        let warm = self.settings.warm_start;
         let mut best: Option<(OptTrajSolution, usize)> = None;
         match self.settings.strategy {
             LegStrategy::Enumerate => {
                 let all: Vec<usize> = (0..step.spec.legs.len()).collect();
-                self.enumerate_legs(&step, &all, object_state, &mut best, &mut stats, &mut reasons);
+                self.enumerate_legs(step, &all, object_state, &mut best, stats, reasons);
             }
             LegStrategy::Binaries => {
                 let mut seeds = Vec::new();
@@ -855,21 +1038,29 @@ impl Planner {
                         .min_by(|&a, &b| legs[a].action_cost.total_cmp(&legs[b].action_cost))
                         .unwrap_or(0)
                 });
+                // the joint problem's robot rows: every leg's about its reference, the seed leg's as
+                // its seed was solved (so the embedded seed stays feasible)
+                let mut joint_rows: Vec<Corridor> = (0..legs.len())
+                    .map(|slot| {
+                        let r = self.robot_ref(step, self.prev_leg[legs[slot].leg].as_ref(), object_state);
+                        self.clearance(step, slot, &r)
+                    })
+                    .collect();
                 let mut seed_total = None;
                 if self.settings.seed_binaries {
                     let leg = legs[seed_slot].leg;
-                    let guesses = self.guesses(&step, self.prev_leg[leg].as_ref(), leg, object_state);
-                    let one = step.single_leg(seed_slot);
-                    let (sol, st, why) = self.solve_one(&one, Some(leg), &guesses, Vec::new(), None);
+                    let own = self.prev_leg[leg].as_ref();
+                    let guesses = self.guesses(step, own, leg, object_state);
+                    let reference = self.robot_ref(step, own, object_state);
+                    let (sol, st, why, rows) = self.solve_leg(step, seed_slot, &guesses, None, reference);
+                    joint_rows[seed_slot] = rows;
                     stats.push(st);
                     match sol {
                         Some(Solved { sol, ot, x }) => {
-                            self.prev_leg[leg] = Some(Guess {
-                                states: sol.states.clone(),
-                                legs: sol.legs.clone(),
-                            });
+                            self.prev_leg[leg] = Some(Guess::of(&sol));
                             seed_total = Some(sol.total());
-                            match OptTraj::build(&step.spec) {
+                            let rows = joint(&joint_rows);
+                            match OptTraj::build_with_rows(&step.spec, &rows) {
                                 Ok(joint) => {
                                     seeds.push(WarmStart::Point(joint.embed_single_leg(&ot, &x, seed_slot)));
                                 }
@@ -892,7 +1083,7 @@ impl Planner {
                     // problem with the same objective. It is solved exactly as the other legs'
                     // single-leg problems with the best total so far as cutoff.
                     let others: Vec<usize> = (0..step.spec.legs.len()).filter(|&k| k != seed_slot).collect();
-                    self.enumerate_legs(&step, &others, object_state, &mut best, &mut stats, &mut reasons);
+                    self.enumerate_legs(step, &others, object_state, &mut best, stats, reasons);
                 } else {
                     // the joint search starts from the seed; should it end without a solution the
                     // seed, already proven feasible, stays the plan
@@ -901,7 +1092,8 @@ impl Planner {
                     } else {
                         Vec::new()
                     };
-                    let (sol, st, why) = self.solve_one(&step.spec, None, &guesses, seeds, None);
+                    let rows = joint(&joint_rows);
+                    let (sol, st, why, _) = self.solve_one(&step.spec, None, &guesses, seeds, None, &rows);
                     stats.push(st);
                     match sol {
                         Some(Solved { sol, .. }) => {
@@ -916,14 +1108,23 @@ impl Planner {
                 }
             }
         }
+        best
+    }
+
+    /// The plan of `best` (or stay put, with the collected reasons).
+    fn finish(
+        &mut self,
+        step: &StepProblem,
+        object_state: &[f64; 6],
+        best: Option<(OptTrajSolution, usize)>,
+        stats: Vec<MiqpStats>,
+        reasons: Vec<String>,
+    ) -> Plan {
         let Some((sol, slot)) = best else {
             self.prev_joint = None;
             return Plan::stay(format!("no feasible plan: {}", reasons.join("; ")), stats);
         };
-        self.prev_joint = Some(Guess {
-            states: sol.states.clone(),
-            legs: sol.legs.clone(),
-        });
+        self.prev_joint = Some(Guess::of(&sol));
         let leg_idx = sol.legs[0];
         let leg = &self.object.legs[leg_idx];
         let force = sol.forces[0];

@@ -28,6 +28,10 @@ pub struct Simulator {
     settings: SimSettings,
 }
 
+/// Braking stops (the robot releases the leg) once the base is closer than this to an obstacle or a
+/// wall (m).
+const BRAKE_RELEASE_CLEARANCE: f64 = 0.01;
+
 fn wrap(a: f64) -> f64 {
     (a + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI
 }
@@ -120,7 +124,8 @@ impl Loop<'_> {
     }
 
     /// Still holding `leg`, damps the leg's velocity with up to the robot's force limit until the object
-    /// is nearly at rest (or `brake_time` has passed); the base moves rigidly with the object.
+    /// is nearly at rest (or `brake_time` has passed, or the base, which moves rigidly with the object,
+    /// comes within [`BRAKE_RELEASE_CLEARANCE`] of an obstacle or a wall).
     fn brake(&mut self, leg: usize, clear: &mut (f64, f64)) -> Result<(), SimError> {
         let sim = self.sim;
         let st = &sim.settings;
@@ -133,6 +138,11 @@ impl Loop<'_> {
         while t < st.brake_time - 1e-12 {
             let s = self.s;
             if s[3].hypot(s[4]) < 0.02 && s[5].abs() < 0.05 {
+                break;
+            }
+            // the base moves with the leg while braking: release early rather than drive it into an
+            // obstacle or a wall (it moves at most max_wheel_speed / 120 Hz ~ 4 mm per fine step)
+            if sim.world.robot([self.robot[0], self.robot[1]]).distance < BRAKE_RELEASE_CLEARANCE {
                 break;
             }
             let g = grasp_world(&s, sim.object.legs[leg].at);

@@ -1,0 +1,299 @@
+//! Robot-disc clearance in OptTraj: linear rows on the object's predicted states that keep the robot's
+//! base, standing at its grasp pose, out of the obstacles and walls, with no new binaries.
+//!
+//! While the robot holds leg `l` and applies a force `u`, its base centre is `offset` from the leg along
+//! the force line, on the leg's outer side ([`super::legs::grasp_pose`]): `r = p + R(theta) a_l + offset
+//! e`, where `e = +-u / |u|`, whichever points away from the object's reference point. Pushing and
+//! pulling along the same line (accelerating and braking) put the base at the same place, so `e`
+//! depends only on the force line. For a fixed line and linearised about a reference heading
+//! `theta_r`, `r` is affine in the state: `r ~ (x, y) + k0 + k1 theta` with `k1 = R'(theta_r) a_l` and
+//! `k0 = R(theta_r) a_l - k1 theta_r + offset e`.
+//!
+//! The reference ([`RobotRef`]: states and force lines per horizon step) is the leg's previous solution
+//! shifted by one step, or the nominal path with the force line along the nominal motion. It gives the
+//! robot's reference position at each step; for every obstacle part grown by the robot's radius plus
+//! margin ([`Workspace`]) near it, the face that separates that position best becomes the row
+//! `n . r(xi(t)) >= b + slack` (a convex corridor: the base is kept on the free side of a face, a
+//! conservative approximation of "outside the part"), and the shrunk room gives four rows more. The
+//! state `xi(t)` carries the rows of the force line of step `t - 1` (the base at the end of that step)
+//! and of step `t` (at the start of the next).
+//!
+//! The rows are exact only for the reference lines and to first order in the heading; the planner
+//! therefore checks the solution's true grasp poses ([`super::planner::Planner::robot_collision`]) and,
+//! when a step's base leaves the free space, re-solves once about the solution with that step's force
+//! locked to a line whose base is clear ([`ForceLine`], `n . u = 0`: push or pull along it, the nearest
+//! clear line to the solution's, [`clear_line`]), so that step's rows are exact.
+
+use super::geometry::distance_to_polygon;
+use super::legs::leg_world;
+use super::nominal::Workspace;
+use crate::describe::Leg;
+use crate::geometry::Point;
+
+/// One linear row on a predicted state, `coef . (x(t), y(t), theta(t)) >= lower`, optionally applied
+/// only while a leg binary is set (the joint problem of the `Binaries` strategy; big-M from the state's
+/// box).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StateRow {
+    /// The horizon step `1..=h` of the state.
+    pub t: usize,
+    /// Coefficients on `x`, `y` and `theta`.
+    pub coef: [f64; 3],
+    /// Lower bound.
+    pub lower: f64,
+    /// `(slot, step)`: in a one-hot problem the row holds only when leg `slot` (index into
+    /// [`super::OptTrajSpec::legs`]) is used at step `step`; ignored in a single-leg problem.
+    pub leg: Option<(usize, usize)>,
+}
+
+impl StateRow {
+    /// The smallest `M` with `coef . s >= lower - M` over the box `x in [lo0, hi0]`, `y in [lo1, hi1]`,
+    /// `theta in th`: `lower - min over the box of coef . s`. `M <= 0` means the row always holds there.
+    pub fn big_m(&self, lo: [f64; 2], hi: [f64; 2], th: [f64; 2]) -> f64 {
+        let c = self.coef;
+        let min = |c: f64, a: f64, b: f64| (c * a).min(c * b);
+        self.lower - (min(c[0], lo[0], hi[0]) + min(c[1], lo[1], hi[1]) + min(c[2], th[0], th[1]))
+    }
+}
+
+/// `normal . u(step) = 0` for the force of leg `slot` (index into [`super::OptTrajSpec::legs`]; a
+/// single-leg problem has its one leg): the force is locked to the line across `normal`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ForceLine {
+    /// The leg's slot.
+    pub slot: usize,
+    /// The step `0..h`.
+    pub step: usize,
+    /// Unit normal of the line.
+    pub normal: [f64; 2],
+}
+
+/// The extra rows of one leg's problem: state rows and locked force lines.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Corridor {
+    /// Rows on the predicted states.
+    pub rows: Vec<StateRow>,
+    /// Locked force lines.
+    pub lines: Vec<ForceLine>,
+}
+
+/// The base direction (see [`base_direction`]) nearest in angle to that of `u` among those whose base
+/// is free in `space` at both states `a` and `b` (a step's start and end), searched every 7.5 degrees
+/// over the leg's outer half-circle; `None` when none is.
+pub fn clear_line(space: &Workspace, a: &[f64; 6], b: &[f64; 6], leg: &Leg, offset: f64, u: [f64; 2]) -> Option<Point> {
+    let e0 = base_direction(a, leg, u);
+    let o = base_direction(a, leg, [0.0; 2]);
+    let mut best: Option<(f64, Point)> = None;
+    for k in -12..=12 {
+        let phi = f64::from(k) * std::f64::consts::PI / 24.0;
+        let (sn, cs) = phi.sin_cos();
+        let e = [cs * o[0] - sn * o[1], sn * o[0] + cs * o[1]];
+        let free = [a, b].iter().all(|s| space.is_free(base_position(s, leg, offset, e)));
+        let gap = 1.0 - (e[0] * e0[0] + e[1] * e0[1]);
+        if free && best.is_none_or(|(g, _)| gap < g) {
+            best = Some((gap, e));
+        }
+    }
+    best.map(|b| b.1)
+}
+
+/// The reference the rows are built about: states `xi(0..=h)` and the unit force line of each step
+/// `0..h` (`None`: no force, the pre-grasp pose's line, outward through the leg, is used).
+#[derive(Debug, Clone, PartialEq)]
+pub struct RobotRef {
+    /// Reference states `xi(0..=h)`.
+    pub states: Vec<[f64; 6]>,
+    /// Reference forces per step `0..h` (only their lines matter).
+    pub forces: Vec<[f64; 2]>,
+}
+
+/// The unit vector from the leg to the robot's base for a force `u` at `leg` in state `s`: along `u`'s
+/// line, on the side away from the object's reference point; outward through the leg when `u` is zero.
+pub fn base_direction(s: &[f64; 6], leg: &Leg, u: [f64; 2]) -> Point {
+    let g = leg_world(s, leg);
+    let o = [g[0] - s[0], g[1] - s[1]];
+    let on = o[0].hypot(o[1]);
+    let o = if on < 1e-9 {
+        [s[2].cos(), s[2].sin()]
+    } else {
+        [o[0] / on, o[1] / on]
+    };
+    let n = u[0].hypot(u[1]);
+    if n < 1e-6 {
+        return o;
+    }
+    let d = [u[0] / n, u[1] / n];
+    if d[0] * o[0] + d[1] * o[1] < 0.0 {
+        [-d[0], -d[1]]
+    } else {
+        d
+    }
+}
+
+/// The robot's base centre for force `u` at `leg` in state `s` (the position of
+/// [`super::legs::grasp_pose`]).
+pub fn base_position(s: &[f64; 6], leg: &Leg, offset: f64, u: [f64; 2]) -> Point {
+    let g = leg_world(s, leg);
+    let e = base_direction(s, leg, u);
+    [g[0] + offset * e[0], g[1] + offset * e[1]]
+}
+
+/// The rows that keep the robot's base out of `space` (obstacles grown and room shrunk by the robot's
+/// radius plus margin) while it holds `leg` along the reference's force lines. `reach(t)` bounds how far
+/// the solution's base can be from the reference's at step `t`: parts farther than that get no row.
+/// `slack` is added to every row's bound (allowance for the heading's linearisation). `slot`: the leg's
+/// index in the spec's legs, to tie the rows to its binaries in a one-hot problem (a single-leg problem
+/// ignores it).
+pub fn clearance_rows(
+    space: &Workspace,
+    leg: &Leg,
+    offset: f64,
+    reference: &RobotRef,
+    reach: impl Fn(usize) -> f64,
+    slack: f64,
+    slot: usize,
+) -> Vec<StateRow> {
+    let h = reference.forces.len();
+    let mut rows = Vec::new();
+    if reference.states.len() != h + 1 {
+        return rows;
+    }
+    for t in 1..=h {
+        let s = reference.states[t];
+        let (sn, cs) = (s[2].sin(), s[2].cos());
+        let a = leg.at;
+        let k1 = [-sn * a[0] - cs * a[1], cs * a[0] - sn * a[1]];
+        let ra = [cs * a[0] - sn * a[1], sn * a[0] + cs * a[1]];
+        // the lines of step t - 1 (the base at the end of it) and, before the horizon's end, of step t
+        for step in [t - 1, t].into_iter().filter(|&k| k < h) {
+            let e = base_direction(&s, leg, reference.forces[step]);
+            let k0 = [
+                ra[0] - k1[0] * s[2] + offset * e[0],
+                ra[1] - k1[1] * s[2] + offset * e[1],
+            ];
+            let r_ref = [s[0] + k0[0] + k1[0] * s[2], s[1] + k0[1] + k1[1] * s[2]];
+            let leg_ref = Some((slot, step));
+            let mut push = |n: [f64; 2], b: f64| {
+                rows.push(StateRow {
+                    t,
+                    coef: [n[0], n[1], n[0] * k1[0] + n[1] * k1[1]],
+                    lower: b + slack - n[0] * k0[0] - n[1] * k0[1],
+                    leg: leg_ref,
+                });
+            };
+            // the room, shrunk: x >= min, -x >= -max, ...
+            push([1.0, 0.0], space.min[0]);
+            push([0.0, 1.0], space.min[1]);
+            push([-1.0, 0.0], -space.max[0]);
+            push([0.0, -1.0], -space.max[1]);
+            for (poly, hp, _) in &space.parts {
+                if distance_to_polygon(r_ref, poly) > reach(t) {
+                    continue;
+                }
+                // the face separating the reference position best; outward normal a: free when a . r >= b
+                let best = (0..hp.a.len()).max_by(|&i, &j| {
+                    let di = hp.a[i][0] * r_ref[0] + hp.a[i][1] * r_ref[1] - hp.b[i];
+                    let dj = hp.a[j][0] * r_ref[0] + hp.a[j][1] * r_ref[1] - hp.b[j];
+                    di.total_cmp(&dj)
+                });
+                if let Some(j) = best {
+                    push(hp.a[j], hp.b[j]);
+                }
+            }
+        }
+    }
+    rows
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::describe::{Contact, SceneDesc};
+    use crate::plan::legs::grasp_pose;
+
+    fn leg(at: [f64; 2]) -> Leg {
+        Leg {
+            name: "l".into(),
+            at,
+            diameter: 0.03,
+            contact: Contact::Glide,
+            wheel: None,
+        }
+    }
+
+    #[test]
+    fn base_position_is_the_grasp_pose_for_push_and_pull_alike() {
+        let s = [1.0, 2.0, 0.4, 0.0, 0.0, 0.0];
+        let l = leg([0.178, -0.273]);
+        for u in [[3.0, 1.0], [-3.0, -1.0], [0.0, 5.0], [0.0, -5.0], [0.0, 0.0]] {
+            let p = grasp_pose(&s, &l, 0.26, u);
+            let q = base_position(&s, &l, 0.26, u);
+            assert!((p[0] - q[0]).hypot(p[1] - q[1]) < 1e-9, "{u:?}: {p:?} vs {q:?}");
+        }
+    }
+
+    #[test]
+    fn rows_are_exact_at_the_reference_and_first_order_around_it() {
+        let y = "name: t\nroom: {min: [0.0, 0.0], max: [4.0, 4.0]}\nobstacles:\n  - {name: b, box: {center: [2.0, 2.0], size: [1.0, 1.0]}}\nobject: {start: [0.5, 0.5, 0.0]}\nrobot: {start: [0.3, 3.5, 0.0]}\ngoal: {pose: [3.5, 3.5, 0.0], tolerance: {position: 0.2, heading: 0.3}}\n";
+        let scene = SceneDesc::from_yaml_str(y, "t.yaml").unwrap();
+        let space = Workspace::new(&scene, 0.2);
+        let l = leg([0.178, 0.273]);
+        let states: Vec<[f64; 6]> = (0..=3)
+            .map(|k| [1.0 + 0.1 * k as f64, 0.5, 0.3, 0.0, 0.0, 0.0])
+            .collect();
+        let forces = vec![[10.0, 2.0]; 3];
+        let reference = RobotRef {
+            states: states.clone(),
+            forces: forces.clone(),
+        };
+        let rows = clearance_rows(&space, &l, 0.26, &reference, |_| 10.0, 0.0, 0);
+        // steps 1, 2 carry two lines each, step 3 one; each line: 4 walls + the box
+        assert_eq!(rows.len(), 5 * 5);
+        let a_len = l.at[0].hypot(l.at[1]);
+        for r in &rows {
+            let s = states[r.t];
+            let p = base_position(&s, &l, 0.26, forces[0]);
+            let lhs = r.coef[0] * s[0] + r.coef[1] * s[1] + r.coef[2] * s[2];
+            let n = [r.coef[0], r.coef[1]];
+            assert!((n[0].hypot(n[1]) - 1.0).abs() < 1e-12);
+            // a wall row's value at the reference is the base's distance to the shrunk wall
+            let wall = match (n[0], n[1]) {
+                (1.0, 0.0) => Some(p[0] - space.min[0]),
+                (0.0, 1.0) => Some(p[1] - space.min[1]),
+                (-1.0, 0.0) => Some(space.max[0] - p[0]),
+                (0.0, -1.0) => Some(space.max[1] - p[1]),
+                _ => None,
+            };
+            if let Some(d) = wall {
+                assert!((lhs - r.lower - d).abs() < 1e-12, "{r:?}: {} vs {d}", lhs - r.lower);
+            }
+            // a small turn moves the row's value as the true base moves, to first order (Taylor bound)
+            let mut s2 = s;
+            s2[2] += 0.05;
+            let p2 = base_position(&s2, &l, 0.26, forces[0]);
+            let lin = r.coef[0] * s2[0] + r.coef[1] * s2[1] + r.coef[2] * s2[2] - lhs;
+            let exact = n[0] * (p2[0] - p[0]) + n[1] * (p2[1] - p[1]);
+            assert!(
+                (lin - exact).abs() <= 0.5 * a_len * 0.05 * 0.05 + 1e-12,
+                "{lin} vs {exact}"
+            );
+        }
+        // every row holds at the reference: it is in the free space
+        assert!(rows
+            .iter()
+            .all(|r| r.coef[0] * states[r.t][0] + r.coef[1] * states[r.t][1] + r.coef[2] * states[r.t][2] >= r.lower));
+    }
+
+    #[test]
+    fn big_m_covers_the_box() {
+        let r = StateRow {
+            t: 1,
+            coef: [1.0, -2.0, 0.5],
+            lower: 1.0,
+            leg: None,
+        };
+        let m = r.big_m([0.0, 0.0], [1.0, 1.0], [-1.0, 1.0]);
+        // min of x - 2y + theta/2 over the box is 0 - 2 - 0.5
+        assert!((m - 3.5).abs() < 1e-12);
+    }
+}
