@@ -178,9 +178,13 @@ fn a_time_limit_without_incumbent_stays_put() {
 fn binaries_are_never_worse_than_the_best_enumerated_leg_on_recorded_steps() {
     let f = fixture();
     let sc = SceneDesc::from_path(root().join("scenes/simple.yaml")).unwrap();
+    // the plan is compared with the step's problem as built here, without the robot-clearance rows
+    // (they depend on the planner's memory of its previous solutions; tested on their own below)
     let settings = PlannerSettingsBuilder::new()
         .strategy(LegStrategy::Enumerate)
         .time_limit(Duration::from_secs(20))
+        .robot_clearance(false)
+        .robot_check_steps(0)
         .build()
         .unwrap();
     let mut p = planner(&f, &sc, settings);
@@ -314,9 +318,14 @@ fn one_step_exports_to_mps_and_solves_the_same() {
     // near the bed, so obstacle binaries are present
     let s = [1.0, 2.0, st[2], 0.0, 0.0, 0.0];
     for strategy in [LegStrategy::Binaries, LegStrategy::Enumerate] {
+        // the exported problems carry no robot-clearance rows (they depend on the planner's memory); no
+        // robot margin, so all four legs' pre-grasp poses beside the bed count as reachable
         let settings = PlannerSettingsBuilder::new()
             .strategy(strategy)
             .time_limit(Duration::from_secs(30))
+            .robot_clearance(false)
+            .robot_check_steps(0)
+            .robot_margin(0.0)
             .build()
             .unwrap();
         let mut p = planner(&f, &sc, settings);

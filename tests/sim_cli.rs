@@ -187,6 +187,9 @@ fn an_exported_mpc_step_solves_to_the_planners_optimum() {
             strategy,
             "--out",
             file.to_str().unwrap(),
+            // the export holds no robot-clearance rows: compare with a planner without them
+            "--robot-clearance",
+            "false",
         ];
         a.extend(BASE);
         let o = pamkit(&a);

@@ -26,11 +26,20 @@
 //!    seed's total no switching point can beat it, so the joint optimum holds one leg and is found
 //!    exactly as the other legs' single-leg problems with cutoff (the same objective), without the
 //!    joint MIQP.
+//!    A leg change is not instantaneous: the object coasts unheld while the robot travels and
+//!    re-grasps, so a change whose predicted coast leaves the free space is dropped
+//!    ([`PlannerSettings::check_change_drift`]) unless nothing else is feasible.
+//!    **Robot clearance**: each leg's problem carries linear rows that keep the robot's disc at its
+//!    grasp pose in the free space ([`super::robot_clearance`], [`PlannerSettings::robot_clearance`]),
+//!    about the leg's previous solution or the nominal path; a solution whose true grasp poses leave the
+//!    free space is solved once more about itself with the offending steps' force lines locked to clear
+//!    ones. Should no leg be feasible with the rows, the step is planned without them.
 //! 6. **Warm start**: the previous call's chosen solution (per leg for `Enumerate`) shifted by one step
 //!    gives the binaries of the first incumbent; should it not be feasible (or a leg have none of its
 //!    own), the previous plan's path and then the nominal path are tried.
 //! 7. **Safety**: only `Optimal` or a limit with an incumbent is executed, and only when every predicted
-//!    position is outside every grown obstacle part; anything else is [`PlanStatus::StayPut`].
+//!    position is outside every grown obstacle part and the robot's disc at the executed step's grasp
+//!    poses is clear ([`PlannerSettings::robot_check_steps`]); anything else is [`PlanStatus::StayPut`].
 
 use std::time::Duration;
 
@@ -97,6 +106,14 @@ pub struct PlannerSettings {
     /// Growth of the obstacles beyond the robot's radius (m) for its grasp poses and its travel between
     /// grasps. Default 0.02.
     pub robot_margin: f64,
+    /// Drop a leg change when the object, coasting unheld while the robot travels to the new leg and
+    /// re-grasps (travel at `min(limits.max_speed, base.max_wheel_speed)` plus
+    /// [`PlannerSettings::regrasp_time`]), would leave its free space under the planner's model.
+    /// Default true.
+    pub check_change_drift: bool,
+    /// Time to release a leg and grasp another (s), for [`PlannerSettings::check_change_drift`].
+    /// Default 1.0 (the simulator's `grasp_time`).
+    pub regrasp_time: f64,
 }
 
 impl Default for PlannerSettings {
@@ -117,6 +134,8 @@ impl Default for PlannerSettings {
             robot_check_steps: 1,
             robot_clearance: true,
             robot_margin: 0.02,
+            check_change_drift: true,
+            regrasp_time: 1.0,
         }
     }
 }
@@ -202,6 +221,16 @@ impl PlannerSettingsBuilder {
         self.s.robot_margin = v;
         self
     }
+    /// Sets [`PlannerSettings::check_change_drift`].
+    pub fn check_change_drift(mut self, v: bool) -> Self {
+        self.s.check_change_drift = v;
+        self
+    }
+    /// Sets [`PlannerSettings::regrasp_time`].
+    pub fn regrasp_time(mut self, v: f64) -> Self {
+        self.s.regrasp_time = v;
+        self
+    }
     /// Sets [`PlannerSettings::robot_clearance`].
     pub fn robot_clearance(mut self, v: bool) -> Self {
         self.s.robot_clearance = v;
@@ -226,7 +255,11 @@ impl PlannerSettings {
                 return Err(format!("{name} = {v} must be finite and > 0"));
             }
         }
-        for (name, v) in [("margin", s.margin), ("robot_margin", s.robot_margin)] {
+        for (name, v) in [
+            ("margin", s.margin),
+            ("robot_margin", s.robot_margin),
+            ("regrasp_time", s.regrasp_time),
+        ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(format!("{name} = {v} must be finite and >= 0"));
             }
@@ -455,6 +488,8 @@ pub struct Planner {
     prev_leg: Vec<Option<Guess>>,
     /// Set while a step is re-planned without the robot-clearance rows.
     rows_off: bool,
+    /// Set while a step's legs are gathered without the drift check of leg changes.
+    drift_off: bool,
 }
 
 /// All legs' corridors together (the joint problem's).
@@ -496,6 +531,7 @@ impl Planner {
             settings,
             prev_joint: None,
             rows_off: false,
+            drift_off: false,
         }
     }
 
@@ -540,6 +576,38 @@ impl Planner {
         None
     }
 
+    /// Whether the object, coasting without force from `s0` for `duration` seconds under the planner's
+    /// model, stays in its free space (no deeper into a grown part or beyond the shrunk room than at the
+    /// start, for a start already a little inside the margin).
+    fn coast_is_free(&self, s0: &[f64; 6], duration: f64) -> bool {
+        let ws = &self.workspace;
+        let depth = |p: [f64; 2]| {
+            let room = (p[0] - ws.min[0])
+                .min(ws.max[0] - p[0])
+                .min(p[1] - ws.min[1])
+                .min(ws.max[1] - p[1]);
+            ws.parts
+                .iter()
+                .map(|(_, hp, _)| hp.signed_distance(p))
+                .fold(room, f64::min)
+        };
+        let allowed = depth([s0[0], s0[1]]).min(0.0) - 1e-9;
+        let sub = self.settings.substep;
+        let n = (duration.min(20.0) / sub).ceil() as usize;
+        let mut s = *s0;
+        for _ in 0..n {
+            let g = grasp_world(&s, [0.0, 0.0]);
+            match self.model.step(&self.theta, &s, [0.0, 0.0], g, sub) {
+                Ok(next) if next.iter().all(|v| v.is_finite()) => s = next,
+                _ => return false,
+            }
+            if depth([s[0], s[1]]) < allowed {
+                return false;
+            }
+        }
+        true
+    }
+
     /// Forgets the warm-start memory.
     pub fn reset(&mut self) {
         self.prev_joint = None;
@@ -563,11 +631,18 @@ impl Planner {
         let vmax = self.robot.file.limits.max_speed;
         let goal = self.scene.file.goal.pose;
         let p0 = [s0[0], s0[1]];
-        let path = self.workspace.shortest_path(p0, [goal[0], goal[1]]).ok_or_else(|| {
-            "no collision-free path for the object to the goal (the goal is inside a grown obstacle, outside \
+        // model error can carry the object a little beyond the room shrunk by its radius: the reference
+        // path starts from the nearest point inside it (the MIQP's box is widened to hold the start)
+        let ws = &self.workspace;
+        let inside = [p0[0].max(ws.min[0]).min(ws.max[0]), p0[1].max(ws.min[1]).min(ws.max[1])];
+        let path = self
+            .workspace
+            .shortest_path(inside, [goal[0], goal[1]])
+            .ok_or_else(|| {
+                "no collision-free path for the object to the goal (the goal is inside a grown obstacle, outside \
              the room, or walled off)"
-                .to_string()
-        })?;
+                    .to_string()
+            })?;
         let length = path_length(&path);
         let spacing = vmax * dt;
         let pts = resample(&path, spacing, h + 1);
@@ -624,6 +699,19 @@ impl Planner {
         }
         if approaches.is_empty() {
             return Err("the robot can reach no graspable leg".into());
+        }
+        // a leg change takes the robot's travel and the re-grasp, while the object rolls on unheld: keep
+        // only the changes whose predicted coast stays in the free space (the held leg always stays)
+        if st.check_change_drift && !self.drift_off && grasped_leg.is_some() {
+            let speed = self
+                .robot
+                .file
+                .limits
+                .max_speed
+                .min(self.robot.file.base.max_wheel_speed);
+            approaches.retain(|a| {
+                Some(a.leg) == grasped_leg || self.coast_is_free(&s0, a.travel / speed.max(1e-3) + st.regrasp_time)
+            });
         }
 
         // dynamics: composed unforced sub-steps about each nominal state
@@ -1000,15 +1088,39 @@ impl Planner {
         };
         let mut stats = Vec::new();
         let mut reasons = Vec::new();
-        let mut best = self.solve_strategy(&step, object_state, grasped_leg, &mut stats, &mut reasons);
+        let best = self.solve_with_fallback(&step, object_state, grasped_leg, &mut stats, &mut reasons);
+        if best.is_none() && self.settings.check_change_drift && grasped_leg.is_some() {
+            // nothing feasible with the legs whose change is predicted to be safe: try the others too,
+            // a drift is no worse than staying put (the object coasts then as well)
+            self.drift_off = true;
+            let all = self.step_problem(object_state, robot_state, grasped_leg);
+            self.drift_off = false;
+            if let Some(all) = all.ok().filter(|a| a.spec.legs.len() > step.spec.legs.len()) {
+                let best = self.solve_with_fallback(&all, object_state, grasped_leg, &mut stats, &mut reasons);
+                return self.finish(&all, object_state, best, stats, reasons);
+            }
+        }
+        self.finish(&step, object_state, best, stats, reasons)
+    }
+
+    /// [`Planner::solve_strategy`] with the robot-clearance rows, and should nothing be feasible, without.
+    fn solve_with_fallback(
+        &mut self,
+        step: &StepProblem,
+        object_state: &[f64; 6],
+        grasped_leg: Option<usize>,
+        stats: &mut Vec<MiqpStats>,
+        reasons: &mut Vec<String>,
+    ) -> Option<(OptTrajSolution, usize)> {
+        let mut best = self.solve_strategy(step, object_state, grasped_leg, stats, reasons);
         if best.is_none() && self.settings.robot_clearance {
             // the corridor of the robot-clearance rows can be empty where the free space is tight (a
             // doorway): plan without the rows; the executed step's grasp poses are still checked exactly
             self.rows_off = true;
-            best = self.solve_strategy(&step, object_state, grasped_leg, &mut stats, &mut reasons);
+            best = self.solve_strategy(step, object_state, grasped_leg, stats, reasons);
             self.rows_off = false;
         }
-        self.finish(&step, object_state, best, stats, reasons)
+        best
     }
 
     /// Solves the step's problem with the configured leg strategy: the best solution and its slot.

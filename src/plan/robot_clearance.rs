@@ -250,19 +250,21 @@ mod tests {
         // steps 1, 2 carry two lines each, step 3 one; each line: 4 walls + the box
         assert_eq!(rows.len(), 5 * 5);
         let a_len = l.at[0].hypot(l.at[1]);
-        for r in &rows {
+        for (i, r) in rows.iter().enumerate() {
             let s = states[r.t];
             let p = base_position(&s, &l, 0.26, forces[0]);
             let lhs = r.coef[0] * s[0] + r.coef[1] * s[1] + r.coef[2] * s[2];
             let n = [r.coef[0], r.coef[1]];
             assert!((n[0].hypot(n[1]) - 1.0).abs() < 1e-12);
-            // a wall row's value at the reference is the base's distance to the shrunk wall
-            let wall = match (n[0], n[1]) {
-                (1.0, 0.0) => Some(p[0] - space.min[0]),
-                (0.0, 1.0) => Some(p[1] - space.min[1]),
-                (-1.0, 0.0) => Some(space.max[0] - p[0]),
-                (0.0, -1.0) => Some(space.max[1] - p[1]),
-                _ => None,
+            // a wall row's value at the reference is the base's distance to the shrunk wall (each line
+            // gives the four walls' rows first, then the box's)
+            let wall = match (i % 5, n[0], n[1]) {
+                (0, 1.0, 0.0) => Some(p[0] - space.min[0]),
+                (1, 0.0, 1.0) => Some(p[1] - space.min[1]),
+                (2, -1.0, 0.0) => Some(space.max[0] - p[0]),
+                (3, 0.0, -1.0) => Some(space.max[1] - p[1]),
+                (4, ..) => None,
+                _ => panic!("row {i} is not in the order walls, box: {r:?}"),
             };
             if let Some(d) = wall {
                 assert!((lhs - r.lower - d).abs() < 1e-12, "{r:?}: {} vs {d}", lhs - r.lower);

@@ -83,6 +83,11 @@ pub struct Common {
     /// Fine integration rate of the true object (Hz).
     #[arg(long, default_value_t = 120.0)]
     pub fine_hz: f64,
+    /// Keep the robot's disc at its grasp poses clear: linear rows in the MIQP and the exact check of
+    /// the executed step's grasp poses. `false` turns both off (`miqp export` writes the problems
+    /// without the rows, so compare an export with `--robot-clearance false`).
+    #[arg(long, default_value_t = true, action = clap::ArgAction::Set)]
+    pub robot_clearance: bool,
 }
 
 /// Everything a run needs, loaded and checked.
@@ -141,6 +146,8 @@ impl Common {
             .horizon(horizon)
             .strategy(self.strategy.strategy())
             .time_limit(Duration::from_secs_f64(self.time_limit_ms / 1e3))
+            .robot_clearance(self.robot_clearance)
+            .robot_check_steps(usize::from(self.robot_clearance))
             .build()
             .map_err(|e| anyhow::anyhow!("planner settings: {e}"))?;
         ss.dt = settings.dt;
