@@ -168,10 +168,16 @@ impl Controller for SwitchAfter4 {
     }
 }
 
+/// [`OPEN`] made long enough that the pushed walker and the robot ahead of it stay clear of the far
+/// wall (braking stops when the robot's base reaches a wall).
+const LONG: &str = "name: long\nroom: {min: [0.0, 0.0], max: [12.0, 6.0]}\nobstacles: []\n\
+object: {start: [2.0, 2.0, 0.0]}\nrobot: {start: [1.3, 2.0, 0.0]}\n\
+goal: {pose: [3.0, 3.0, 0.0], tolerance: {position: 0.2, heading: 0.3}}\n";
+
 #[test]
 fn the_robot_brakes_the_object_before_changing_legs_unless_told_not_to() {
     let f = fixture();
-    let sc = SceneDesc::from_yaml_str(OPEN, "open.yaml").unwrap();
+    let sc = SceneDesc::from_yaml_str(LONG, "long.yaml").unwrap();
     let mut moved = Vec::new();
     for brake_time in [3.0, 0.0] {
         let settings = SimSettings {
