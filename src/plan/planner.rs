@@ -26,11 +26,20 @@
 //!    seed's total no switching point can beat it, so the joint optimum holds one leg and is found
 //!    exactly as the other legs' single-leg problems with cutoff (the same objective), without the
 //!    joint MIQP.
+//!    A leg change is not instantaneous: the object coasts unheld while the robot travels and
+//!    re-grasps, so a change whose predicted coast leaves the free space is dropped
+//!    ([`PlannerSettings::check_change_drift`]) unless nothing else is feasible.
+//!    **Robot clearance**: each leg's problem carries linear rows that keep the robot's disc at its
+//!    grasp pose in the free space ([`super::robot_clearance`], [`PlannerSettings::robot_clearance`]),
+//!    about the leg's previous solution or the nominal path; a solution whose true grasp poses leave the
+//!    free space is solved once more about itself with the offending steps' force lines locked to clear
+//!    ones. Should no leg be feasible with the rows, the step is planned without them.
 //! 6. **Warm start**: the previous call's chosen solution (per leg for `Enumerate`) shifted by one step
 //!    gives the binaries of the first incumbent; should it not be feasible (or a leg have none of its
 //!    own), the previous plan's path and then the nominal path are tried.
 //! 7. **Safety**: only `Optimal` or a limit with an incumbent is executed, and only when every predicted
-//!    position is outside every grown obstacle part; anything else is [`PlanStatus::StayPut`].
+//!    position is outside every grown obstacle part and the robot's disc at the executed step's grasp
+//!    poses is clear ([`PlannerSettings::robot_check_steps`]); anything else is [`PlanStatus::StayPut`].
 
 use std::time::Duration;
 
@@ -40,6 +49,7 @@ use super::geometry::distance_to_polygon;
 use super::legs::{cost_of_action, grasp_pose, push_or_pull, robot_workspace, GraspApproach, PushPull};
 use super::nominal::{path_length, resample, Workspace};
 use super::opt_traj::{step_limit, ForceLimit, LegTerm, ObstaclePart, OptTraj, OptTrajSolution, OptTrajSpec, Weights};
+use super::robot_clearance::{clear_line, clearance_rows, Corridor, ForceLine, RobotRef};
 use crate::describe::{ObjectDesc, RobotDesc, SceneDesc};
 use crate::geometry::Point;
 use crate::miqp::{MiqpSolver, Settings, Status, WarmStart};
@@ -87,10 +97,23 @@ pub struct PlannerSettings {
     pub seed_binaries: bool,
     /// How many horizon steps of a solution must keep the robot's disc at its grasp pose clear of the
     /// scene ([`Planner::robot_collision`]); a solution that fails is rejected like one entering a
-    /// grown obstacle. 0 (the default) turns the check off: on the shipped scenes the check trades
-    /// robot collisions for leg changes, which the planner still treats as instantaneous and which
-    /// then cost object collisions and stuck runs (BENCHMARKS.md, "closed-loop acceptance").
+    /// grown obstacle (with [`PlannerSettings::robot_clearance`] after one re-solve about it). Default 1:
+    /// the executed step, at its start and end. 0 turns the check off.
     pub robot_check_steps: usize,
+    /// Constrain the robot's disc at its grasp pose to the free space in the MIQP itself, by linear
+    /// rows about a reference ([`super::robot_clearance`]). Default true.
+    pub robot_clearance: bool,
+    /// Growth of the obstacles beyond the robot's radius (m) for its grasp poses and its travel between
+    /// grasps. Default 0.02.
+    pub robot_margin: f64,
+    /// Drop a leg change when the object, coasting unheld while the robot travels to the new leg and
+    /// re-grasps (travel at `min(limits.max_speed, base.max_wheel_speed)` plus
+    /// [`PlannerSettings::regrasp_time`]), would leave its free space under the planner's model.
+    /// Default true.
+    pub check_change_drift: bool,
+    /// Time to release a leg and grasp another (s), for [`PlannerSettings::check_change_drift`].
+    /// Default 1.0 (the simulator's `grasp_time`).
+    pub regrasp_time: f64,
 }
 
 impl Default for PlannerSettings {
@@ -108,7 +131,11 @@ impl Default for PlannerSettings {
             warm_start: true,
             strong_branching: 0,
             seed_binaries: true,
-            robot_check_steps: 0,
+            robot_check_steps: 1,
+            robot_clearance: true,
+            robot_margin: 0.02,
+            check_change_drift: true,
+            regrasp_time: 1.0,
         }
     }
 }
@@ -189,6 +216,26 @@ impl PlannerSettingsBuilder {
         self.s.robot_check_steps = v;
         self
     }
+    /// Sets [`PlannerSettings::robot_margin`].
+    pub fn robot_margin(mut self, v: f64) -> Self {
+        self.s.robot_margin = v;
+        self
+    }
+    /// Sets [`PlannerSettings::check_change_drift`].
+    pub fn check_change_drift(mut self, v: bool) -> Self {
+        self.s.check_change_drift = v;
+        self
+    }
+    /// Sets [`PlannerSettings::regrasp_time`].
+    pub fn regrasp_time(mut self, v: f64) -> Self {
+        self.s.regrasp_time = v;
+        self
+    }
+    /// Sets [`PlannerSettings::robot_clearance`].
+    pub fn robot_clearance(mut self, v: bool) -> Self {
+        self.s.robot_clearance = v;
+        self
+    }
     /// Validates and returns the settings.
     pub fn build(self) -> Result<PlannerSettings, String> {
         self.s.validate()?;
@@ -208,8 +255,14 @@ impl PlannerSettings {
                 return Err(format!("{name} = {v} must be finite and > 0"));
             }
         }
-        if !(s.margin.is_finite() && s.margin >= 0.0) {
-            return Err(format!("margin = {} must be finite and >= 0", s.margin));
+        for (name, v) in [
+            ("margin", s.margin),
+            ("robot_margin", s.robot_margin),
+            ("regrasp_time", s.regrasp_time),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(format!("{name} = {v} must be finite and >= 0"));
+            }
         }
         let w = &s.weights;
         if w.terminal
@@ -336,9 +389,18 @@ struct Solved {
 struct Guess {
     states: Vec<[f64; 6]>,
     legs: Vec<usize>,
+    forces: Vec<[f64; 2]>,
 }
 
 impl Guess {
+    fn of(sol: &OptTrajSolution) -> Guess {
+        Guess {
+            states: sol.states.clone(),
+            legs: sol.legs.clone(),
+            forces: sol.forces.clone(),
+        }
+    }
+
     fn shifted(&self, start: [f64; 6], h: usize) -> Guess {
         let n = self.states.len();
         let mut states = vec![start];
@@ -347,7 +409,17 @@ impl Guess {
         }
         let m = self.legs.len();
         let legs = (0..h).map(|t| self.legs[(t + 1).min(m - 1)]).collect();
-        Guess { states, legs }
+        let f = self.forces.len();
+        let forces = (0..h)
+            .map(|t| {
+                if f == 0 {
+                    [0.0; 2]
+                } else {
+                    self.forces[(t + 1).min(f - 1)]
+                }
+            })
+            .collect();
+        Guess { states, legs, forces }
     }
 }
 
@@ -416,7 +488,22 @@ pub struct Planner {
     robot_space: Workspace,
     prev_joint: Option<Guess>,
     prev_leg: Vec<Option<Guess>>,
+    /// Set while a step is re-planned without the robot-clearance rows.
+    rows_off: bool,
+    /// Set while a step's legs are gathered without the drift check of leg changes.
+    drift_off: bool,
 }
+
+/// All legs' corridors together (the joint problem's).
+fn joint(parts: &[Corridor]) -> Corridor {
+    Corridor {
+        rows: parts.iter().flat_map(|c| c.rows.iter().copied()).collect(),
+        lines: parts.iter().flat_map(|c| c.lines.iter().copied()).collect(),
+    }
+}
+
+/// Added to every robot-clearance row's bound (m): room for the heading's linearisation error.
+const ROBOT_ROW_SLACK: f64 = 0.01;
 
 fn wrap(a: f64) -> f64 {
     let t = std::f64::consts::TAU;
@@ -436,7 +523,7 @@ impl Planner {
         let radius = object.footprint.radius_about_origin() + settings.margin;
         Self {
             workspace: Workspace::new(scene, radius),
-            robot_space: Workspace::new(scene, robot.file.base.radius + settings.margin),
+            robot_space: Workspace::new(scene, robot.file.base.radius + settings.robot_margin),
             prev_leg: vec![None; object.legs.len()],
             model,
             theta,
@@ -445,6 +532,8 @@ impl Planner {
             scene: scene.clone(),
             settings,
             prev_joint: None,
+            rows_off: false,
+            drift_off: false,
         }
     }
 
@@ -458,7 +547,7 @@ impl Planner {
         &self.workspace
     }
 
-    /// The robot's free space (obstacles grown and the room shrunk by the robot's radius plus the margin):
+    /// The robot's free space (obstacles grown and the room shrunk by the robot's radius plus [`PlannerSettings::robot_margin`]):
     /// every grasp pose of an executable plan has its base centre in it.
     pub fn robot_space(&self) -> &Workspace {
         &self.robot_space
@@ -469,14 +558,13 @@ impl Planner {
     /// at the start and the end of each of the first [`PlannerSettings::robot_check_steps`] steps (the base follows the
     /// grasp pose as the object moves with the force held); `None` when the robot stays clear there.
     pub fn robot_collision(&self, sol: &OptTrajSolution) -> Option<(usize, [f64; 2])> {
+        self.robot_collision_within(sol, self.settings.robot_check_steps)
+    }
+
+    /// As [`Planner::robot_collision`] over the first `steps` steps.
+    fn robot_collision_within(&self, sol: &OptTrajSolution, steps: usize) -> Option<(usize, [f64; 2])> {
         let offset = self.robot.file.gripper.offset;
-        for (t, (f, &l)) in sol
-            .forces
-            .iter()
-            .zip(&sol.legs)
-            .enumerate()
-            .take(self.settings.robot_check_steps)
-        {
+        for (t, (f, &l)) in sol.forces.iter().zip(&sol.legs).enumerate().take(steps) {
             let Some(leg) = self.object.legs.get(l) else {
                 return Some((t, [f64::NAN; 2]));
             };
@@ -488,6 +576,38 @@ impl Planner {
             }
         }
         None
+    }
+
+    /// Whether the object, coasting without force from `s0` for `duration` seconds under the planner's
+    /// model, stays in its free space (no deeper into a grown part or beyond the shrunk room than at the
+    /// start, for a start already a little inside the margin).
+    fn coast_is_free(&self, s0: &[f64; 6], duration: f64) -> bool {
+        let ws = &self.workspace;
+        let depth = |p: [f64; 2]| {
+            let room = (p[0] - ws.min[0])
+                .min(ws.max[0] - p[0])
+                .min(p[1] - ws.min[1])
+                .min(ws.max[1] - p[1]);
+            ws.parts
+                .iter()
+                .map(|(_, hp, _)| hp.signed_distance(p))
+                .fold(room, f64::min)
+        };
+        let allowed = depth([s0[0], s0[1]]).min(0.0) - 1e-9;
+        let sub = self.settings.substep;
+        let n = (duration.min(20.0) / sub).ceil() as usize;
+        let mut s = *s0;
+        for _ in 0..n {
+            let g = grasp_world(&s, [0.0, 0.0]);
+            match self.model.step(&self.theta, &s, [0.0, 0.0], g, sub) {
+                Ok(next) if next.iter().all(|v| v.is_finite()) => s = next,
+                _ => return false,
+            }
+            if depth([s[0], s[1]]) < allowed {
+                return false;
+            }
+        }
+        true
     }
 
     /// Forgets the warm-start memory.
@@ -513,11 +633,18 @@ impl Planner {
         let vmax = self.robot.file.limits.max_speed;
         let goal = self.scene.file.goal.pose;
         let p0 = [s0[0], s0[1]];
-        let path = self.workspace.shortest_path(p0, [goal[0], goal[1]]).ok_or_else(|| {
-            "no collision-free path for the object to the goal (the goal is inside a grown obstacle, outside \
+        // model error can carry the object a little beyond the room shrunk by its radius: the reference
+        // path starts from the nearest point inside it (the MIQP's box is widened to hold the start)
+        let ws = &self.workspace;
+        let inside = [p0[0].max(ws.min[0]).min(ws.max[0]), p0[1].max(ws.min[1]).min(ws.max[1])];
+        let path = self
+            .workspace
+            .shortest_path(inside, [goal[0], goal[1]])
+            .ok_or_else(|| {
+                "no collision-free path for the object to the goal (the goal is inside a grown obstacle, outside \
              the room, or walled off)"
-                .to_string()
-        })?;
+                    .to_string()
+            })?;
         let length = path_length(&path);
         let spacing = vmax * dt;
         let pts = resample(&path, spacing, h + 1);
@@ -553,7 +680,7 @@ impl Planner {
 
         // legs and their costs of action
         let obj_idx = self.scene.obstacles.len();
-        let rws = robot_workspace(&self.scene, &self.object.footprint, &s0, &self.robot);
+        let rws = robot_workspace(&self.scene, &self.object.footprint, &s0, &self.robot, st.robot_margin);
         let mut approaches = Vec::new();
         for (i, leg) in self.object.legs.iter().enumerate() {
             if !self.robot.can_grasp(leg) {
@@ -574,6 +701,19 @@ impl Planner {
         }
         if approaches.is_empty() {
             return Err("the robot can reach no graspable leg".into());
+        }
+        // a leg change takes the robot's travel and the re-grasp, while the object rolls on unheld: keep
+        // only the changes whose predicted coast stays in the free space (the held leg always stays)
+        if st.check_change_drift && !self.drift_off && grasped_leg.is_some() {
+            let speed = self
+                .robot
+                .file
+                .limits
+                .max_speed
+                .min(self.robot.file.base.max_wheel_speed);
+            approaches.retain(|a| {
+                Some(a.leg) == grasped_leg || self.coast_is_free(&s0, a.travel / speed.max(1e-3) + st.regrasp_time)
+            });
         }
 
         // dynamics: composed unforced sub-steps about each nominal state
@@ -667,10 +807,10 @@ impl Planner {
             nominal,
         })
     }
-
-    /// Builds and solves one OptTraj; `seeds` are extra starting incumbents and `cutoff` a known better
-    /// total (then `Infeasible` means "nothing cheaper"). Returns the solution with the problem and its
-    /// point (for seeding), the statistics and, without a solution, why.
+    /// Builds and solves one OptTraj with the extra state `rows`; `seeds` are extra starting incumbents
+    /// and `cutoff` a known better total (then `Infeasible` means "nothing cheaper"). Returns the
+    /// solution with the problem and its point (for seeding), the statistics, without a solution why,
+    /// and the solution itself when only the robot's grasp-pose check rejected it.
     fn solve_one(
         &self,
         spec: &OptTrajSpec,
@@ -678,7 +818,8 @@ impl Planner {
         guesses: &[Guess],
         seeds: Vec<WarmStart>,
         cutoff: Option<f64>,
-    ) -> (Option<Solved>, MiqpStats, String) {
+        rows: &Corridor,
+    ) -> (Option<Solved>, MiqpStats, String, Option<OptTrajSolution>) {
         let mut stats = MiqpStats {
             leg,
             status: Status::NumericalFailure,
@@ -689,9 +830,9 @@ impl Planner {
             size: (0, 0),
             warm_start_accepted: false,
         };
-        let ot = match OptTraj::build(spec) {
+        let ot = match OptTraj::build_with_rows(spec, rows) {
             Ok(o) => o,
-            Err(e) => return (None, stats, format!("building the MIQP failed: {e}")),
+            Err(e) => return (None, stats, format!("building the MIQP failed: {e}"), None),
         };
         stats.size = (ot.problem.num_vars(), ot.problem.binaries().len());
         let settings = Settings {
@@ -702,7 +843,7 @@ impl Planner {
         };
         let mut solver = match MiqpSolver::new(&ot.problem, settings) {
             Ok(s) => s,
-            Err(e) => return (None, stats, format!("solver setup failed: {e}")),
+            Err(e) => return (None, stats, format!("solver setup failed: {e}"), None),
         };
         for g in guesses {
             if g.states.len() == spec.a.len() + 1 && !ot.problem.binaries().is_empty() {
@@ -714,7 +855,7 @@ impl Planner {
         }
         let r = match solver.solve() {
             Ok(r) => r,
-            Err(e) => return (None, stats, format!("the MIQP solve failed: {e}")),
+            Err(e) => return (None, stats, format!("the MIQP solve failed: {e}"), None),
         };
         stats.status = r.status;
         stats.objective = r.objective;
@@ -739,33 +880,143 @@ impl Planner {
                     })
                     .fold(f64::INFINITY, f64::min);
                 if worst < -1e-4 {
-                    return (
-                        None,
-                        stats,
-                        format!("the solution enters a grown obstacle by {:.2e} m", -worst),
-                    );
+                    let why = format!("the solution enters a grown obstacle by {:.2e} m", -worst);
+                    return (None, stats, why, None);
                 }
-                // safety: the robot's disc at every grasp pose along the horizon clear of the scene
+                // safety: the robot's disc at the grasp poses of the checked steps clear of the scene
                 if let Some((t, p)) = self.robot_collision(&sol) {
-                    return (
-                        None,
-                        stats,
-                        format!(
-                            "the robot's disc at its grasp pose ({:.2}, {:.2}) of horizon step {t} would hit an \
-                             obstacle or a wall",
-                            p[0], p[1]
-                        ),
+                    let why = format!(
+                        "the robot's disc at its grasp pose ({:.2}, {:.2}) of horizon step {t} would hit an \
+                         obstacle or a wall",
+                        p[0], p[1]
                     );
+                    return (None, stats, why, Some(sol));
                 }
-                (Some(Solved { sol, ot, x }), stats, String::new())
+                (Some(Solved { sol, ot, x }), stats, String::new(), None)
             }
             _ if cutoff.is_some() && r.status == Status::Infeasible => {
-                (None, stats, "nothing cheaper than a leg solved before".into())
+                (None, stats, "nothing cheaper than a leg solved before".into(), None)
             }
             _ => {
                 let why = format!("MIQP status {}", r.status);
-                (None, stats, why)
+                (None, stats, why, None)
             }
+        }
+    }
+
+    /// The reference of the robot-clearance rows of `leg`: its own previous solution shifted by one step
+    /// when it has one, else the nominal path with the force line along the nominal motion.
+    fn robot_ref(&self, step: &StepProblem, own: Option<&Guess>, object_state: &[f64; 6]) -> RobotRef {
+        let h = self.settings.horizon;
+        if let Some(g) = own.filter(|g| g.states.len() == h + 1 && g.forces.len() == h) {
+            let s = g.shifted(*object_state, h);
+            return RobotRef {
+                states: s.states,
+                forces: s.forces,
+            };
+        }
+        let n = &step.nominal;
+        RobotRef {
+            states: n.clone(),
+            forces: (0..h).map(|t| [n[t + 1][0] - n[t][0], n[t + 1][1] - n[t][1]]).collect(),
+        }
+    }
+
+    /// The robot-clearance rows of `step.spec.legs[slot]` about `reference` (none when
+    /// [`PlannerSettings::robot_clearance`] is off), tied to the leg's binaries in the joint problem.
+    fn clearance(&self, step: &StepProblem, slot: usize, reference: &RobotRef) -> Corridor {
+        if !self.settings.robot_clearance || self.rows_off {
+            return Corridor::default();
+        }
+        let spec = &step.spec;
+        let leg = &self.object.legs[spec.legs[slot].leg];
+        let offset = self.robot.file.gripper.offset;
+        let v0 = spec.start[3].hypot(spec.start[4]);
+        let h = spec.a.len();
+        let reach = |t: usize| {
+            let r: f64 = (1..=t).map(|k| step_limit(spec.v_max, v0, k, h) * spec.dt).sum();
+            2.0 * std::f64::consts::SQRT_2 * r + 2.0 * offset + 0.1
+        };
+        Corridor {
+            rows: clearance_rows(&self.robot_space, leg, offset, reference, reach, ROBOT_ROW_SLACK, slot),
+            lines: Vec::new(),
+        }
+    }
+
+    /// The reference and locked lines for a re-solve about `sol`: each step whose grasp pose leaves the
+    /// robot's free space gets the nearest clear force line, locked.
+    fn relock(&self, sol: &OptTrajSolution, slot: usize, leg: usize) -> (RobotRef, Vec<ForceLine>) {
+        let l = &self.object.legs[leg];
+        let offset = self.robot.file.gripper.offset;
+        let mut forces = sol.forces.clone();
+        let mut lines = Vec::new();
+        for (t, u) in forces.iter_mut().enumerate() {
+            let (a, b) = (&sol.states[t], &sol.states[t + 1]);
+            let clear = |s: &[f64; 6]| {
+                let p = grasp_pose(s, l, offset, *u);
+                self.robot_space.is_free([p[0], p[1]])
+            };
+            if clear(a) && clear(b) {
+                continue;
+            }
+            if let Some(e) = clear_line(&self.robot_space, a, b, l, offset, *u) {
+                *u = e;
+                lines.push(ForceLine {
+                    slot,
+                    step: t,
+                    normal: [-e[1], e[0]],
+                });
+            }
+        }
+        let reference = RobotRef {
+            states: sol.states.clone(),
+            forces,
+        };
+        (reference, lines)
+    }
+
+    /// Solves the single-leg problem of `step.spec.legs[slot]` with its robot-clearance rows about
+    /// `reference`; when the solution's grasp poses leave the robot's free space somewhere in the horizon
+    /// (its force lines differ from the reference's), solves once more about that solution and keeps
+    /// the second solution if there is one, else the first if the grasp-pose check accepted it. Returns the
+    /// solution, the statistics (both solves together), why not, and the rows of the kept solution.
+    #[allow(clippy::too_many_arguments)]
+    fn solve_leg(
+        &self,
+        step: &StepProblem,
+        slot: usize,
+        guesses: &[Guess],
+        cutoff: Option<f64>,
+        reference: RobotRef,
+    ) -> (Option<Solved>, MiqpStats, String, Corridor) {
+        let spec = step.single_leg(slot);
+        let leg = step.spec.legs[slot].leg;
+        let rows = self.clearance(step, slot, &reference);
+        let (sol, mut stats, why, rejected) = self.solve_one(&spec, Some(leg), guesses, Vec::new(), cutoff, &rows);
+        let h = self.settings.horizon;
+        let off_reference = match (&sol, rejected) {
+            (Some(s), _) if self.robot_collision_within(&s.sol, h).is_some() => Some(s.sol.clone()),
+            (_, r) => r,
+        };
+        match off_reference {
+            Some(r) if self.settings.robot_clearance && !self.rows_off => {
+                let (again, lines) = self.relock(&r, slot, leg);
+                let mut rows2 = self.clearance(step, slot, &again);
+                rows2.lines = lines;
+                let mut g = vec![Guess::of(&r)];
+                g.extend_from_slice(guesses);
+                let (sol2, st, why2, _) = self.solve_one(&spec, Some(leg), &g, Vec::new(), cutoff, &rows2);
+                stats.time_s += st.time_s;
+                stats.nodes += st.nodes;
+                if sol2.is_some() || sol.is_none() {
+                    stats.status = st.status;
+                    stats.objective = st.objective;
+                    (sol2, stats, why2, rows2)
+                } else {
+                    (sol, stats, why, rows)
+                }
+            }
+            _ => (sol, stats, why, rows),
         }
     }
 
@@ -785,6 +1036,7 @@ impl Planner {
         out.push(Guess {
             states: step.nominal.clone(),
             legs: vec![leg; h],
+            forces: Vec::new(),
         });
         out
     }
@@ -811,15 +1063,14 @@ impl Planner {
                 self.prev_leg[leg] = None;
                 continue;
             }
-            let guesses = self.guesses(step, self.prev_leg[leg].as_ref(), leg, object_state);
-            let (sol, st, why) = self.solve_one(&step.single_leg(slot), Some(leg), &guesses, Vec::new(), cutoff);
+            let own = self.prev_leg[leg].as_ref();
+            let guesses = self.guesses(step, own, leg, object_state);
+            let reference = self.robot_ref(step, own, object_state);
+            let (sol, st, why, _) = self.solve_leg(step, slot, &guesses, cutoff, reference);
             stats.push(st);
             match sol {
                 Some(Solved { sol, .. }) => {
-                    self.prev_leg[leg] = Some(Guess {
-                        states: sol.states.clone(),
-                        legs: sol.legs.clone(),
-                    });
+                    self.prev_leg[leg] = Some(Guess::of(&sol));
                     if best.as_ref().is_none_or(|(b, _)| sol.total() < b.total()) {
                         *best = Some((sol, slot));
                     }
@@ -839,15 +1090,59 @@ impl Planner {
             Ok(s) => s,
             Err(reason) => return Plan::stay(reason, Vec::new()),
         };
-        let h = self.settings.horizon;
-        let warm = self.settings.warm_start;
         let mut stats = Vec::new();
         let mut reasons = Vec::new();
+        let best = self.solve_with_fallback(&step, object_state, grasped_leg, &mut stats, &mut reasons);
+        if best.is_none() && self.settings.check_change_drift && grasped_leg.is_some() {
+            // nothing feasible with the legs whose change is predicted to be safe: try the others too,
+            // a drift is no worse than staying put (the object coasts then as well)
+            self.drift_off = true;
+            let all = self.step_problem(object_state, robot_state, grasped_leg);
+            self.drift_off = false;
+            if let Some(all) = all.ok().filter(|a| a.spec.legs.len() > step.spec.legs.len()) {
+                let best = self.solve_with_fallback(&all, object_state, grasped_leg, &mut stats, &mut reasons);
+                return self.finish(&all, object_state, best, stats, reasons);
+            }
+        }
+        self.finish(&step, object_state, best, stats, reasons)
+    }
+
+    /// [`Planner::solve_strategy`] with the robot-clearance rows, and should nothing be feasible, without.
+    fn solve_with_fallback(
+        &mut self,
+        step: &StepProblem,
+        object_state: &[f64; 6],
+        grasped_leg: Option<usize>,
+        stats: &mut Vec<MiqpStats>,
+        reasons: &mut Vec<String>,
+    ) -> Option<(OptTrajSolution, usize)> {
+        let mut best = self.solve_strategy(step, object_state, grasped_leg, stats, reasons);
+        if best.is_none() && self.settings.robot_clearance {
+            // the corridor of the robot-clearance rows can be empty where the free space is tight (a
+            // doorway): plan without the rows; the executed step's grasp poses are still checked exactly
+            self.rows_off = true;
+            best = self.solve_strategy(step, object_state, grasped_leg, stats, reasons);
+            self.rows_off = false;
+        }
+        best
+    }
+
+    /// Solves the step's problem with the configured leg strategy: the best solution and its slot.
+    fn solve_strategy(
+        &mut self,
+        step: &StepProblem,
+        object_state: &[f64; 6],
+        grasped_leg: Option<usize>,
+        stats: &mut Vec<MiqpStats>,
+        reasons: &mut Vec<String>,
+    ) -> Option<(OptTrajSolution, usize)> {
+        let h = self.settings.horizon;
+        let warm = self.settings.warm_start;
         let mut best: Option<(OptTrajSolution, usize)> = None;
         match self.settings.strategy {
             LegStrategy::Enumerate => {
                 let all: Vec<usize> = (0..step.spec.legs.len()).collect();
-                self.enumerate_legs(&step, &all, object_state, &mut best, &mut stats, &mut reasons);
+                self.enumerate_legs(step, &all, object_state, &mut best, stats, reasons);
             }
             LegStrategy::Binaries => {
                 let mut seeds = Vec::new();
@@ -859,21 +1154,29 @@ impl Planner {
                         .min_by(|&a, &b| legs[a].action_cost.total_cmp(&legs[b].action_cost))
                         .unwrap_or(0)
                 });
+                // the joint problem's robot rows: every leg's about its reference, the seed leg's as
+                // its seed was solved (so the embedded seed stays feasible)
+                let mut joint_rows: Vec<Corridor> = (0..legs.len())
+                    .map(|slot| {
+                        let r = self.robot_ref(step, self.prev_leg[legs[slot].leg].as_ref(), object_state);
+                        self.clearance(step, slot, &r)
+                    })
+                    .collect();
                 let mut seed_total = None;
                 if self.settings.seed_binaries {
                     let leg = legs[seed_slot].leg;
-                    let guesses = self.guesses(&step, self.prev_leg[leg].as_ref(), leg, object_state);
-                    let one = step.single_leg(seed_slot);
-                    let (sol, st, why) = self.solve_one(&one, Some(leg), &guesses, Vec::new(), None);
+                    let own = self.prev_leg[leg].as_ref();
+                    let guesses = self.guesses(step, own, leg, object_state);
+                    let reference = self.robot_ref(step, own, object_state);
+                    let (sol, st, why, rows) = self.solve_leg(step, seed_slot, &guesses, None, reference);
+                    joint_rows[seed_slot] = rows;
                     stats.push(st);
                     match sol {
                         Some(Solved { sol, ot, x }) => {
-                            self.prev_leg[leg] = Some(Guess {
-                                states: sol.states.clone(),
-                                legs: sol.legs.clone(),
-                            });
+                            self.prev_leg[leg] = Some(Guess::of(&sol));
                             seed_total = Some(sol.total());
-                            match OptTraj::build(&step.spec) {
+                            let rows = joint(&joint_rows);
+                            match OptTraj::build_with_rows(&step.spec, &rows) {
                                 Ok(joint) => {
                                     seeds.push(WarmStart::Point(joint.embed_single_leg(&ot, &x, seed_slot)));
                                 }
@@ -896,7 +1199,7 @@ impl Planner {
                     // problem with the same objective. It is solved exactly as the other legs'
                     // single-leg problems with the best total so far as cutoff.
                     let others: Vec<usize> = (0..step.spec.legs.len()).filter(|&k| k != seed_slot).collect();
-                    self.enumerate_legs(&step, &others, object_state, &mut best, &mut stats, &mut reasons);
+                    self.enumerate_legs(step, &others, object_state, &mut best, stats, reasons);
                 } else {
                     // the joint search starts from the seed; should it end without a solution the
                     // seed, already proven feasible, stays the plan
@@ -905,7 +1208,8 @@ impl Planner {
                     } else {
                         Vec::new()
                     };
-                    let (sol, st, why) = self.solve_one(&step.spec, None, &guesses, seeds, None);
+                    let rows = joint(&joint_rows);
+                    let (sol, st, why, _) = self.solve_one(&step.spec, None, &guesses, seeds, None, &rows);
                     stats.push(st);
                     match sol {
                         Some(Solved { sol, .. }) => {
@@ -920,14 +1224,23 @@ impl Planner {
                 }
             }
         }
+        best
+    }
+
+    /// The plan of `best` (or stay put, with the collected reasons).
+    fn finish(
+        &mut self,
+        step: &StepProblem,
+        object_state: &[f64; 6],
+        best: Option<(OptTrajSolution, usize)>,
+        stats: Vec<MiqpStats>,
+        reasons: Vec<String>,
+    ) -> Plan {
         let Some((sol, slot)) = best else {
             self.prev_joint = None;
             return Plan::stay(format!("no feasible plan: {}", reasons.join("; ")), stats);
         };
-        self.prev_joint = Some(Guess {
-            states: sol.states.clone(),
-            legs: sol.legs.clone(),
-        });
+        self.prev_joint = Some(Guess::of(&sol));
         let leg_idx = sol.legs[0];
         let leg = &self.object.legs[leg_idx];
         let force = sol.forces[0];
