@@ -1,15 +1,24 @@
 //! Planning: the hybrid manipulation planner. Geometry and the global reference path
 //! ([`geometry`], [`nominal`]), the MIQP of one MPC step ([`opt_traj`], on [`crate::miqp`]), legs and the
-//! cost of action ([`legs`]), the planner that ties them together ([`planner`]), and MPS export of one
-//! step's problems ([`export`]).
+//! cost of action ([`legs`]), the planner that ties them together ([`planner`], with its settings, step
+//! problem, leg strategies, robot checks and result types in private modules beside it), and MPS export
+//! of one step's problems ([`export`]).
 
+mod binaries;
+mod enumerate;
 pub mod export;
 pub mod geometry;
+mod guess;
 pub mod legs;
 pub mod nominal;
 pub mod opt_traj;
 pub mod planner;
+mod result;
+mod robot_checks;
 pub mod robot_clearance;
+mod settings;
+mod solve;
+mod step_problem;
 
 pub use export::{step_models, write_step_mps};
 pub use legs::{cost_of_action, grasp_pose, pregrasp_pose, push_or_pull, GraspApproach, PushPull};

@@ -1,0 +1,116 @@
+//! The `Binaries` leg strategy: one MIQP with one-hot leg binaries per step, seeded by the single-leg
+//! problem of the held leg (holding none, the leg cheapest to reach), with every leg's robot-clearance
+//! rows tied to its binaries.
+
+use super::guess::Guess;
+use super::opt_traj::{OptTraj, OptTrajSolution};
+use super::planner::Planner;
+use super::result::MiqpStats;
+use super::robot_clearance::Corridor;
+use super::solve::Solved;
+use super::step_problem::StepProblem;
+use crate::miqp::WarmStart;
+
+/// All legs' corridors together (the joint problem's).
+fn joint(parts: &[Corridor]) -> Corridor {
+    Corridor {
+        rows: parts.iter().flat_map(|c| c.rows.iter().copied()).collect(),
+        lines: parts.iter().flat_map(|c| c.lines.iter().copied()).collect(),
+    }
+}
+
+impl Planner {
+    /// The `Binaries` leg strategy: the seed leg's single-leg problem, then the joint problem with one-hot
+    /// leg binaries seeded by it, or the other legs' single-leg problems when one switch costs at least
+    /// the seed's total. The best solution and its slot.
+    pub(super) fn solve_binaries(
+        &mut self,
+        step: &StepProblem,
+        object_state: &[f64; 6],
+        grasped_leg: Option<usize>,
+        stats: &mut Vec<MiqpStats>,
+        reasons: &mut Vec<String>,
+    ) -> Option<(OptTrajSolution, usize)> {
+        let h = self.settings.horizon;
+        let warm = self.settings.warm_start;
+        let mut best: Option<(OptTrajSolution, usize)> = None;
+        let mut seeds = Vec::new();
+        let mut seed_why = None;
+        let legs = &step.spec.legs;
+        let held = grasped_leg.and_then(|g| legs.iter().position(|l| l.leg == g));
+        let seed_slot = held.unwrap_or_else(|| {
+            (0..legs.len())
+                .min_by(|&a, &b| legs[a].action_cost.total_cmp(&legs[b].action_cost))
+                .unwrap_or(0)
+        });
+        // the joint problem's robot rows: every leg's about its reference, the seed leg's as
+        // its seed was solved (so the embedded seed stays feasible)
+        let mut joint_rows: Vec<Corridor> = (0..legs.len())
+            .map(|slot| {
+                let r = self.robot_ref(step, self.prev_leg[legs[slot].leg].as_ref(), object_state);
+                self.clearance(step, slot, &r)
+            })
+            .collect();
+        let mut seed_total = None;
+        if self.settings.seed_binaries {
+            let leg = legs[seed_slot].leg;
+            let own = self.prev_leg[leg].as_ref();
+            let guesses = self.guesses(step, own, leg, object_state);
+            let reference = self.robot_ref(step, own, object_state);
+            let (sol, st, why, rows) = self.solve_leg(step, seed_slot, &guesses, None, reference);
+            joint_rows[seed_slot] = rows;
+            stats.push(st);
+            match sol {
+                Some(Solved { sol, ot, x }) => {
+                    self.prev_leg[leg] = Some(Guess::of(&sol));
+                    seed_total = Some(sol.total());
+                    let rows = joint(&joint_rows);
+                    match OptTraj::build_with_rows(&step.spec, &rows) {
+                        Ok(joint) => {
+                            seeds.push(WarmStart::Point(joint.embed_single_leg(&ot, &x, seed_slot)));
+                        }
+                        Err(e) => {
+                            seed_why = Some(format!("seed leg {leg}: building the joint MIQP failed: {e}"));
+                        }
+                    }
+                    best = Some((sol, seed_slot));
+                }
+                None => {
+                    self.prev_leg[leg] = None;
+                    seed_why = Some(format!("seed leg {leg}: {why}"));
+                }
+            }
+        }
+        if seed_total.is_some_and(|t| step.spec.switch_cost >= t) {
+            // Every joint point with a leg switch costs at least `switch_cost` (the other
+            // terms are >= 0), so none beats the seed: the joint optimum holds one leg over the
+            // horizon, and the joint problem restricted to one leg is that leg's single-leg
+            // problem with the same objective. It is solved exactly as the other legs'
+            // single-leg problems with the best total so far as cutoff.
+            let others: Vec<usize> = (0..step.spec.legs.len()).filter(|&k| k != seed_slot).collect();
+            self.enumerate_legs(step, &others, object_state, &mut best, stats, reasons);
+        } else {
+            // the joint search starts from the seed; should it end without a solution the
+            // seed, already proven feasible, stays the plan
+            let guesses: Vec<Guess> = if warm {
+                self.prev_joint.iter().map(|g| g.shifted(*object_state, h)).collect()
+            } else {
+                Vec::new()
+            };
+            let rows = joint(&joint_rows);
+            let (sol, st, why, _) = self.solve_one(&step.spec, None, &guesses, seeds, None, &rows);
+            stats.push(st);
+            match sol {
+                Some(Solved { sol, .. }) => {
+                    let slot = step.spec.legs.iter().position(|l| l.leg == sol.legs[0]).unwrap_or(0);
+                    best = Some((sol, slot));
+                }
+                None => {
+                    reasons.extend(seed_why);
+                    reasons.push(why);
+                }
+            }
+        }
+        best
+    }
+}

@@ -1,0 +1,113 @@
+//! The robot's checks: whether its disc at the grasp poses of a solution stays in its free space, and
+//! the robot-clearance rows of a leg's problem (their reference, the rows, and the force lines locked
+//! for a re-solve), on [`super::robot_clearance`].
+
+use super::guess::Guess;
+use super::legs::grasp_pose;
+use super::opt_traj::{step_limit, OptTrajSolution};
+use super::planner::Planner;
+use super::robot_clearance::{clear_line, clearance_rows, Corridor, ForceLine, RobotRef};
+use super::step_problem::StepProblem;
+
+/// Added to every robot-clearance row's bound (m): room for the heading's linearisation error.
+const ROBOT_ROW_SLACK: f64 = 0.01;
+
+impl Planner {
+    /// The first horizon step at which the robot's disc, standing at the grasp pose of that step's leg
+    /// and force, leaves its free space ([`Planner::robot_space`]), with the pose. The pose is checked
+    /// at the start and the end of each of the first
+    /// [`PlannerSettings::robot_check_steps`](super::PlannerSettings::robot_check_steps) steps (the base
+    /// follows the grasp pose as the object moves with the force held); `None` when the robot stays
+    /// clear there.
+    pub fn robot_collision(&self, sol: &OptTrajSolution) -> Option<(usize, [f64; 2])> {
+        self.robot_collision_within(sol, self.settings.robot_check_steps)
+    }
+
+    /// As [`Planner::robot_collision`] over the first `steps` steps.
+    pub(super) fn robot_collision_within(&self, sol: &OptTrajSolution, steps: usize) -> Option<(usize, [f64; 2])> {
+        let offset = self.robot.file.gripper.offset;
+        for (t, (f, &l)) in sol.forces.iter().zip(&sol.legs).enumerate().take(steps) {
+            let Some(leg) = self.object.legs.get(l) else {
+                return Some((t, [f64::NAN; 2]));
+            };
+            for s in sol.states.iter().skip(t).take(2) {
+                let p = grasp_pose(s, leg, offset, *f);
+                if !self.robot_space.is_free([p[0], p[1]]) {
+                    return Some((t, [p[0], p[1]]));
+                }
+            }
+        }
+        None
+    }
+
+    /// The reference of the robot-clearance rows of `leg`: its own previous solution shifted by one step
+    /// when it has one, else the nominal path with the force line along the nominal motion.
+    pub(super) fn robot_ref(&self, step: &StepProblem, own: Option<&Guess>, object_state: &[f64; 6]) -> RobotRef {
+        let h = self.settings.horizon;
+        if let Some(g) = own.filter(|g| g.states.len() == h + 1 && g.forces.len() == h) {
+            let s = g.shifted(*object_state, h);
+            return RobotRef {
+                states: s.states,
+                forces: s.forces,
+            };
+        }
+        let n = &step.nominal;
+        RobotRef {
+            states: n.clone(),
+            forces: (0..h).map(|t| [n[t + 1][0] - n[t][0], n[t + 1][1] - n[t][1]]).collect(),
+        }
+    }
+
+    /// The robot-clearance rows of `step.spec.legs[slot]` about `reference` (none when
+    /// [`PlannerSettings::robot_clearance`] is off), tied to the leg's binaries in the joint problem.
+    pub(super) fn clearance(&self, step: &StepProblem, slot: usize, reference: &RobotRef) -> Corridor {
+        if !self.settings.robot_clearance || self.rows_off {
+            return Corridor::default();
+        }
+        let spec = &step.spec;
+        let leg = &self.object.legs[spec.legs[slot].leg];
+        let offset = self.robot.file.gripper.offset;
+        let v0 = spec.start[3].hypot(spec.start[4]);
+        let h = spec.a.len();
+        let reach = |t: usize| {
+            let r: f64 = (1..=t).map(|k| step_limit(spec.v_max, v0, k, h) * spec.dt).sum();
+            2.0 * std::f64::consts::SQRT_2 * r + 2.0 * offset + 0.1
+        };
+        Corridor {
+            rows: clearance_rows(&self.robot_space, leg, offset, reference, reach, ROBOT_ROW_SLACK, slot),
+            lines: Vec::new(),
+        }
+    }
+
+    /// The reference and locked lines for a re-solve about `sol`: each step whose grasp pose leaves the
+    /// robot's free space gets the nearest clear force line, locked.
+    pub(super) fn relock(&self, sol: &OptTrajSolution, slot: usize, leg: usize) -> (RobotRef, Vec<ForceLine>) {
+        let l = &self.object.legs[leg];
+        let offset = self.robot.file.gripper.offset;
+        let mut forces = sol.forces.clone();
+        let mut lines = Vec::new();
+        for (t, u) in forces.iter_mut().enumerate() {
+            let (a, b) = (&sol.states[t], &sol.states[t + 1]);
+            let clear = |s: &[f64; 6]| {
+                let p = grasp_pose(s, l, offset, *u);
+                self.robot_space.is_free([p[0], p[1]])
+            };
+            if clear(a) && clear(b) {
+                continue;
+            }
+            if let Some(e) = clear_line(&self.robot_space, a, b, l, offset, *u) {
+                *u = e;
+                lines.push(ForceLine {
+                    slot,
+                    step: t,
+                    normal: [-e[1], e[0]],
+                });
+            }
+        }
+        let reference = RobotRef {
+            states: sol.states.clone(),
+            forces,
+        };
+        (reference, lines)
+    }
+}

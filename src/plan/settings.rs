@@ -1,0 +1,228 @@
+//! The planner's settings: the leg strategy, [`PlannerSettings`] with its defaults and range check,
+//! and [`PlannerSettingsBuilder`].
+
+use std::time::Duration;
+
+use super::opt_traj::{ForceLimit, Weights};
+
+/// How the leg is chosen.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LegStrategy {
+    /// One MIQP per graspable leg plus its cost of action (the paper's Algorithm 1).
+    Enumerate,
+    /// One MIQP with one-hot leg binaries per step (the default).
+    Binaries,
+}
+
+/// Planner settings; make them with [`PlannerSettings::default`] or [`PlannerSettingsBuilder`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlannerSettings {
+    /// MPC horizon `h` in steps. Default 10.
+    pub horizon: usize,
+    /// MPC step `dT` (s). Default 0.5.
+    pub dt: f64,
+    /// Model sub-step used to build each step's dynamics (s). Default 0.05.
+    pub substep: f64,
+    /// Cost weights. Default [`Weights::default`].
+    pub weights: Weights,
+    /// Leg strategy. Default [`LegStrategy::Binaries`].
+    pub strategy: LegStrategy,
+    /// Wall-clock limit of each MIQP. Default 0.5 s (the paper's).
+    pub time_limit: Duration,
+    /// Extra growth of the obstacles beyond the object's footprint radius (m). Default 0.05.
+    pub margin: f64,
+    /// Turn-rate limit of the object (rad/s). Default 1.0.
+    pub omega_max: f64,
+    /// Force-limit shape. Default [`ForceLimit::Round`].
+    pub force_limit: ForceLimit,
+    /// Use the previous call's solution as warm start. Default true.
+    pub warm_start: bool,
+    /// Candidates strong-branched per B&B node ([`crate::miqp::Settings::strong_branching`]). Default 0:
+    /// on the shipped scenes each strong-branching relaxation costs as much as a node and the
+    /// pseudocost averages branch about as well (BENCHMARKS.md, planner section).
+    pub strong_branching: usize,
+    /// `Binaries` only: first solve the single-leg problem of the held leg (or, holding none, of the
+    /// leg cheapest to reach) and give its solution to the joint search as a starting incumbent, so the
+    /// joint problem always has one when that leg's problem is feasible. Default true.
+    pub seed_binaries: bool,
+    /// How many horizon steps of a solution must keep the robot's disc at its grasp pose clear of the
+    /// scene ([`Planner::robot_collision`](super::Planner::robot_collision)); a solution that fails is
+    /// rejected like one entering a grown obstacle (with [`PlannerSettings::robot_clearance`] after one
+    /// re-solve about it). Default 1: the executed step, at its start and end. 0 turns the check off.
+    pub robot_check_steps: usize,
+    /// Constrain the robot's disc at its grasp pose to the free space in the MIQP itself, by linear
+    /// rows about a reference ([`super::robot_clearance`]). Default true.
+    pub robot_clearance: bool,
+    /// Growth of the obstacles beyond the robot's radius (m) for its grasp poses and its travel between
+    /// grasps. Default 0.02.
+    pub robot_margin: f64,
+    /// Drop a leg change when the object, coasting unheld while the robot travels to the new leg and
+    /// re-grasps (travel at `min(limits.max_speed, base.max_wheel_speed)` plus
+    /// [`PlannerSettings::regrasp_time`]), would leave its free space under the planner's model.
+    /// Default true.
+    pub check_change_drift: bool,
+    /// Time to release a leg and grasp another (s), for [`PlannerSettings::check_change_drift`].
+    /// Default 1.0 (the simulator's `grasp_time`).
+    pub regrasp_time: f64,
+}
+
+impl Default for PlannerSettings {
+    fn default() -> Self {
+        Self {
+            horizon: 10,
+            dt: 0.5,
+            substep: 0.05,
+            weights: Weights::default(),
+            strategy: LegStrategy::Binaries,
+            time_limit: Duration::from_millis(500),
+            margin: 0.05,
+            omega_max: 1.0,
+            force_limit: ForceLimit::Round,
+            warm_start: true,
+            strong_branching: 0,
+            seed_binaries: true,
+            robot_check_steps: 1,
+            robot_clearance: true,
+            robot_margin: 0.02,
+            check_change_drift: true,
+            regrasp_time: 1.0,
+        }
+    }
+}
+
+/// Builds validated [`PlannerSettings`]; each method sets the field of the same name.
+#[derive(Debug, Clone, Default)]
+pub struct PlannerSettingsBuilder {
+    s: PlannerSettings,
+}
+
+impl PlannerSettingsBuilder {
+    /// Starts from the defaults.
+    pub fn new() -> Self {
+        Self::default()
+    }
+    /// Sets [`PlannerSettings::horizon`].
+    pub fn horizon(mut self, v: usize) -> Self {
+        self.s.horizon = v;
+        self
+    }
+    /// Sets [`PlannerSettings::dt`].
+    pub fn dt(mut self, v: f64) -> Self {
+        self.s.dt = v;
+        self
+    }
+    /// Sets [`PlannerSettings::substep`].
+    pub fn substep(mut self, v: f64) -> Self {
+        self.s.substep = v;
+        self
+    }
+    /// Sets [`PlannerSettings::weights`].
+    pub fn weights(mut self, v: Weights) -> Self {
+        self.s.weights = v;
+        self
+    }
+    /// Sets [`PlannerSettings::strategy`].
+    pub fn strategy(mut self, v: LegStrategy) -> Self {
+        self.s.strategy = v;
+        self
+    }
+    /// Sets [`PlannerSettings::time_limit`].
+    pub fn time_limit(mut self, v: Duration) -> Self {
+        self.s.time_limit = v;
+        self
+    }
+    /// Sets [`PlannerSettings::margin`].
+    pub fn margin(mut self, v: f64) -> Self {
+        self.s.margin = v;
+        self
+    }
+    /// Sets [`PlannerSettings::omega_max`].
+    pub fn omega_max(mut self, v: f64) -> Self {
+        self.s.omega_max = v;
+        self
+    }
+    /// Sets [`PlannerSettings::force_limit`].
+    pub fn force_limit(mut self, v: ForceLimit) -> Self {
+        self.s.force_limit = v;
+        self
+    }
+    /// Sets [`PlannerSettings::warm_start`].
+    pub fn warm_start(mut self, v: bool) -> Self {
+        self.s.warm_start = v;
+        self
+    }
+    /// Sets [`PlannerSettings::strong_branching`].
+    pub fn strong_branching(mut self, v: usize) -> Self {
+        self.s.strong_branching = v;
+        self
+    }
+    /// Sets [`PlannerSettings::seed_binaries`].
+    pub fn seed_binaries(mut self, v: bool) -> Self {
+        self.s.seed_binaries = v;
+        self
+    }
+    /// Sets [`PlannerSettings::robot_check_steps`].
+    pub fn robot_check_steps(mut self, v: usize) -> Self {
+        self.s.robot_check_steps = v;
+        self
+    }
+    /// Sets [`PlannerSettings::robot_margin`].
+    pub fn robot_margin(mut self, v: f64) -> Self {
+        self.s.robot_margin = v;
+        self
+    }
+    /// Sets [`PlannerSettings::check_change_drift`].
+    pub fn check_change_drift(mut self, v: bool) -> Self {
+        self.s.check_change_drift = v;
+        self
+    }
+    /// Sets [`PlannerSettings::regrasp_time`].
+    pub fn regrasp_time(mut self, v: f64) -> Self {
+        self.s.regrasp_time = v;
+        self
+    }
+    /// Sets [`PlannerSettings::robot_clearance`].
+    pub fn robot_clearance(mut self, v: bool) -> Self {
+        self.s.robot_clearance = v;
+        self
+    }
+    /// Validates and returns the settings.
+    pub fn build(self) -> Result<PlannerSettings, String> {
+        self.s.validate()?;
+        Ok(self.s)
+    }
+}
+
+impl PlannerSettings {
+    /// Checks every field's range (the planner stays put with this reason when a field is out of range).
+    pub fn validate(&self) -> Result<(), String> {
+        let s = self;
+        if s.horizon == 0 || s.horizon > 200 {
+            return Err(format!("horizon {} must be in 1..=200", s.horizon));
+        }
+        for (name, v) in [("dt", s.dt), ("substep", s.substep), ("omega_max", s.omega_max)] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(format!("{name} = {v} must be finite and > 0"));
+            }
+        }
+        for (name, v) in [
+            ("margin", s.margin),
+            ("robot_margin", s.robot_margin),
+            ("regrasp_time", s.regrasp_time),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(format!("{name} = {v} must be finite and >= 0"));
+            }
+        }
+        let w = &s.weights;
+        if w.terminal
+            .iter()
+            .chain(&w.smooth)
+            .chain([&w.force_rate, &w.force])
+            .any(|v| !(v.is_finite() && *v >= 0.0))
+        {
+            return Err("weights must be finite and >= 0".into());
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,162 @@
+//! Solving one MIQP of a step ([`Planner::solve_one`]: build, warm-start, solve, and the safety
+//! checks of its solution) and one leg's single-leg problem with its robot-clearance rows, re-solved
+//! once about its own solution when its grasp poses leave the robot's free space.
+
+use super::guess::Guess;
+use super::opt_traj::{OptTraj, OptTrajSolution, OptTrajSpec};
+use super::planner::Planner;
+use super::result::MiqpStats;
+use super::robot_clearance::{Corridor, RobotRef};
+use super::step_problem::StepProblem;
+use crate::miqp::{MiqpSolver, Settings, Status, WarmStart};
+
+/// A usable solution with its problem and point.
+pub(super) struct Solved {
+    pub(super) sol: OptTrajSolution,
+    pub(super) ot: OptTraj,
+    pub(super) x: Vec<f64>,
+}
+
+impl Planner {
+    /// Builds and solves one OptTraj with the extra state `rows`; `seeds` are extra starting incumbents
+    /// and `cutoff` a known better total (then `Infeasible` means "nothing cheaper"). Returns the
+    /// solution with the problem and its point (for seeding), the statistics, without a solution why,
+    /// and the solution itself when only the robot's grasp-pose check rejected it.
+    pub(super) fn solve_one(
+        &self,
+        spec: &OptTrajSpec,
+        leg: Option<usize>,
+        guesses: &[Guess],
+        seeds: Vec<WarmStart>,
+        cutoff: Option<f64>,
+        rows: &Corridor,
+    ) -> (Option<Solved>, MiqpStats, String, Option<OptTrajSolution>) {
+        let mut stats = MiqpStats {
+            leg,
+            status: Status::NumericalFailure,
+            objective: None,
+            nodes: 0,
+            relaxations: 0,
+            time_s: 0.0,
+            size: (0, 0),
+            warm_start_accepted: false,
+        };
+        let ot = match OptTraj::build_with_rows(spec, rows) {
+            Ok(o) => o,
+            Err(e) => return (None, stats, format!("building the MIQP failed: {e}"), None),
+        };
+        stats.size = (ot.problem.num_vars(), ot.problem.binaries().len());
+        let settings = Settings {
+            time_limit: Some(self.settings.time_limit),
+            strong_branching: self.settings.strong_branching,
+            cutoff,
+            ..Settings::default()
+        };
+        let mut solver = match MiqpSolver::new(&ot.problem, settings) {
+            Ok(s) => s,
+            Err(e) => return (None, stats, format!("solver setup failed: {e}"), None),
+        };
+        for g in guesses {
+            if g.states.len() == spec.a.len() + 1 && !ot.problem.binaries().is_empty() {
+                solver = solver.with_warm_start(WarmStart::Binaries(ot.guess_binaries(&g.states, &g.legs)));
+            }
+        }
+        for seed in seeds {
+            solver = solver.with_warm_start(seed);
+        }
+        let r = match solver.solve() {
+            Ok(r) => r,
+            Err(e) => return (None, stats, format!("the MIQP solve failed: {e}"), None),
+        };
+        stats.status = r.status;
+        stats.objective = r.objective;
+        stats.nodes = r.nodes;
+        stats.relaxations = r.relaxations;
+        stats.time_s = r.time_s;
+        stats.warm_start_accepted = matches!(r.warm_start, crate::miqp::WarmStartOutcome::Accepted(_));
+        let usable = matches!(r.status, Status::Optimal | Status::LimitWithIncumbent { .. });
+        match (usable, r.x) {
+            (true, Some(x)) => {
+                let sol = ot.solution(&x);
+                // safety: every predicted position outside every grown part (all of them, kept or not)
+                let worst = sol
+                    .states
+                    .iter()
+                    .skip(1)
+                    .flat_map(|s| {
+                        self.workspace
+                            .parts
+                            .iter()
+                            .map(move |(_, hp, _)| hp.signed_distance([s[0], s[1]]))
+                    })
+                    .fold(f64::INFINITY, f64::min);
+                if worst < -1e-4 {
+                    let why = format!("the solution enters a grown obstacle by {:.2e} m", -worst);
+                    return (None, stats, why, None);
+                }
+                // safety: the robot's disc at the grasp poses of the checked steps clear of the scene
+                if let Some((t, p)) = self.robot_collision(&sol) {
+                    let why = format!(
+                        "the robot's disc at its grasp pose ({:.2}, {:.2}) of horizon step {t} would hit an \
+                         obstacle or a wall",
+                        p[0], p[1]
+                    );
+                    return (None, stats, why, Some(sol));
+                }
+                (Some(Solved { sol, ot, x }), stats, String::new(), None)
+            }
+            _ if cutoff.is_some() && r.status == Status::Infeasible => {
+                (None, stats, "nothing cheaper than a leg solved before".into(), None)
+            }
+            _ => {
+                let why = format!("MIQP status {}", r.status);
+                (None, stats, why, None)
+            }
+        }
+    }
+
+    /// Solves the single-leg problem of `step.spec.legs[slot]` with its robot-clearance rows about
+    /// `reference`; when the solution's grasp poses leave the robot's free space somewhere in the horizon
+    /// (its force lines differ from the reference's), solves once more about that solution and keeps
+    /// the second solution if there is one, else the first if the grasp-pose check accepted it. Returns the
+    /// solution, the statistics (both solves together), why not, and the rows of the kept solution.
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn solve_leg(
+        &self,
+        step: &StepProblem,
+        slot: usize,
+        guesses: &[Guess],
+        cutoff: Option<f64>,
+        reference: RobotRef,
+    ) -> (Option<Solved>, MiqpStats, String, Corridor) {
+        let spec = step.single_leg(slot);
+        let leg = step.spec.legs[slot].leg;
+        let rows = self.clearance(step, slot, &reference);
+        let (sol, mut stats, why, rejected) = self.solve_one(&spec, Some(leg), guesses, Vec::new(), cutoff, &rows);
+        let h = self.settings.horizon;
+        let off_reference = match (&sol, rejected) {
+            (Some(s), _) if self.robot_collision_within(&s.sol, h).is_some() => Some(s.sol.clone()),
+            (_, r) => r,
+        };
+        match off_reference {
+            Some(r) if self.settings.robot_clearance && !self.rows_off => {
+                let (again, lines) = self.relock(&r, slot, leg);
+                let mut rows2 = self.clearance(step, slot, &again);
+                rows2.lines = lines;
+                let mut g = vec![Guess::of(&r)];
+                g.extend_from_slice(guesses);
+                let (sol2, st, why2, _) = self.solve_one(&spec, Some(leg), &g, Vec::new(), cutoff, &rows2);
+                stats.time_s += st.time_s;
+                stats.nodes += st.nodes;
+                if sol2.is_some() || sol.is_none() {
+                    stats.status = st.status;
+                    stats.objective = st.objective;
+                    (sol2, stats, why2, rows2)
+                } else {
+                    (sol, stats, why, rows)
+                }
+            }
+            _ => (sol, stats, why, rows),
+        }
+    }
+}

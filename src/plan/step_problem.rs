@@ -1,0 +1,266 @@
+//! One MPC step's problem data ([`StepProblem`]): the nominal trajectory, the target, the legs the
+//! robot can reach with their costs of action (leg changes whose predicted coast leaves the free space
+//! dropped), the linearised dynamics and the obstacles within reach (steps 1 to 5 of
+//! [`super::planner`]'s docs).
+
+use nalgebra::{SMatrix, SVector};
+
+use super::geometry::distance_to_polygon;
+use super::legs::{cost_of_action, robot_workspace, GraspApproach};
+use super::nominal::{path_length, resample};
+use super::opt_traj::{step_limit, LegTerm, ObstaclePart, OptTrajSpec};
+use super::planner::Planner;
+use crate::model::grasp_world;
+
+/// One MPC step's problem data, shared by both strategies (exposed for tests and export).
+#[derive(Debug, Clone)]
+pub struct StepProblem {
+    /// The spec with every reachable graspable leg and their costs of action (`one_hot` set).
+    pub spec: OptTrajSpec,
+    /// The approach of each leg in `spec.legs`, same order.
+    pub approaches: Vec<GraspApproach>,
+    /// The nominal trajectory `xi(0..=h)` the dynamics are linearised about (collision-free positions).
+    pub nominal: Vec<[f64; 6]>,
+}
+
+impl StepProblem {
+    /// The spec of the single-leg problem for `spec.legs[slot]` (the `Enumerate` strategy).
+    pub fn single_leg(&self, slot: usize) -> OptTrajSpec {
+        let mut s = self.spec.clone();
+        s.legs = vec![self.spec.legs[slot].clone()];
+        s.one_hot = false;
+        s.switch_cost = 0.0;
+        s
+    }
+}
+
+fn wrap(a: f64) -> f64 {
+    let t = std::f64::consts::TAU;
+    (a + std::f64::consts::PI).rem_euclid(t) - std::f64::consts::PI
+}
+
+impl Planner {
+    /// Whether the object, coasting without force from `s0` for `duration` seconds under the planner's
+    /// model, stays in its free space (no deeper into a grown part or beyond the shrunk room than at the
+    /// start, for a start already a little inside the margin).
+    fn coast_is_free(&self, s0: &[f64; 6], duration: f64) -> bool {
+        let ws = &self.workspace;
+        let depth = |p: [f64; 2]| {
+            let room = (p[0] - ws.min[0])
+                .min(ws.max[0] - p[0])
+                .min(p[1] - ws.min[1])
+                .min(ws.max[1] - p[1]);
+            ws.parts
+                .iter()
+                .map(|(_, hp, _)| hp.signed_distance(p))
+                .fold(room, f64::min)
+        };
+        let allowed = depth([s0[0], s0[1]]).min(0.0) - 1e-9;
+        let sub = self.settings.substep;
+        let n = (duration.min(20.0) / sub).ceil() as usize;
+        let mut s = *s0;
+        for _ in 0..n {
+            let g = grasp_world(&s, [0.0, 0.0]);
+            match self.model.step(&self.theta, &s, [0.0, 0.0], g, sub) {
+                Ok(next) if next.iter().all(|v| v.is_finite()) => s = next,
+                _ => return false,
+            }
+            if depth([s[0], s[1]]) < allowed {
+                return false;
+            }
+        }
+        true
+    }
+
+    /// Builds one MPC step's problem data, or the reason to stay put.
+    pub fn step_problem(
+        &self,
+        object_state: &[f64; 6],
+        robot_state: &[f64; 3],
+        grasped_leg: Option<usize>,
+    ) -> Result<StepProblem, String> {
+        let s0 = *object_state;
+        if s0.iter().chain(robot_state).any(|v| !v.is_finite()) {
+            return Err("the object or robot state is not finite".into());
+        }
+        let st = &self.settings;
+        st.validate().map_err(|e| format!("invalid planner settings: {e}"))?;
+        let (h, dt) = (st.horizon, st.dt);
+        let vmax = self.robot.file.limits.max_speed;
+        let goal = self.scene.file.goal.pose;
+        let p0 = [s0[0], s0[1]];
+        // model error can carry the object a little beyond the room shrunk by its radius: the reference
+        // path starts from the nearest point inside it (the MIQP's box is widened to hold the start)
+        let ws = &self.workspace;
+        let inside = [p0[0].max(ws.min[0]).min(ws.max[0]), p0[1].max(ws.min[1]).min(ws.max[1])];
+        let path = self
+            .workspace
+            .shortest_path(inside, [goal[0], goal[1]])
+            .ok_or_else(|| {
+                "no collision-free path for the object to the goal (the goal is inside a grown obstacle, outside \
+             the room, or walled off)"
+                    .to_string()
+            })?;
+        let length = path_length(&path);
+        let spacing = vmax * dt;
+        let pts = resample(&path, spacing, h + 1);
+        let th_goal = s0[2] + wrap(goal[2] - s0[2]);
+        let heading = |k: usize| {
+            let f = if length <= 1e-12 {
+                1.0
+            } else {
+                (k as f64 * spacing / length).min(1.0)
+            };
+            s0[2] + f * (th_goal - s0[2])
+        };
+        let mut nominal = vec![s0];
+        for k in 1..=h {
+            let n = (k + 1).min(h);
+            let (v, w) = if n > k {
+                (
+                    [(pts[n][0] - pts[k][0]) / dt, (pts[n][1] - pts[k][1]) / dt],
+                    (heading(n) - heading(k)) / dt,
+                )
+            } else {
+                ([0.0, 0.0], 0.0)
+            };
+            nominal.push([pts[k][0], pts[k][1], heading(k), v[0], v[1], w]);
+        }
+        let target = if length <= h as f64 * dt * vmax {
+            [goal[0], goal[1], th_goal, 0.0, 0.0, 0.0]
+        } else {
+            let e = nominal[h];
+            let d = [(pts[h][0] - pts[h - 1][0]) / dt, (pts[h][1] - pts[h - 1][1]) / dt];
+            [e[0], e[1], e[2], d[0], d[1], 0.0]
+        };
+
+        // legs and their costs of action
+        let obj_idx = self.scene.obstacles.len();
+        let rws = robot_workspace(&self.scene, &self.object.footprint, &s0, &self.robot, st.robot_margin);
+        let mut approaches = Vec::new();
+        for (i, leg) in self.object.legs.iter().enumerate() {
+            if !self.robot.can_grasp(leg) {
+                continue;
+            }
+            if let Some(a) = cost_of_action(
+                &rws,
+                obj_idx,
+                &self.robot,
+                &s0,
+                [robot_state[0], robot_state[1]],
+                i,
+                leg,
+                grasped_leg,
+            ) {
+                approaches.push(a);
+            }
+        }
+        if approaches.is_empty() {
+            return Err("the robot can reach no graspable leg".into());
+        }
+        // a leg change takes the robot's travel and the re-grasp, while the object rolls on unheld: keep
+        // only the changes whose predicted coast stays in the free space (the held leg always stays)
+        if st.check_change_drift && !self.drift_off && grasped_leg.is_some() {
+            let speed = self
+                .robot
+                .file
+                .limits
+                .max_speed
+                .min(self.robot.file.base.max_wheel_speed);
+            approaches.retain(|a| {
+                Some(a.leg) == grasped_leg || self.coast_is_free(&s0, a.travel / speed.max(1e-3) + st.regrasp_time)
+            });
+        }
+
+        // dynamics: composed unforced sub-steps about each nominal state
+        let n_sub = (dt / st.substep).ceil().max(1.0) as usize;
+        let sub = dt / n_sub as f64;
+        let mut a_t = Vec::with_capacity(h);
+        let mut d_t = Vec::with_capacity(h);
+        let mut b_t: Vec<Vec<SMatrix<f64, 6, 2>>> = vec![Vec::with_capacity(h); approaches.len()];
+        let err = |e: crate::model::ModelError| format!("linearisation failed: {e}");
+        for nom in nominal.iter().take(h) {
+            let mut states = vec![*nom];
+            for _ in 1..n_sub {
+                let s = *states.last().unwrap_or(nom);
+                let g = grasp_world(&s, [0.0, 0.0]);
+                states.push(self.model.step(&self.theta, &s, [0.0, 0.0], g, sub).map_err(err)?);
+            }
+            let zeros = vec![[0.0; 2]; n_sub];
+            for (slot, ap) in approaches.iter().enumerate() {
+                let leg = &self.object.legs[ap.leg];
+                let lin = self
+                    .model
+                    .linearize(&self.theta, &states, &zeros, leg.at, sub)
+                    .map_err(err)?;
+                let mut a = SMatrix::<f64, 6, 6>::identity();
+                let mut b = SMatrix::<f64, 6, 2>::zeros();
+                let mut d = SVector::<f64, 6>::zeros();
+                for l in &lin {
+                    a = l.a * a;
+                    b = l.a * b + l.b;
+                    d = l.a * d + l.d;
+                }
+                if slot == 0 {
+                    a_t.push(a);
+                    d_t.push(d);
+                }
+                b_t[slot].push(b);
+            }
+        }
+
+        // obstacles within reach
+        // (as far as the MIQP's position bounds let the object get, start speed included)
+        let v0 = s0[3].hypot(s0[4]);
+        let reach = std::f64::consts::SQRT_2 * (1..=h).map(|t| step_limit(vmax, v0, t, h) * dt).sum::<f64>() + 1e-6;
+        let obstacles = self
+            .workspace
+            .parts
+            .iter()
+            .enumerate()
+            .filter(|(_, (poly, _, _))| distance_to_polygon(p0, poly) <= reach)
+            .map(|(id, (_, hp, _))| ObstaclePart { id, hp: hp.clone() })
+            .collect();
+
+        let mut dmin = f64::INFINITY;
+        for (i, a) in approaches.iter().enumerate() {
+            for b in &approaches[i + 1..] {
+                dmin = dmin.min((a.pose[0] - b.pose[0]).hypot(a.pose[1] - b.pose[1]));
+            }
+        }
+        let planning = &self.robot.file.planning;
+        let switch_cost = planning.regrasp_cost + planning.travel_weight * if dmin.is_finite() { dmin } else { 0.0 };
+        let legs = approaches
+            .iter()
+            .zip(b_t)
+            .map(|(ap, b)| LegTerm {
+                leg: ap.leg,
+                b,
+                action_cost: ap.cost,
+            })
+            .collect();
+        let room = &self.workspace;
+        Ok(StepProblem {
+            spec: OptTrajSpec {
+                dt,
+                start: s0,
+                target,
+                a: a_t,
+                d: d_t,
+                legs,
+                one_hot: true,
+                switch_cost,
+                obstacles,
+                room_min: room.min,
+                room_max: room.max,
+                v_max: vmax,
+                omega_max: st.omega_max,
+                u_max: self.robot.file.limits.max_force,
+                force_limit: st.force_limit,
+                weights: st.weights,
+            },
+            approaches,
+            nominal,
+        })
+    }
+}
