@@ -27,7 +27,7 @@ use std::time::{Duration, Instant};
 
 use pamkit::data::{LowPass, PrepareOptions, PreparedTrial, TrialLog};
 use pamkit::describe::{Kinematics, ObjectDesc, ParamRole};
-use pamkit::learn::output::{sha256_file, write_outputs, DataInfo, PosteriorFile};
+use pamkit::learn::output::{sha256_hex, write_outputs, DataInfo, PosteriorFile};
 use pamkit::learn::predict::{errors_svg, paths_svg, ErrorStats};
 use pamkit::learn::{fit_with_progress, predict, Fit, LearnSettings, PredictOptions};
 use pamkit::model::{compile, simulate_trials, CompileOptions, CompiledModel, SimOptions};
@@ -423,14 +423,15 @@ fn real_walker(root: &Path, object: &ObjectDesc, robot: &pamkit::describe::Robot
     // prediction scores every logged row, as `pamkit predict` does.
     let scoring = PrepareOptions::from_robot(robot).lowpass(Some(LowPass::authors()));
     let prepare = scoring.for_learning(object);
-    let train = TrialLog::read(&train_path)?.prepare(&prepare)?;
+    let (train, train_sha256) = TrialLog::read_with(&train_path, sha256_hex)?;
+    let train = train.prepare(&prepare)?;
     let test = TrialLog::read(&test_path)?.prepare(&scoring)?;
     let model = compile(object, &CompileOptions::default())?;
     let s = LearnSettings::default();
     let (fit, wall) = learn(&model, &train, &s, "learning (real walker log)")?;
     let data = DataInfo {
         file: "data/walker_train.csv".into(),
-        sha256: sha256_file(&train_path)?,
+        sha256: train_sha256,
         trials: train.len(),
         transitions: fit.transitions,
     };

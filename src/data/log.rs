@@ -61,6 +61,15 @@ pub struct TrialLog {
     pub trials: Vec<Trial>,
 }
 
+/// The whole file's bytes; an I/O error names the file.
+fn read_file(path: &Path) -> Result<Vec<u8>> {
+    std::fs::read(path).map_err(|source| LogError::Io {
+        file: path.to_path_buf(),
+        action: "cannot read the file",
+        source,
+    })
+}
+
 impl TrialLog {
     /// Total number of rows.
     pub fn rows(&self) -> usize {
@@ -113,12 +122,7 @@ impl TrialLog {
     /// Read a trial log from a CSV file. Errors name the file, the line and the column.
     pub fn read(path: impl AsRef<Path>) -> Result<Self> {
         let path = path.as_ref();
-        let bytes = std::fs::read(path).map_err(|source| LogError::Io {
-            file: path.to_path_buf(),
-            action: "cannot read the file",
-            source,
-        })?;
-        parse(&bytes, path)
+        parse(&read_file(path)?, path)
     }
 
     /// [`TrialLog::read`], also running `with` on the file's bytes while they are parsed (in parallel),
@@ -136,11 +140,7 @@ impl TrialLog {
     /// ```
     pub fn read_with<T: Send>(path: impl AsRef<Path>, with: impl FnOnce(&[u8]) -> T + Send) -> Result<(Self, T)> {
         let path = path.as_ref();
-        let bytes = std::fs::read(path).map_err(|source| LogError::Io {
-            file: path.to_path_buf(),
-            action: "cannot read the file",
-            source,
-        })?;
+        let bytes = read_file(path)?;
         let (log, extra) = rayon::join(|| parse(&bytes, path), || with(&bytes));
         Ok((log?, extra))
     }
