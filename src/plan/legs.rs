@@ -56,7 +56,9 @@ pub fn footprint_world(footprint: &Polygon, s: &[f64; 6]) -> Polygon {
     )
 }
 
-fn outward(s: &[f64; 6], leg: &Leg) -> Point {
+/// The unit direction from the object's centre to `leg` at `s` (the heading when they coincide): the
+/// leg's outer side, where the robot's base stays.
+pub(crate) fn outward(s: &[f64; 6], leg: &Leg) -> Point {
     let d = sub(leg_world(s, leg), [s[0], s[1]]);
     let n = norm(d);
     if n < 1e-9 {
@@ -175,11 +177,12 @@ pub fn cost_of_action(
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::describe::Contact;
 
-    fn leg(at: [f64; 2]) -> Leg {
+    /// A gliding leg at `at` (object frame), for the plan module's unit tests.
+    pub(crate) fn leg(at: [f64; 2]) -> Leg {
         Leg {
             name: "l".into(),
             at,

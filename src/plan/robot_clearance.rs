@@ -25,7 +25,7 @@
 //! clear line to the solution's, [`clear_line`]), so that step's rows are exact.
 
 use super::geometry::distance_to_polygon;
-use super::legs::leg_world;
+use super::legs::{leg_world, outward};
 use super::nominal::Workspace;
 use crate::describe::Leg;
 use crate::geometry::Point;
@@ -110,14 +110,7 @@ pub struct RobotRef {
 /// The unit vector from the leg to the robot's base for a force `u` at `leg` in state `s`: along `u`'s
 /// line, on the side away from the object's reference point; outward through the leg when `u` is zero.
 pub fn base_direction(s: &[f64; 6], leg: &Leg, u: [f64; 2]) -> Point {
-    let g = leg_world(s, leg);
-    let o = [g[0] - s[0], g[1] - s[1]];
-    let on = o[0].hypot(o[1]);
-    let o = if on < 1e-9 {
-        [s[2].cos(), s[2].sin()]
-    } else {
-        [o[0] / on, o[1] / on]
-    };
+    let o = outward(s, leg);
     let n = u[0].hypot(u[1]);
     if n < 1e-6 {
         return o;
@@ -208,18 +201,9 @@ pub fn clearance_rows(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::describe::{Contact, SceneDesc};
+    use crate::describe::SceneDesc;
     use crate::plan::legs::grasp_pose;
-
-    fn leg(at: [f64; 2]) -> Leg {
-        Leg {
-            name: "l".into(),
-            at,
-            diameter: 0.03,
-            contact: Contact::Glide,
-            wheel: None,
-        }
-    }
+    use crate::plan::legs::tests::leg;
 
     #[test]
     fn base_position_is_the_grasp_pose_for_push_and_pull_alike() {
