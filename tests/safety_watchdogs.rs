@@ -8,14 +8,15 @@ use std::sync::atomic::Ordering;
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
-use pamkit::describe::RobotDesc;
 use pamkit::robot::safety::realtime_priority;
 use pamkit::robot::{
-    Command, Create2Config, Create2Driver, Create2Emulator, EmulatorConfig, GripperDriver, GripperEmulator,
-    GripperEmulatorConfig, Mode, PoseFeed, SafeBase, SafetyConfig, StopReason,
+    Create2Driver, Create2Emulator, GripperDriver, GripperEmulator, GripperEmulatorConfig, Mode, PoseFeed, SafeBase,
+    StopReason,
 };
 
-const WAIT: Duration = Duration::from_secs(10);
+mod common;
+use common::emulated::{emulated_base, no_motion_after, robot, stop_latency, stop_on_wire, tick_until_stop, WAIT};
+
 const MAX_LATENCY: Duration = Duration::from_millis(100);
 
 /// A byte source fed from the test: the pose feed reads it like stdin.
@@ -47,61 +48,11 @@ fn serial() -> std::sync::MutexGuard<'static, ()> {
     SERIAL.lock().unwrap_or_else(|p| p.into_inner())
 }
 
-fn robot() -> RobotDesc {
-    RobotDesc::from_path("robots/pam.yaml").unwrap()
-}
-
+/// The emulated base; as on the robot, the watchdogs' thread asks for real-time priority (granted to
+/// root or with an rtprio limit; otherwise it runs at normal priority and a busy machine can delay it).
 fn setup() -> (Create2Emulator, SafeBase<Create2Driver>) {
-    // as on the robot, the watchdogs' thread asks for real-time priority (granted to root or with an
-    // rtprio limit; otherwise it runs at normal priority and a busy machine can delay it)
     println!("watchdog thread at real-time priority: {}", realtime_priority());
-    let emu = Create2Emulator::spawn(EmulatorConfig::default()).unwrap();
-    let r = robot();
-    let mut cfg = Create2Config::from_robot(&r.file).unwrap();
-    cfg.port = emu.path().to_string();
-    cfg.settle = Duration::from_millis(2);
-    // not a link test: a loaded machine must not pass for a lost link
-    cfg.link_timeout = Duration::from_secs(1);
-    let mut d = Create2Driver::open(cfg).unwrap();
-    let end = Instant::now() + WAIT;
-    while !d.ready() {
-        assert!(Instant::now() < end, "driver not ready");
-        std::thread::sleep(Duration::from_millis(2));
-        pamkit::robot::BaseDriver::poll(&mut d).unwrap();
-    }
-    let sb = SafeBase::new(d, SafetyConfig::from_robot(&r.file));
-    (emu, sb)
-}
-
-/// When the driver finished writing the first stop at or after `since`: the bytes are then in the
-/// pseudo-terminal, readable at the far end, i.e. on the wire. (The emulator's own arrival stamp,
-/// [`stop_on_wire`], adds its thread's scheduling delay, which on two busy cores reached 114 and
-/// 414 ms in 2 of 20 runs; a Create 2's own microcontroller has no such delay. BENCHMARKS.md.)
-fn stop_written(sb: &SafeBase<Create2Driver>, since: Instant) -> Instant {
-    sb.base()
-        .sent()
-        .iter()
-        .find(|(t, c)| *t >= since && *c == Command::stop_wheels())
-        .expect("the driver wrote a stop")
-        .0
-}
-
-/// Arrival time at the emulator of the first stop at or after `since`.
-fn stop_on_wire(emu: &Create2Emulator, since: Instant) -> Instant {
-    emu.wait_for(since, WAIT, |c| *c == Command::stop_wheels())
-        .expect("a stop reached the emulator")
-        .0
-}
-
-fn no_motion_after(emu: &Create2Emulator, since: Instant) {
-    // commands that arrived in one read share a time stamp: go by order after the stop
-    let rx = emu.received();
-    let stop = rx
-        .iter()
-        .position(|(t, c)| *t >= since && *c == Command::stop_wheels())
-        .expect("a stop");
-    let moving: Vec<_> = rx[stop..].iter().filter(|(_, c)| c.is_motion()).collect();
-    assert!(moving.is_empty(), "motion after the stop: {moving:?}");
+    emulated_base()
 }
 
 #[test]
@@ -150,13 +101,7 @@ fn stale_pose_feed_stops_within_100_ms() {
     );
     let due = last_pose_at.unwrap() + Duration::from_millis(200);
     assert_eq!(ev.fault_at, due);
-    let latency = stop_written(&sb, due).saturating_duration_since(due);
-    let wire = stop_on_wire(&emu, due);
-    println!(
-        "stale pose: stop on the wire {:.1} ms after the feed went stale (read by the emulator's thread after {:.1} ms)",
-        latency.as_secs_f64() * 1e3,
-        wire.saturating_duration_since(due).as_secs_f64() * 1e3
-    );
+    let (latency, wire) = stop_latency("stale pose", &sb, &emu, due);
     assert!(latency < MAX_LATENCY, "fault -> stop on the wire took {latency:?}");
     assert!(emu.wait_until(WAIT, |s| s.wheels == [0.0, 0.0]));
     // latched: a fresh pose does not allow motion until re-armed
@@ -204,13 +149,7 @@ fn stale_command_stops_within_100_ms() {
     );
     let due = ev.fault_at;
     assert!(due >= last_cmd - Duration::from_millis(1) && due <= last_cmd + Duration::from_millis(301));
-    let latency = stop_written(&sb, due).saturating_duration_since(due);
-    let wire = stop_on_wire(&emu, due);
-    println!(
-        "stale command: stop on the wire {:.1} ms after it was due (read by the emulator's thread after {:.1} ms)",
-        latency.as_secs_f64() * 1e3,
-        wire.saturating_duration_since(due).as_secs_f64() * 1e3
-    );
+    let (latency, wire) = stop_latency("stale command", &sb, &emu, due);
     assert!(latency < MAX_LATENCY);
     assert!(sb.command(0.1, 0.1, Instant::now()).is_err());
     no_motion_after(&emu, wire);
@@ -254,13 +193,7 @@ fn force_over_the_limit_stops_within_100_ms() {
         ev.reason
     );
     let loaded = loaded_at.unwrap();
-    let latency = stop_written(&sb, loaded).saturating_duration_since(loaded);
-    let wire = stop_on_wire(&emu, loaded);
-    println!(
-        "force over limit: stop on the wire {:.1} ms after the load rose (force lines at 100 Hz; read by the emulator's thread after {:.1} ms)",
-        latency.as_secs_f64() * 1e3,
-        wire.saturating_duration_since(loaded).as_secs_f64() * 1e3
-    );
+    let (latency, wire) = stop_latency("force over the limit (force lines at 100 Hz)", &sb, &emu, loaded);
     // the load rises in another thread's emulator and travels over a second pty: allow for a loaded
     // machine here (the 100 ms bound of the issue is for the stale feed, above)
     assert!(latency < Duration::from_millis(250), "{latency:?}");
@@ -283,22 +216,10 @@ fn stop_request_stops_and_leaves_the_robot_passive() {
         flag.store(true, Ordering::SeqCst);
         Instant::now()
     });
-    let mut event = None;
-    while event.is_none() {
-        assert!(t.elapsed() < WAIT);
-        sb.pose_received(Instant::now());
-        event = sb.tick(Instant::now()).unwrap();
-        std::thread::sleep(Duration::from_millis(2));
-    }
+    let event = tick_until_stop(&mut sb, t);
     let raised_at = raised.join().unwrap();
-    assert_eq!(event.unwrap().reason, StopReason::StopRequested);
-    let latency = stop_written(&sb, raised_at).saturating_duration_since(raised_at);
-    let wire = stop_on_wire(&emu, raised_at);
-    println!(
-        "stop request: on the wire {:.1} ms later (read by the emulator's thread after {:.1} ms)",
-        latency.as_secs_f64() * 1e3,
-        wire.saturating_duration_since(raised_at).as_secs_f64() * 1e3
-    );
+    assert_eq!(event.reason, StopReason::StopRequested);
+    let (latency, wire) = stop_latency("stop request", &sb, &emu, raised_at);
     assert!(latency < MAX_LATENCY, "{latency:?}");
     assert!(emu.wait_until(WAIT, |s| s.mode == Mode::Passive && s.wheels == [0.0, 0.0]));
     assert!(sb.command(0.1, 0.1, Instant::now()).is_err());
@@ -318,15 +239,9 @@ fn bump_from_the_robot_latches_the_safe_base() {
         right: true,
         duration: Duration::from_millis(200),
     });
-    let mut event = None;
-    while event.is_none() {
-        assert!(t.elapsed() < WAIT);
-        sb.pose_received(Instant::now());
-        event = sb.tick(Instant::now()).unwrap();
-        std::thread::sleep(Duration::from_millis(2));
-    }
+    let event = tick_until_stop(&mut sb, t);
     assert_eq!(
-        event.unwrap().reason,
+        event.reason,
         StopReason::Bump {
             left: false,
             right: true
@@ -362,21 +277,9 @@ fn ctrl_c_stops_and_leaves_the_robot_passive() {
     // SAFETY: raise() on the current process with a handler installed above.
     assert_eq!(unsafe { libc::raise(libc::SIGINT) }, 0);
     assert!(pamkit::robot::safety::ctrl_c_pressed());
-    let mut event = None;
-    while event.is_none() {
-        assert!(t.elapsed() < WAIT);
-        sb.pose_received(Instant::now());
-        event = sb.tick(Instant::now()).unwrap();
-        std::thread::sleep(Duration::from_millis(2));
-    }
-    assert_eq!(event.unwrap().reason, StopReason::StopRequested);
-    let latency = stop_written(&sb, raised).saturating_duration_since(raised);
-    let wire = stop_on_wire(&emu, raised);
-    println!(
-        "Ctrl-C: stop on the wire {:.1} ms later (read by the emulator's thread after {:.1} ms)",
-        latency.as_secs_f64() * 1e3,
-        wire.saturating_duration_since(raised).as_secs_f64() * 1e3
-    );
+    let event = tick_until_stop(&mut sb, t);
+    assert_eq!(event.reason, StopReason::StopRequested);
+    let (latency, wire) = stop_latency("Ctrl-C", &sb, &emu, raised);
     assert!(latency < MAX_LATENCY, "{latency:?}");
     assert!(emu.wait_until(WAIT, |s| s.mode == Mode::Passive && s.wheels == [0.0, 0.0]));
     assert!(sb.command(0.1, 0.1, Instant::now()).is_err());

@@ -9,16 +9,10 @@ use std::time::{Duration, Instant};
 use pamkit::describe::{RobotDesc, UpAxis};
 use pamkit::robot::pose_feed::PoseFeed;
 use pamkit::robot::tracker::natnet_version;
-use pamkit::robot::{
-    BaseDriver, BodyMap, Command, Create2Config, Create2Driver, Create2Emulator, EmulatorConfig, NatNetServer,
-    NatNetSource, SafeBase, SafetyConfig, StopReason, Tracker,
-};
+use pamkit::robot::{BodyMap, Command, NatNetServer, NatNetSource, StopReason, Tracker};
 
-const WAIT: Duration = Duration::from_secs(10);
-
-fn robot() -> RobotDesc {
-    RobotDesc::from_path("robots/pam.yaml").unwrap()
-}
+mod common;
+use common::emulated::{emulated_base, robot, WAIT};
 
 fn natnet_pair(up: UpAxis) -> (NatNetSource, NatNetServer) {
     let v = natnet_version(Some("4.1")).unwrap();
@@ -103,27 +97,10 @@ fn the_robot_file_maps_each_object_to_its_body() {
     assert!(e.contains("tracker.natnet.version"), "{e}");
 }
 
-fn base() -> (Create2Emulator, SafeBase<Create2Driver>) {
-    let emu = Create2Emulator::spawn(EmulatorConfig::default()).unwrap();
-    let r = robot();
-    let mut cfg = Create2Config::from_robot(&r.file).unwrap();
-    cfg.port = emu.path().to_string();
-    cfg.settle = Duration::from_millis(2);
-    cfg.link_timeout = Duration::from_secs(1);
-    let mut d = Create2Driver::open(cfg).unwrap();
-    let end = Instant::now() + WAIT;
-    while !d.ready() {
-        assert!(Instant::now() < end, "driver not ready");
-        std::thread::sleep(Duration::from_millis(2));
-        d.poll().unwrap();
-    }
-    (emu, SafeBase::new(d, SafetyConfig::from_robot(&r.file)))
-}
-
 /// Drive on a fresh feed, break the feed with `fault`, and check that the watchdog stops the base:
 /// the fault is due `feed_timeout_ms` after the older of the last robot and object poses arrived.
 fn stale_feed_stops(fault: impl FnOnce(&NatNetServer)) {
-    let (emu, mut sb) = base();
+    let (emu, mut sb) = emulated_base();
     let (src, server) = natnet_pair(UpAxis::Y);
     server.set_pose(1, Some([1.0, 1.0, 0.0]));
     server.set_pose(2, Some([1.5, 1.0, 0.0]));

@@ -3,6 +3,8 @@
 //! test binary uses only some of it.
 #![allow(dead_code)]
 
+pub mod emulated;
+
 use std::path::PathBuf;
 use std::process::{Command, Output};
 
