@@ -11,8 +11,8 @@
 //! 4. builds a planner with the posterior mean in a small room (a scene in a YAML string), takes one
 //!    MPC step and applies its force to the *true* chair for one step.
 //!
-//! It does not run the closed loop to the goal: the closed-loop simulator (`pamkit::sim`, `pamkit sim`)
-//! is being written on another branch.
+//! It takes one step, not the closed loop to the goal: `pamkit::sim::Scenario` (or `pamkit sim`) runs
+//! the whole delivery, as `examples/walker_sim.rs` and `tests/e2e_new_object.rs` show.
 //!
 //! Run: `cargo run --release --example custom_object`
 
