@@ -3,17 +3,13 @@
 //! max R-hat <= 1.01, min bulk ESS >= 1000, divergences <= 0.1 % of draws. The trials are prepared as
 //! `pamkit learn` prepares them for objects/walker.yaml (its `learning.decimate`).
 
-use std::path::Path;
-use std::process::Command;
-
 use pamkit::data::{PrepareOptions, TrialLog};
 use pamkit::describe::{ObjectDesc, RobotDesc};
 use pamkit::learn::{fit, LearnSettings};
 use pamkit::model::{compile, CompileOptions};
 
-fn root() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-}
+mod common;
+use common::{pamkit, pamkit_ok, root};
 
 #[test]
 fn real_walker_log_converges() {
@@ -43,53 +39,36 @@ fn real_walker_log_converges() {
     assert!(f.divergences() <= 20, "{} divergences", f.divergences());
     assert!(f.warnings.is_empty(), "{:?}", f.warnings);
     // same seed, same posterior
-    let g = fit(
-        &model,
-        &trials,
-        &LearnSettings {
-            seed: 1,
-            draws: 200,
-            tune: 200,
-            ..LearnSettings::default()
-        },
-    )
-    .unwrap();
-    let h = fit(
-        &model,
-        &trials,
-        &LearnSettings {
-            seed: 1,
-            draws: 200,
-            tune: 200,
-            ..LearnSettings::default()
-        },
-    )
-    .unwrap();
+    let short = LearnSettings {
+        seed: 1,
+        draws: 200,
+        tune: 200,
+        ..LearnSettings::default()
+    };
+    let (g, h) = (
+        fit(&model, &trials, &short).unwrap(),
+        fit(&model, &trials, &short).unwrap(),
+    );
     assert_eq!(g.draws, h.draws);
 }
 
 #[test]
 fn learn_command_writes_every_output() {
     let dir = tempfile::tempdir().unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_pamkit"))
-        .args([
-            "learn",
-            "--object",
-            "objects/walker.yaml",
-            "--data",
-            "data/walker_train.csv",
-            "--draws",
-            "500",
-            "--tune",
-            "300",
-        ])
-        .arg("--out")
-        .arg(dir.path())
-        .current_dir(root())
-        .output()
-        .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let stdout = String::from_utf8_lossy(&out.stdout);
+    let out_dir = dir.path().to_str().unwrap();
+    let stdout = pamkit_ok(&[
+        "learn",
+        "--object",
+        "objects/walker.yaml",
+        "--data",
+        "data/walker_train.csv",
+        "--draws",
+        "500",
+        "--tune",
+        "300",
+        "--out",
+        out_dir,
+    ]);
     assert!(stdout.contains("mu_y") && stdout.contains("ESS/s"), "{stdout}");
     for f in [
         "posterior.yaml",
@@ -122,19 +101,15 @@ fn learn_command_writes_every_output() {
 
 #[test]
 fn learn_command_reports_bad_input() {
-    let out = Command::new(env!("CARGO_BIN_EXE_pamkit"))
-        .args([
-            "learn",
-            "--object",
-            "objects/walker.yaml",
-            "--data",
-            "tests/data/bad_logs/nan.csv",
-            "--out",
-            "/tmp/never",
-        ])
-        .current_dir(root())
-        .output()
-        .unwrap();
+    let out = pamkit(&[
+        "learn",
+        "--object",
+        "objects/walker.yaml",
+        "--data",
+        "tests/data/bad_logs/nan.csv",
+        "--out",
+        "/tmp/never",
+    ]);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(1), "{stderr}");
     assert!(stderr.contains("nan.csv") && !stderr.contains("panicked"), "{stderr}");
