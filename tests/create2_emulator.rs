@@ -197,20 +197,26 @@ fn connect_with(emu: &Create2Emulator, link_timeout: Duration) -> Create2Driver 
     cfg.settle = Duration::from_millis(2);
     cfg.link_timeout = link_timeout;
     let mut d = Create2Driver::open(cfg).unwrap();
+    wait_ready(&mut d);
+    d
+}
+
+/// Polls the driver until it is ready to drive (after connecting or re-arming); fails after [`WAIT`].
+fn wait_ready(d: &mut Create2Driver) {
     let end = Instant::now() + WAIT;
     while !d.ready() {
         assert!(Instant::now() < end, "driver not ready: {:?}", d.state());
         std::thread::sleep(Duration::from_millis(2));
         d.poll().unwrap();
     }
-    d
 }
 
-/// Poll the driver for `d`, returning whether it latched a fault.
+/// A driver on `emu`, ready, with a 1 s link timeout.
 fn connect(emu: &Create2Emulator) -> Create2Driver {
     connect_with(emu, Duration::from_secs(1))
 }
 
+/// Polls the driver for `d`, returning the fault it latched, if any.
 fn run_for(dr: &mut Create2Driver, d: Duration) -> Option<StopReason> {
     let end = Instant::now() + d;
     while Instant::now() < end {
@@ -298,12 +304,7 @@ fn fall_back_to_passive_stops_until_rearmed() {
     assert!(matches!(d.drive(0.1, 0.1), Err(RobotError::Latched { .. })));
     d.rearm().unwrap();
     wait_state(&emu, "Safe again", |s| s.mode == Mode::Safe);
-    let end = Instant::now() + WAIT;
-    while !d.ready() {
-        assert!(Instant::now() < end);
-        d.poll().unwrap();
-        std::thread::sleep(Duration::from_millis(2));
-    }
+    wait_ready(&mut d);
     d.drive(0.1, 0.1).unwrap();
     wait_state(&emu, "moving", |s| s.wheels == [0.1, 0.1]);
 }
@@ -342,12 +343,7 @@ fn link_loss_stops_reconnects_and_stays_latched() {
         "latched after reconnect"
     );
     d.rearm().unwrap();
-    let end = Instant::now() + WAIT;
-    while !d.ready() {
-        assert!(Instant::now() < end);
-        d.poll().unwrap();
-        std::thread::sleep(Duration::from_millis(2));
-    }
+    wait_ready(&mut d);
     d.drive(0.1, 0.1).unwrap();
     wait_state(&emu, "moving", |s| s.wheels == [0.1, 0.1]);
 }
@@ -415,12 +411,7 @@ fn bump_cliff_and_wheel_drop_stop_the_robot() {
         std::thread::sleep(Duration::from_millis(350));
         run_for(&mut d, Duration::from_millis(50));
         d.rearm().unwrap();
-        let end = Instant::now() + WAIT;
-        while !d.ready() {
-            assert!(Instant::now() < end, "{want}: {:?}", d.state());
-            d.poll().unwrap();
-            std::thread::sleep(Duration::from_millis(2));
-        }
+        wait_ready(&mut d);
         d.drive(0.1, 0.1).unwrap();
         wait_state(&emu, "moving again", |s| s.wheels == [0.1, 0.1]);
     }
