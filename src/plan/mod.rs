@@ -13,6 +13,7 @@ pub mod legs;
 pub mod nominal;
 pub mod opt_traj;
 pub mod planner;
+pub mod reference;
 mod result;
 mod robot_checks;
 pub mod robot_clearance;

@@ -64,6 +64,12 @@ pub struct PlannerSettings {
     /// Time to release a leg and grasp another (s), for [`PlannerSettings::check_change_drift`].
     /// Default 1.0 (the simulator's `grasp_time`).
     pub regrasp_time: f64,
+    /// Nominal headings put the object's rolling axis ([`super::reference::rolling_axis`], from the
+    /// model) along the path, turning into the goal heading near the goal ([`super::reference`]); an
+    /// object without one, or `false`, gets headings interpolated linearly to the goal's. Default true.
+    pub align_rolling_axis: bool,
+    /// The nominal headings' turn rate (rad/s, [`super::reference::HeadingRule::turn_rate`]). Default 0.5.
+    pub nominal_turn_rate: f64,
 }
 
 impl Default for PlannerSettings {
@@ -86,6 +92,8 @@ impl Default for PlannerSettings {
             robot_margin: 0.02,
             check_change_drift: true,
             regrasp_time: 1.0,
+            align_rolling_axis: true,
+            nominal_turn_rate: 0.5,
         }
     }
 }
@@ -181,6 +189,16 @@ impl PlannerSettingsBuilder {
         self.s.regrasp_time = v;
         self
     }
+    /// Sets [`PlannerSettings::align_rolling_axis`].
+    pub fn align_rolling_axis(mut self, v: bool) -> Self {
+        self.s.align_rolling_axis = v;
+        self
+    }
+    /// Sets [`PlannerSettings::nominal_turn_rate`].
+    pub fn nominal_turn_rate(mut self, v: f64) -> Self {
+        self.s.nominal_turn_rate = v;
+        self
+    }
     /// Sets [`PlannerSettings::robot_clearance`].
     pub fn robot_clearance(mut self, v: bool) -> Self {
         self.s.robot_clearance = v;
@@ -200,7 +218,12 @@ impl PlannerSettings {
         if s.horizon == 0 || s.horizon > 200 {
             return Err(format!("horizon {} must be in 1..=200", s.horizon));
         }
-        for (name, v) in [("dt", s.dt), ("substep", s.substep), ("omega_max", s.omega_max)] {
+        for (name, v) in [
+            ("dt", s.dt),
+            ("substep", s.substep),
+            ("omega_max", s.omega_max),
+            ("nominal_turn_rate", s.nominal_turn_rate),
+        ] {
             if !(v.is_finite() && v > 0.0) {
                 return Err(format!("{name} = {v} must be finite and > 0"));
             }

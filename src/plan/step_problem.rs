@@ -7,9 +7,9 @@ use nalgebra::{SMatrix, SVector};
 
 use super::geometry::distance_to_polygon;
 use super::legs::{cost_of_action, robot_workspace, GraspApproach};
-use super::nominal::{path_length, resample};
 use super::opt_traj::{step_limit, LegTerm, ObstaclePart, OptTrajSpec};
 use super::planner::Planner;
+use super::reference::{reference, rolling_axis, HeadingRule, Reference, RobotSide};
 use crate::model::grasp_world;
 
 /// One MPC step's problem data, shared by both strategies (exposed for tests and export).
@@ -32,11 +32,6 @@ impl StepProblem {
         s.switch_cost = 0.0;
         s
     }
-}
-
-fn wrap(a: f64) -> f64 {
-    let t = std::f64::consts::TAU;
-    (a + std::f64::consts::PI).rem_euclid(t) - std::f64::consts::PI
 }
 
 impl Planner {
@@ -101,38 +96,23 @@ impl Planner {
              the room, or walled off)"
                     .to_string()
             })?;
-        let length = path_length(&path);
-        let spacing = vmax * dt;
-        let pts = resample(&path, spacing, h + 1);
-        let th_goal = s0[2] + wrap(goal[2] - s0[2]);
-        let heading = |k: usize| {
-            let f = if length <= 1e-12 {
-                1.0
+        let rule = HeadingRule {
+            axis: if st.align_rolling_axis {
+                rolling_axis(&self.model, &self.theta, dt, st.substep, vmax)
             } else {
-                (k as f64 * spacing / length).min(1.0)
-            };
-            s0[2] + f * (th_goal - s0[2])
+                None
+            },
+            turn_rate: st.nominal_turn_rate,
         };
-        let mut nominal = vec![s0];
-        for k in 1..=h {
-            let n = (k + 1).min(h);
-            let (v, w) = if n > k {
-                (
-                    [(pts[n][0] - pts[k][0]) / dt, (pts[n][1] - pts[k][1]) / dt],
-                    (heading(n) - heading(k)) / dt,
-                )
-            } else {
-                ([0.0, 0.0], 0.0)
-            };
-            nominal.push([pts[k][0], pts[k][1], heading(k), v[0], v[1], w]);
-        }
-        let target = if length <= h as f64 * dt * vmax {
-            [goal[0], goal[1], th_goal, 0.0, 0.0, 0.0]
-        } else {
-            let e = nominal[h];
-            let d = [(pts[h][0] - pts[h - 1][0]) / dt, (pts[h][1] - pts[h - 1][1]) / dt];
-            [e[0], e[1], e[2], d[0], d[1], 0.0]
-        };
+        let side = grasped_leg.and_then(|i| self.object.legs.get(i)).map(|leg| RobotSide {
+            leg: leg.at,
+            offset: self.robot.file.gripper.offset,
+            space: &self.robot_space,
+        });
+        let Reference {
+            states: nominal,
+            target,
+        } = reference(&path, &s0, goal[2], &rule, side.as_ref(), vmax, dt, h);
 
         // legs and their costs of action
         let obj_idx = self.scene.obstacles.len();
