@@ -81,34 +81,35 @@ pub struct RobotSide<'a> {
 /// than pi / 2 = 1.6 m of the path more than the current way).
 const BLOCKED_WEIGHT: f64 = 2.0;
 
-/// The length of `path` (with its segments' tangents and arc-length ends `segs` and body headings `hs`)
-/// along which the robot's base, `offset` beyond the held leg on the ray from the object's centre (the
-/// force line through the centre, which moves the object without turning it), is not in its free space;
-/// sampled every 5 cm.
-fn blocked_length(path: &[Point], segs: &[(f64, f64)], hs: &[f64], r: &RobotSide) -> f64 {
-    const DS: f64 = 0.05;
-    let length = segs.last().map_or(0.0, |s| s.1);
-    let pts = super::nominal::resample(path, DS, (length / DS).floor() as usize + 1);
+/// Whether the robot's base, `offset` beyond the held leg on the ray from the object's centre (the force
+/// line through the centre, which moves the object without turning it), is outside its free space with
+/// the object at `p` and `heading`.
+fn base_blocked(p: Point, heading: f64, r: &RobotSide) -> bool {
     let n = norm(r.leg);
     let out = if n < 1e-9 {
         [1.0, 0.0]
     } else {
         [r.leg[0] / n, r.leg[1] / n]
     };
-    // the base in the body frame
     let base = [r.leg[0] + r.offset * out[0], r.leg[1] + r.offset * out[1]];
+    let (c, sn) = (heading.cos(), heading.sin());
+    !r.space
+        .is_free([p[0] + c * base[0] - sn * base[1], p[1] + sn * base[0] + c * base[1]])
+}
+
+/// The length of `path` (with its segments' tangents and arc-length ends `segs` and body headings `hs`)
+/// along which the robot's base is outside its free space ([`base_blocked`]), sampled every 5 cm.
+fn blocked_length(path: &[Point], segs: &[(f64, f64)], hs: &[f64], r: &RobotSide) -> f64 {
+    const DS: f64 = 0.05;
+    let length = segs.last().map_or(0.0, |s| s.1);
+    let pts = super::nominal::resample(path, DS, (length / DS).floor() as usize + 1);
     let mut i = 0;
     let mut blocked = 0.0;
     for (k, p) in pts.iter().enumerate() {
-        let s = k as f64 * DS;
-        while i + 1 < segs.len() && s >= segs[i].1 {
+        while i + 1 < segs.len() && k as f64 * DS >= segs[i].1 {
             i += 1;
         }
-        let (c, sn) = (hs[i].cos(), hs[i].sin());
-        if !r
-            .space
-            .is_free([p[0] + c * base[0] - sn * base[1], p[1] + sn * base[0] + c * base[1]])
-        {
+        if base_blocked(*p, hs[i], r) {
             blocked += DS;
         }
     }
@@ -141,20 +142,35 @@ pub fn reference(
     let spacing = v_max * dt;
     let pts = super::nominal::resample(path, spacing, h + 1);
     let th_goal = s0[2] + wrap(goal_heading - s0[2]);
-    let headings = match rule.axis {
-        Some(axis) if length > 1e-9 => {
-            aligned_headings(path, length, s0[2], goal_heading, axis, rule, side, spacing, dt, h)
-        }
-        _ => (0..=h)
+    let linear = |th0: f64| -> Vec<f64> {
+        (0..=h)
             .map(|k| {
                 let f = if length <= 1e-12 {
                     1.0
                 } else {
                     (k as f64 * spacing / length).min(1.0)
                 };
-                s0[2] + f * (th_goal - s0[2])
+                th0 + f * (th_goal - th0)
             })
-            .collect(),
+            .collect()
+    };
+    let headings = match rule.axis {
+        Some(axis) if length > 1e-9 => {
+            let aligned = aligned_headings(path, length, s0[2], goal_heading, axis, rule, side, spacing, dt, h);
+            let lin = linear(s0[2]);
+            // where the robot's base has less room along the aligned nominal than along the linear one
+            // within the horizon (a doorway), the linear headings
+            let blocked = |hs: &[f64]| match side {
+                Some(r) => (1..=h).filter(|&k| base_blocked(pts[k], hs[k], r)).count(),
+                None => 0,
+            };
+            if blocked(&aligned) > blocked(&lin) {
+                lin
+            } else {
+                aligned
+            }
+        }
+        _ => linear(s0[2]),
     };
     let mut states = vec![*s0];
     for k in 1..=h {
