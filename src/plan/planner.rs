@@ -2,9 +2,9 @@
 //!
 //! Per call of [`Planner::plan`]:
 //! 1. **Nominal trajectory**: the shortest collision-free path of the object's disc (footprint radius
-//!    plus margin) to the goal ([`Workspace::shortest_path`]), resampled every `v_max dT`; headings go
-//!    linearly (by arc length) from the current heading to the goal's, velocities are differences. No
-//!    path means "stay put".
+//!    plus margin) to the goal ([`Workspace::shortest_path`]), resampled every `v_max dT`; headings put
+//!    the object's rolling axis along the path and turn into the goal's near the goal
+//!    ([`super::reference`]), velocities are differences. No path means "stay put".
 //! 2. **Linearisation** about the nominal with zero nominal force (so `A_t`, `d_t` do not depend on the
 //!    leg): each MPC step is `ceil(dT / substep)` explicit-Euler model steps composed (the chain rule
 //!    along the unforced sub-step rollout), because one Euler step of `dT = 0.5 s` is unstable for

@@ -2,16 +2,20 @@
 //! resampled every `v_max dT`, headings, velocities as differences) and the terminal target.
 //!
 //! Headings. An object that rolls easily along one body axis (the walker's fixed wheels: `mu_x` 5
-//! against `mu_y` 30) moves cheaply only along that axis, so the nominal heading follows the path's
-//! tangent with the rolling axis ([`rolling_axis`], found from the model itself) along it, forwards or
-//! backwards, whichever turns less in total (start heading to the first segment, corners, last segment
-//! to the goal heading, and, holding a leg, the metres of path along which the robot's base would not fit
-//! beside the object, [`RobotSide`]). Over the last stretch of the path, as long as the remaining turn needs at the
+//! against `mu_y` 30) moves cheaply only along that axis, so the nominal heading puts that axis
+//! ([`rolling_axis`], found from the model itself) along the path's tangent, forwards or backwards:
+//! whichever has the smaller score of total turn (start heading to the first segment, the corners, the
+//! last segment to the goal heading) plus, while the robot holds a leg ([`RobotSide`]), 2 rad per metre
+//! of path along which its base, beyond the leg on the ray from the object's centre, would be outside
+//! its free space (the walker's rear-right leg rolled forwards up the gap beside the bed on
+//! `scenes/simple.yaml`). Over the last stretch of the path, as long as the remaining turn needs at the
 //! nominal turn rate, the heading blends into the goal's; from the current heading the nominal turns at
 //! most that rate per step. The linearisation is about these headings, so the linear model holds along
 //! the motion the object will really make, and the carrot target asks for the heading it will have
 //! there. An object with no preferred axis (or with the alignment off) gets the former nominal: the
-//! heading interpolated linearly by arc length from the current heading to the goal's.
+//! heading interpolated linearly by arc length from the current heading to the goal's; so does a step
+//! where the aligned headings put the robot's base outside its free space at more horizon states than
+//! the linear ones (a doorway the robot and the object do not fit through side by side).
 
 use std::f64::consts::PI;
 
@@ -126,18 +130,28 @@ pub struct Reference {
     pub target: [f64; 6],
 }
 
+/// The MPC horizon the reference is made for.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Horizon {
+    /// Steps `h`.
+    pub steps: usize,
+    /// Step `dT` (s).
+    pub dt: f64,
+    /// Speed limit `v_max` (m/s): the nominal positions are `v_max dT` apart along the path.
+    pub v_max: f64,
+}
+
 /// The reference from the measured state `s0` along `path` (from near `s0` to the goal position) to
-/// the goal heading `goal_heading`, for a horizon of `h` steps of `dt` at speed `v_max`.
+/// the goal heading `goal_heading`, over `horizon`; `side`: the robot holding a leg, if it holds one.
 pub fn reference(
     path: &[Point],
     s0: &[f64; 6],
     goal_heading: f64,
     rule: &HeadingRule,
     side: Option<&RobotSide>,
-    v_max: f64,
-    dt: f64,
-    h: usize,
+    horizon: Horizon,
 ) -> Reference {
+    let Horizon { steps: h, dt, v_max } = horizon;
     let length = super::nominal::path_length(path);
     let spacing = v_max * dt;
     let pts = super::nominal::resample(path, spacing, h + 1);
@@ -265,6 +279,14 @@ fn aligned_headings(
 mod tests {
     use super::*;
 
+    fn hz(steps: usize) -> Horizon {
+        Horizon {
+            steps,
+            dt: 0.5,
+            v_max: 0.3,
+        }
+    }
+
     const RULE: HeadingRule = HeadingRule {
         axis: Some(0.0),
         turn_rate: 0.5,
@@ -275,12 +297,12 @@ mod tests {
         // 3 m along +x, starting a little off the tangent, goal heading a quarter turn away
         let path = [[0.0, 0.0], [3.0, 0.0]];
         let s0 = [0.0, 0.0, 0.3, 0.0, 0.0, 0.0];
-        let r = reference(&path, &s0, PI / 2.0, &RULE, None, 0.3, 0.5, 20);
+        let r = reference(&path, &s0, PI / 2.0, &RULE, None, hz(20));
         let th: Vec<f64> = r.states.iter().map(|s| s[2]).collect();
         // turns towards the tangent at most 0.25 rad per step, then holds it on the straight part
         assert!((th[1] - 0.05).abs() < 1e-9, "{th:?}");
-        for k in 2..=10 {
-            assert!(th[k].abs() < 1e-9, "step {k}: {}", th[k]);
+        for (k, t) in th.iter().enumerate().take(11).skip(2) {
+            assert!(t.abs() < 1e-9, "step {k}: {t}");
         }
         // the quarter turn needs pi/2 / 0.5 rad/s = 3.1 s, i.e. 0.94 m at 0.3 m/s, before the goal
         assert!(th[13].abs() < 1e-9 && th[17] > 0.1 && th[17] < PI / 2.0, "{th:?}");
@@ -289,7 +311,12 @@ mod tests {
             assert!((w[1] - w[0]).abs() <= 0.25 + 1e-9);
         }
         // the path is within reach of 20 steps: the target is the goal at rest
-        assert_eq!(r.target, [3.0, 0.0, PI / 2.0, 0.0, 0.0, 0.0]);
+        let want = [3.0, 0.0, PI / 2.0, 0.0, 0.0, 0.0];
+        assert!(
+            r.target.iter().zip(want).all(|(a, b)| (a - b).abs() < 1e-9),
+            "{:?}",
+            r.target
+        );
     }
 
     #[test]
@@ -297,7 +324,7 @@ mod tests {
         // heading pi: the rolling axis already lies along -x, so the object backs along +x
         let path = [[0.0, 0.0], [5.0, 0.0]];
         let s0 = [0.0, 0.0, PI - 0.1, 0.0, 0.0, 0.0];
-        let r = reference(&path, &s0, PI, &RULE, None, 0.3, 0.5, 10);
+        let r = reference(&path, &s0, PI, &RULE, None, hz(10));
         for s in &r.states[1..] {
             assert!((s[2] - PI).abs() < 1e-9, "{:?}", s);
         }
@@ -311,7 +338,7 @@ mod tests {
         // an L: 1.5 m along +x, then 3 m along +y; the rolling axis at 0 follows it round
         let path = [[0.0, 0.0], [1.5, 0.0], [1.5, 3.0]];
         let s0 = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
-        let r = reference(&path, &s0, PI / 2.0, &RULE, None, 0.3, 0.5, 20);
+        let r = reference(&path, &s0, PI / 2.0, &RULE, None, hz(20));
         assert!(r.states[1..=9].iter().all(|s| s[2].abs() < 1e-9));
         assert!(r.states[17..].iter().all(|s| (s[2] - PI / 2.0).abs() < 1e-9));
         // positions stay on the path
@@ -329,7 +356,7 @@ mod tests {
             axis: None,
             turn_rate: 0.5,
         };
-        let r = reference(&path, &s0, 1.0, &rule, None, 0.3, 0.5, 10);
+        let r = reference(&path, &s0, 1.0, &rule, None, hz(10));
         for (k, s) in r.states.iter().enumerate().skip(1) {
             assert!((s[2] - k as f64 * 0.15 / 3.0).abs() < 1e-9);
         }

@@ -9,7 +9,7 @@ use super::geometry::distance_to_polygon;
 use super::legs::{cost_of_action, robot_workspace, GraspApproach};
 use super::opt_traj::{step_limit, LegTerm, ObstaclePart, OptTrajSpec};
 use super::planner::Planner;
-use super::reference::{reference, rolling_axis, HeadingRule, Reference, RobotSide};
+use super::reference::{reference, rolling_axis, HeadingRule, Horizon, Reference, RobotSide};
 use crate::model::grasp_world;
 
 /// One MPC step's problem data, shared by both strategies (exposed for tests and export).
@@ -112,7 +112,18 @@ impl Planner {
         let Reference {
             states: nominal,
             target,
-        } = reference(&path, &s0, goal[2], &rule, side.as_ref(), vmax, dt, h);
+        } = reference(
+            &path,
+            &s0,
+            goal[2],
+            &rule,
+            side.as_ref(),
+            Horizon {
+                steps: h,
+                dt,
+                v_max: vmax,
+            },
+        );
 
         // legs and their costs of action
         let obj_idx = self.scene.obstacles.len();
