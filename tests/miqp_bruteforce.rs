@@ -3,7 +3,7 @@
 //! substituted as constants, not bounded by rows updated with `update_b` as in the engine), and the engine must agree on
 //! feasibility and on the optimum within its gap.
 //!
-//! Tolerances: the engine stops at `rel_gap = 1e-6`, `abs_gap = 1e-8`; both sides solve convex problems
+//! Tolerances: the engine stops at `rel_gap = 1e-6`, `abs_gap = 1e-6`; both sides solve convex problems
 //! to clarabel tolerances of 1e-9, and incumbents may violate rows by the engine's feasibility
 //! tolerance scaled, so objective comparisons allow `EPS_REL * (1 + |f|)` on top of the gap, with
 //! `EPS_REL = 1e-7` (100 times the convex solver tolerance).

@@ -22,7 +22,9 @@
 //!   within the gaps of its node's bound.
 //! * **Bound propagation** through the rows at the root (which may fix binaries), then **big-M
 //!   tightening** of binaries in one-sided rows from the propagated bounds
-//!   ([`tighten`](super::tighten)), before the relaxation is laid out.
+//!   ([`tighten`](super::tighten)), before the relaxation is laid out; at every other node, propagation
+//!   of the node's binary bounds ([`node_prop`](super::node_prop)) prunes it without a convex solve
+//!   when it has no integer point and passes its further fixings on to the node and its children.
 //! * **Pruning**: a node whose bound is `>= incumbent - max(abs_gap, rel_gap |incumbent|)` is
 //!   discarded (with `Settings::cutoff`, the smaller of the incumbent and the cutoff; candidates not
 //!   below the cutoff are not accepted), and its bound is remembered so the reported bound stays valid.
@@ -41,6 +43,7 @@ use super::branching::PseudoCosts;
 use super::candidate::{fixed_solve, Candidates, Repaired};
 use super::error::Result;
 use super::heuristic::Repair;
+use super::node_prop::NodePropagator;
 use super::problem::MiqpProblem;
 use super::relax::{RelaxOutcome, Relaxation};
 use super::settings::{Branching, NodeSelection, Settings};
@@ -121,6 +124,7 @@ impl<'a> MiqpSolver<'a> {
             gap: f64::INFINITY,
             nodes: 0,
             relaxations: 0,
+            propagated: 0,
             time_s: 0.0,
             warm_start: warm_start::not_examined(&self.warm_start),
         };
@@ -174,6 +178,7 @@ impl<'a> MiqpSolver<'a> {
             s.iterative_refinement,
         )?;
 
+        let node_prop = NodePropagator::new(&rows, &lower, &upper, &is_bin, &bins);
         let repair = Repair::new(prob.num_vars(), prob.rows(), &bins);
         let mut cand = Candidates::new(prob, s, &bins);
         let (mut root_outcome, outcome) = warm_start::try_warm_starts(
@@ -225,8 +230,13 @@ impl<'a> MiqpSolver<'a> {
                 break;
             }
             result.nodes += 1;
+            let mut node = node;
             let outcome = match root_outcome.take() {
                 Some(o) if node.depth == 0 => o,
+                _ if s.propagate_bounds && !node_prop.apply(&mut node.lo, &mut node.hi) => {
+                    result.propagated += 1;
+                    RelaxOutcome::Infeasible
+                }
                 _ => relax.solve(&node.lo, &node.hi),
             };
             if s.verbosity >= 2 {
@@ -331,7 +341,10 @@ impl<'a> MiqpSolver<'a> {
                             .max_by(|&&a, &&b| frac(a).total_cmp(&frac(b)).then(b.cmp(&a)))
                             .unwrap_or(&free_frac[0]),
                         Branching::FirstFractional => free_frac[0],
-                        Branching::PseudoCost => pseudo.select(&free_frac, &bx, &node.lo, &node.hi, nbound, &mut relax),
+                        Branching::PseudoCost => {
+                            let prop = s.propagate_bounds.then_some(&node_prop);
+                            pseudo.select(&free_frac, &bx, &node.lo, &node.hi, nbound, &mut relax, prop)
+                        }
                     };
                     branch(&mut open, &node, k, nbound, bx[k]);
                 }
@@ -375,12 +388,13 @@ impl<'a> MiqpSolver<'a> {
         }
         if s.verbosity >= 1 {
             eprintln!(
-                "miqp: {} objective {:?} bound {:.10e} gap {:.2e} nodes {} relaxations {} time {:.3} ms",
+                "miqp: {} objective {:?} bound {:.10e} gap {:.2e} nodes {} ({} pruned by propagation) relaxations {} time {:.3} ms",
                 result.status,
                 result.objective,
                 result.bound,
                 result.gap,
                 result.nodes,
+                result.propagated,
                 result.relaxations,
                 result.time_s * 1e3
             );

@@ -8,6 +8,7 @@
 //! child is chosen at once, since branching on it prunes that child immediately. The averages of the
 //! known pseudocosts stand in for the unknown ones.
 
+use super::node_prop::NodePropagator;
 use super::relax::{RelaxOutcome, Relaxation};
 
 /// Candidates strong-branched in a whole search.
@@ -62,7 +63,9 @@ impl PseudoCosts {
     }
 
     /// Chooses the branching slot among `cands` (non-empty) at a node with binary bounds `lo`/`hi`,
-    /// relaxed binary values `bx` and bound `bound`, strong-branching untried candidates on `relax`.
+    /// relaxed binary values `bx` and bound `bound`, strong-branching untried candidates on `relax`
+    /// (a child that `prop` proves infeasible needs no solve).
+    #[allow(clippy::too_many_arguments)]
     pub(crate) fn select(
         &mut self,
         cands: &[usize],
@@ -71,6 +74,7 @@ impl PseudoCosts {
         hi: &[f64],
         bound: f64,
         relax: &mut Relaxation,
+        prop: Option<&NodePropagator>,
     ) -> usize {
         let frac = |k: usize| (bx[k] - bx[k].round()).abs();
         let mut order = cands.to_vec();
@@ -94,6 +98,9 @@ impl PseudoCosts {
                     h[k] = 0.0;
                 }
                 let dist = if up { 1.0 - f } else { f };
+                if prop.is_some_and(|p| !p.apply(&mut l, &mut h)) {
+                    return k; // an infeasible child, found without a solve
+                }
                 match relax.solve(&l, &h) {
                     RelaxOutcome::Solved { bound: b, .. } => self.record(k, up, dist, b - bound),
                     // an infeasible child: branching here prunes it at once

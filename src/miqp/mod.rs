@@ -31,6 +31,7 @@ mod error;
 pub mod generate;
 mod heuristic;
 pub mod mps;
+mod node_prop;
 mod problem;
 mod relax;
 mod settings;

@@ -32,7 +32,11 @@ pub enum Branching {
 pub struct Settings {
     /// Relative gap `(incumbent - bound) / max(|incumbent|, 1e-10)` at which the search stops. Default 1e-6.
     pub rel_gap: f64,
-    /// Absolute gap `incumbent - bound` at which the search stops. Default 1e-8.
+    /// Absolute gap `incumbent - bound` at which the search stops. Default 1e-6: the relaxations are
+    /// solved to `relaxation_tol` relative to clarabel's objective, which leaves out the problem's
+    /// constant (about 300 on an MPC step whose optimum is 0.01-20), so their bounds are only good to
+    /// about 1e-7 in absolute terms; a smaller gap makes the search branch on solver noise (1,500 nodes
+    /// instead of 1 on near-goal MPC steps, BENCHMARKS.md, issue 6).
     pub abs_gap: f64,
     /// Maximum number of nodes whose relaxation is solved. Default `u64::MAX` (no limit).
     pub node_limit: u64,
@@ -75,7 +79,7 @@ impl Default for Settings {
     fn default() -> Self {
         Settings {
             rel_gap: 1e-6,
-            abs_gap: 1e-8,
+            abs_gap: 1e-6,
             node_limit: u64::MAX,
             time_limit: None,
             integrality_tol: 1e-6,
@@ -246,7 +250,7 @@ mod tests {
     fn defaults_are_as_documented() {
         let s = SettingsBuilder::new().build().unwrap();
         assert_eq!(s.rel_gap, 1e-6);
-        assert_eq!(s.abs_gap, 1e-8);
+        assert_eq!(s.abs_gap, 1e-6);
         assert_eq!(s.node_limit, u64::MAX);
         assert_eq!(s.time_limit, None);
         assert_eq!(s.node_selection, NodeSelection::DepthFirstThenBestBound);

@@ -89,10 +89,12 @@ pub struct MiqpResult {
     pub bound: f64,
     /// `(objective - bound) / max(|objective|, 1e-10)`, or `inf` without an incumbent.
     pub gap: f64,
-    /// Nodes whose relaxation was solved.
+    /// Nodes processed (their relaxation solved, or pruned by propagation).
     pub nodes: u64,
     /// Convex solves, heuristics and retries included.
     pub relaxations: u64,
+    /// Nodes (counted in `nodes`) pruned as infeasible by bound propagation, without a convex solve.
+    pub propagated: u64,
     /// Wall-clock time of the solve in seconds.
     pub time_s: f64,
     /// What happened to the warm start.

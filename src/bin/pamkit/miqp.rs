@@ -26,6 +26,15 @@ pub enum MiqpCommand {
         /// Progress output on stderr: 0 none, 1 summary, 2 every node, 3 also clarabel's.
         #[arg(long, default_value_t = 0)]
         verbosity: u8,
+        /// Relative gap (the engine's default otherwise).
+        #[arg(long)]
+        rel_gap: Option<f64>,
+        /// Absolute gap (the engine's default otherwise).
+        #[arg(long)]
+        abs_gap: Option<f64>,
+        /// Candidates strong-branched per node (the engine's default otherwise).
+        #[arg(long)]
+        strong_branching: Option<usize>,
     },
     /// Write MPC-like instances (the planner's OptTraj shape) as MPS files.
     GenMpc {
@@ -74,12 +83,21 @@ pub fn run(cmd: MiqpCommand) -> anyhow::Result<ExitCode> {
             time_limit,
             json,
             verbosity,
+            rel_gap,
+            abs_gap,
+            strong_branching,
         } => {
             let model = mps::read_file(&file).with_context(|| format!("reading {}", file.display()))?;
-            let mut settings = Settings {
+            let d = Settings::default();
+            let settings = Settings {
                 verbosity,
-                ..Settings::default()
+                rel_gap: rel_gap.unwrap_or(d.rel_gap),
+                abs_gap: abs_gap.unwrap_or(d.abs_gap),
+                strong_branching: strong_branching.unwrap_or(d.strong_branching),
+                ..d
             };
+            settings.validate()?;
+            let mut settings = settings;
             if let Some(t) = time_limit {
                 anyhow::ensure!(
                     t.is_finite() && t > 0.0,
