@@ -81,12 +81,14 @@ impl Planner {
                 }
             }
         }
-        if seed_total.is_some_and(|t| step.spec.switch_cost >= t) {
-            // Every joint point with a leg switch costs at least `switch_cost` (the other
-            // terms are >= 0), so none beats the seed: the joint optimum holds one leg over the
-            // horizon, and the joint problem restricted to one leg is that leg's single-leg
-            // problem with the same objective. It is solved exactly as the other legs'
-            // single-leg problems with the best total so far as cutoff.
+        // the cost of action every joint point pays for its first step's leg
+        let min_action = legs.iter().map(|l| l.action_cost).fold(f64::INFINITY, f64::min);
+        if seed_total.is_some_and(|t| step.spec.switch_cost + min_action >= t) {
+            // Every joint point with a leg switch costs at least `switch_cost` plus the cost of
+            // action of its first leg (the other terms are >= 0), so none beats the seed: the joint
+            // optimum holds one leg over the horizon, and the joint problem restricted to one leg is
+            // that leg's single-leg problem with the same objective. It is solved exactly as the
+            // other legs' single-leg problems with the best total so far as cutoff.
             let others: Vec<usize> = (0..step.spec.legs.len()).filter(|&k| k != seed_slot).collect();
             self.enumerate_legs(step, &others, object_state, &mut best, stats, reasons);
         } else {
