@@ -168,10 +168,18 @@ impl<'a> MiqpSolver<'a> {
         } else {
             prob.rows().to_vec()
         };
+        // binaries fixed at the root are eliminated from the relaxation
+        let mut fixed = vec![None; prob.num_vars()];
+        for (k, &j) in bins.iter().enumerate() {
+            if root_lo[k] == root_hi[k] {
+                fixed[j] = Some(root_lo[k]);
+            }
+        }
         let mut relax = Relaxation::new(
             prob,
             &rows,
             &bins,
+            &fixed,
             s.relaxation_tol,
             s.verbosity >= 3,
             s.feasibility_tol,

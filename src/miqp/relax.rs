@@ -4,9 +4,15 @@
 //!
 //! 1. zero cone: equality rows, fixed continuous variables, and auxiliary variables that carry
 //!    constant cone heads (so no cone row of `A` is all zero);
-//! 2. nonnegative cone: each finite side of each inequality row, each finite continuous bound, and
-//!    for **every binary two rows** `x_k <= u_k` and `-x_k <= -l_k`;
+//! 2. nonnegative cone: each finite side of each inequality row that the variable bounds do not
+//!    already imply, each finite continuous bound, and for **every free binary two rows** `x_k <= u_k`
+//!    and `-x_k <= -l_k`;
 //! 3. one second-order cone per [`SocBlock`](super::problem::SocBlock).
+//!
+//! Binaries fixed at the root (by their bounds or by propagation; on an MPC step about half of them,
+//! the faces that cannot be reached) are **eliminated**: their columns are left out and their terms
+//! move into the right-hand sides and the objective, which about halves the cost of one relaxation on
+//! the cluttered scene's steps (BENCHMARKS.md, issue 6).
 //!
 //! Branching only changes binary bounds, that is only entries of `b`, so every node is one
 //! `update_b` and one `solve` on the same factorisation pattern (presolve is disabled, as data
@@ -57,6 +63,10 @@ pub(crate) struct Relaxation {
     cones: Vec<SupportedConeT<f64>>,
     settings: DefaultSettings<f64>,
     n: usize,
+    /// The relaxation's column of each problem variable (`usize::MAX` when eliminated).
+    col_of: Vec<usize>,
+    /// The value of each eliminated variable.
+    value: Vec<Option<f64>>,
     constant: f64,
     ub_row: Vec<usize>,
     lb_row: Vec<usize>,
@@ -71,98 +81,165 @@ fn finite_bound(v: f64) -> bool {
 
 impl Relaxation {
     /// Lays out the relaxation of `problem` with the given (possibly tightened) rows; `binaries` lists
-    /// the binary variables in slot order, with root bounds `bin_lo`/`bin_hi`.
+    /// the binary variables in slot order. `fixed[j] = Some(v)` eliminates variable `j` at the value
+    /// `v` (binaries fixed at the root): its column is left out, its terms move into the right-hand
+    /// sides and the objective, and rows left without a variable are checked once and dropped; so are
+    /// inequality sides implied by the variable bounds. A fixed variable that appears in a cone is kept.
+    #[allow(clippy::too_many_arguments)]
     pub(crate) fn new(
         problem: &MiqpProblem,
         rows: &[LinearRow],
         binaries: &[usize],
+        fixed: &[Option<f64>],
         tol: f64,
         verbose: bool,
         feas_tol: f64,
         refine: bool,
     ) -> Result<Self> {
         let n = problem.num_vars();
-        let mut trivially_infeasible = false;
+        let mut in_cone = vec![false; n];
+        for cone in problem.cones() {
+            if let ConeHead::Var { var, .. } = cone.head {
+                in_cone[var] = true;
+            }
+            for &(j, _) in &cone.tail {
+                in_cone[j] = true;
+            }
+        }
+        // auxiliary columns for constant cone heads, after the problem's, and one spare column for a
+        // problem without any row
+        let aux_const: Vec<f64> = problem
+            .cones()
+            .iter()
+            .filter_map(|c| match c.head {
+                ConeHead::Constant(r) => Some(r),
+                ConeHead::Var { .. } => None,
+            })
+            .collect();
+        let naux = aux_const.len();
+        let value: Vec<Option<f64>> = (0..n + naux + 1)
+            .map(|j| fixed.get(j).copied().flatten().filter(|_| j < n && !in_cone[j]))
+            .collect();
+        let mut col_of = vec![usize::MAX; n + naux + 1];
+        let mut ncol = 0;
+        for j in 0..n + naux {
+            if value[j].is_none() {
+                col_of[j] = ncol;
+                ncol += 1;
+            }
+        }
+        col_of[n + naux] = ncol; // the spare column, used only when there is no row at all
+        let infeasible = std::cell::Cell::new(false);
         // triplets of A, row by row
         let (mut ai, mut aj, mut av) = (Vec::new(), Vec::new(), Vec::new());
         let mut b = Vec::new();
-        let mut push_row = |coeffs: &[(usize, f64)], sign: f64, rhs: f64, b: &mut Vec<f64>| {
+        // One row `sign * coeffs . x + s = rhs` (indices `>= n` are the auxiliary columns); eliminated
+        // variables move into `rhs`. A row left without a variable is not emitted: when it does not
+        // hold, the relaxation is infeasible.
+        let mut push_row = |coeffs: &[(usize, f64)], sign: f64, rhs: f64, zero: bool, b: &mut Vec<f64>| {
+            let mut rhs = rhs;
+            let mut any = false;
+            for &(j, v) in coeffs {
+                match value[j] {
+                    Some(x) => rhs -= sign * v * x,
+                    None => any = true,
+                }
+            }
+            if !any {
+                let t = feas_tol * (1.0 + rhs.abs());
+                if !(if zero { rhs.abs() <= t } else { rhs >= -t }) {
+                    infeasible.set(true);
+                }
+                return None;
+            }
             let r = b.len();
             for &(j, v) in coeffs {
-                ai.push(r);
-                aj.push(j);
-                av.push(sign * v);
+                if value[j].is_none() {
+                    ai.push(r);
+                    aj.push(col_of[j]);
+                    av.push(sign * v);
+                }
             }
             b.push(rhs);
-            r
+            Some(r)
+        };
+        let (lower, upper) = (problem.lower(), problem.upper());
+        // the range of `coeffs . x` over the variable bounds (the relaxation's own bound rows)
+        let range = |coeffs: &[(usize, f64)]| {
+            coeffs.iter().fold((0.0, 0.0), |(lo, hi), &(j, a)| {
+                let (l, u) = match value[j] {
+                    Some(x) => (x, x),
+                    None if problem.is_binary(j) => (0.0, 1.0),
+                    None => (lower[j], upper[j]),
+                };
+                if a > 0.0 {
+                    (lo + a * l, hi + a * u)
+                } else {
+                    (lo + a * u, hi + a * l)
+                }
+            })
         };
         let zero_ok = |l: f64, u: f64| l <= feas_tol * (1.0 + l.abs()) && u >= -feas_tol * (1.0 + u.abs());
-        // auxiliary variables for constant cone heads
-        let mut aux_const: Vec<f64> = Vec::new();
-        let mut aux_of_cone: Vec<Option<usize>> = Vec::new();
-        for cone in problem.cones() {
-            if let ConeHead::Constant(r) = cone.head {
-                aux_of_cone.push(Some(n + aux_const.len()));
-                aux_const.push(r);
-            } else {
-                aux_of_cone.push(None);
-            }
-        }
-        let mut ntot = n + aux_const.len();
 
         // 1. zero cone
         for row in rows.iter().filter(|r| r.is_equality()) {
             if row.coeffs.is_empty() {
-                trivially_infeasible |= !zero_ok(row.lower, row.upper);
+                infeasible.set(infeasible.get() || !zero_ok(row.lower, row.upper));
                 continue;
             }
-            push_row(&row.coeffs, 1.0, row.lower, &mut b);
+            push_row(&row.coeffs, 1.0, row.lower, true, &mut b);
         }
         for j in 0..n {
-            let (l, u) = (problem.lower()[j], problem.upper()[j]);
+            let (l, u) = (lower[j], upper[j]);
             if !problem.is_binary(j) && l == u {
-                push_row(&[(j, 1.0)], 1.0, l, &mut b);
+                push_row(&[(j, 1.0)], 1.0, l, true, &mut b);
             }
         }
         for (k, &r) in aux_const.iter().enumerate() {
-            push_row(&[(n + k, 1.0)], 1.0, r, &mut b);
+            push_row(&[(n + k, 1.0)], 1.0, r, true, &mut b);
         }
         let n_zero = b.len();
 
-        // 2. nonnegative cone
+        // 2. nonnegative cone; sides implied by the variable bounds are left out
         for row in rows.iter().filter(|r| !r.is_equality()) {
             if row.coeffs.is_empty() {
-                trivially_infeasible |= !zero_ok(row.lower, row.upper);
+                infeasible.set(infeasible.get() || !zero_ok(row.lower, row.upper));
                 continue;
             }
-            if finite_bound(row.upper) {
-                push_row(&row.coeffs, 1.0, row.upper, &mut b);
+            let (lo, hi) = range(&row.coeffs);
+            if finite_bound(row.upper) && !(hi.is_finite() && hi <= row.upper) {
+                push_row(&row.coeffs, 1.0, row.upper, false, &mut b);
             }
-            if finite_bound(row.lower) {
-                push_row(&row.coeffs, -1.0, -row.lower, &mut b);
+            if finite_bound(row.lower) && !(lo.is_finite() && lo >= row.lower) {
+                push_row(&row.coeffs, -1.0, -row.lower, false, &mut b);
             }
         }
         for j in 0..n {
-            let (l, u) = (problem.lower()[j], problem.upper()[j]);
+            let (l, u) = (lower[j], upper[j]);
             if problem.is_binary(j) || l == u {
                 continue;
             }
             if finite_bound(u) {
-                push_row(&[(j, 1.0)], 1.0, u, &mut b);
+                push_row(&[(j, 1.0)], 1.0, u, false, &mut b);
             }
             if finite_bound(l) {
-                push_row(&[(j, -1.0)], 1.0, -l, &mut b);
+                push_row(&[(j, -1.0)], 1.0, -l, false, &mut b);
             }
         }
         let mut ub_row = Vec::with_capacity(binaries.len());
         let mut lb_row = Vec::with_capacity(binaries.len());
         for &j in binaries {
-            ub_row.push(push_row(&[(j, 1.0)], 1.0, 1.0, &mut b));
-            lb_row.push(push_row(&[(j, -1.0)], 1.0, 0.0, &mut b));
+            if value[j].is_some() {
+                ub_row.push(usize::MAX);
+                lb_row.push(usize::MAX);
+                continue;
+            }
+            ub_row.push(push_row(&[(j, 1.0)], 1.0, 1.0, false, &mut b).unwrap_or(usize::MAX));
+            lb_row.push(push_row(&[(j, -1.0)], 1.0, 0.0, false, &mut b).unwrap_or(usize::MAX));
         }
         let n_nonneg = b.len() - n_zero;
 
-        // 3. second-order cones: s = (head, tail) = b - A x
+        // 3. second-order cones: s = (head, tail) = b - A x (their variables are never eliminated)
         let mut cones = Vec::new();
         if n_zero > 0 {
             cones.push(SupportedConeT::ZeroConeT(n_zero));
@@ -170,36 +247,55 @@ impl Relaxation {
         if n_nonneg > 0 {
             cones.push(SupportedConeT::NonnegativeConeT(n_nonneg));
         }
-        for (cone, aux) in problem.cones().iter().zip(&aux_of_cone) {
-            match (&cone.head, aux) {
-                (ConeHead::Var { var, coef }, _) => push_row(&[(*var, *coef)], -1.0, 0.0, &mut b),
-                (ConeHead::Constant(_), Some(a)) => push_row(&[(*a, 1.0)], -1.0, 0.0, &mut b),
-                (ConeHead::Constant(_), None) => unreachable!("constant heads have an auxiliary"),
+        let mut aux = n;
+        for cone in problem.cones() {
+            match cone.head {
+                ConeHead::Var { var, coef } => push_row(&[(var, coef)], -1.0, 0.0, false, &mut b),
+                ConeHead::Constant(_) => {
+                    aux += 1;
+                    push_row(&[(aux - 1, 1.0)], -1.0, 0.0, false, &mut b)
+                }
             };
             for &(j, c) in &cone.tail {
-                push_row(&[(j, c)], -1.0, 0.0, &mut b);
+                push_row(&[(j, c)], -1.0, 0.0, false, &mut b);
             }
             cones.push(SupportedConeT::SecondOrderConeT(1 + cone.tail.len()));
         }
 
+        let mut ntot = ncol;
         if b.is_empty() {
-            // clarabel needs at least one variable and one constraint: an auxiliary variable fixed
-            // at 0 by one zero-cone row (not an all-zero row)
-            push_row(&[(ntot, 1.0)], 1.0, 0.0, &mut b);
+            // clarabel needs at least one variable and one constraint: the spare column fixed at 0
+            // by one zero-cone row (not an all-zero row)
+            push_row(&[(n + naux, 1.0)], 1.0, 0.0, true, &mut b);
             ntot += 1;
             cones.push(SupportedConeT::ZeroConeT(1));
         }
+        let trivially_infeasible = infeasible.get();
         let m = b.len();
         let a = CscMatrix::new_from_triplets(m, ntot, ai, aj, av);
+        // the objective with the eliminated variables substituted
+        let mut constant = problem.constant();
+        let mut q = vec![0.0; ntot];
+        for (j, &qj) in problem.linear().iter().enumerate() {
+            match value[j] {
+                Some(x) => constant += qj * x,
+                None => q[col_of[j]] += qj,
+            }
+        }
         let (mut pi, mut pj, mut pv) = (Vec::new(), Vec::new(), Vec::new());
         for &(i, j, v) in problem.quadratic() {
-            pi.push(i);
-            pj.push(j);
-            pv.push(v);
+            match (value[i], value[j]) {
+                (None, None) => {
+                    pi.push(col_of[i]);
+                    pj.push(col_of[j]);
+                    pv.push(v);
+                }
+                (Some(xi), Some(xj)) => constant += if i == j { 0.5 * v * xi * xi } else { v * xi * xj },
+                (None, Some(xj)) => q[col_of[i]] += v * xj,
+                (Some(xi), None) => q[col_of[j]] += v * xi,
+            }
         }
         let p = CscMatrix::new_from_triplets(ntot, ntot, pi, pj, pv);
-        let mut q = problem.linear().to_vec();
-        q.resize(ntot, 0.0);
 
         let settings = DefaultSettings {
             verbose,
@@ -225,7 +321,9 @@ impl Relaxation {
             cones,
             settings,
             n,
-            constant: problem.constant(),
+            col_of,
+            value,
+            constant,
             ub_row,
             lb_row,
             trivially_infeasible,
@@ -239,8 +337,12 @@ impl Relaxation {
             return RelaxOutcome::Infeasible;
         }
         for k in 0..self.ub_row.len() {
-            self.b[self.ub_row[k]] = hi[k];
-            self.b[self.lb_row[k]] = -lo[k];
+            if self.ub_row[k] != usize::MAX {
+                self.b[self.ub_row[k]] = hi[k];
+            }
+            if self.lb_row[k] != usize::MAX {
+                self.b[self.lb_row[k]] = -lo[k];
+            }
         }
         self.solves += 1;
         let first = match self.solver.update_b(&self.b) {
@@ -310,7 +412,9 @@ impl Relaxation {
 
     fn solved(&self, reduced_accuracy: bool) -> RelaxOutcome {
         let sol = &self.solver.solution;
-        let x = sol.x[..self.n].to_vec();
+        let x: Vec<f64> = (0..self.n)
+            .map(|j| self.value[j].unwrap_or_else(|| sol.x[self.col_of[j]]))
+            .collect();
         let mut bound = sol.obj_val.min(sol.obj_val_dual) + self.constant;
         if reduced_accuracy {
             // a reduced-accuracy bound is widened by its own duality gap
@@ -327,7 +431,7 @@ mod tests {
 
     fn relax(p: &MiqpProblem) -> Relaxation {
         let bins = p.binaries();
-        Relaxation::new(p, p.rows(), &bins, 1e-9, false, 1e-6, false).unwrap()
+        Relaxation::new(p, p.rows(), &bins, &[], 1e-9, false, 1e-6, false).unwrap()
     }
 
     #[test]
@@ -352,6 +456,57 @@ mod tests {
         let objective = p.objective(&x);
         assert!((objective - 0.1).abs() < 1e-7);
         assert_eq!(r.solves, 2);
+    }
+
+    #[test]
+    fn eliminated_variables_give_the_same_relaxation() {
+        // min (x - 0.3)^2 + 0.1 y + 0.5 x z + 0.5 z^2 + z  s.t. x <= y, x + z <= 1.5, x - 3 z >= -3,
+        // z <= 2, y, z binary: fixing z = 1 by elimination must give the bound and point of fixing it
+        // by its bound rows; the rows x - 3 z >= -3 (then x >= 0, implied by x's bound) and z <= 2 are
+        // left out
+        let mut b = ProblemBuilder::new(3);
+        b.quadratic(0, 0, 2.0).linear(0, -0.6).constant(0.09).linear(1, 0.1);
+        b.quadratic(0, 2, 0.5).quadratic(2, 2, 1.0).linear(2, 1.0);
+        b.le(&[(0, 1.0), (1, -1.0)], 0.0);
+        b.le(&[(2, 1.0)], 2.0);
+        b.le(&[(0, 1.0), (2, 1.0)], 1.5);
+        b.ge(&[(0, 1.0), (2, -3.0)], -3.0);
+        b.bounds(0, 0.0, 2.0).binary(1).binary(2);
+        let p = b.build().unwrap();
+        let bins = p.binaries();
+        let mut full = relax(&p);
+        let mut fixed = vec![None; 3];
+        fixed[2] = Some(1.0);
+        let mut elim = Relaxation::new(&p, p.rows(), &bins, &fixed, 1e-9, false, 1e-6, false).unwrap();
+        assert!(
+            elim.a.m < full.a.m && elim.a.n < full.a.n,
+            "{} x {}",
+            elim.a.m,
+            elim.a.n
+        );
+        for (lo, hi) in [
+            ([0.0, 1.0], [1.0, 1.0]),
+            ([1.0, 1.0], [1.0, 1.0]),
+            ([0.0, 1.0], [0.0, 1.0]),
+        ] {
+            let (RelaxOutcome::Solved { x: xf, bound: bf }, RelaxOutcome::Solved { x: xe, bound: be }) =
+                (full.solve(&lo, &hi), elim.solve(&lo, &hi))
+            else {
+                panic!()
+            };
+            assert!((bf - be).abs() < 1e-7, "{bf} vs {be}");
+            assert_eq!(xe[2], 1.0);
+            for j in 0..3 {
+                assert!((xf[j] - xe[j]).abs() < 1e-6, "{xf:?} vs {xe:?}");
+            }
+        }
+        // an eliminated value that breaks a row left without a variable (z <= 2 with z = 3) makes the
+        // relaxation infeasible without a solve
+        let mut bad = vec![None; 3];
+        bad[2] = Some(3.0);
+        let mut r = Relaxation::new(&p, p.rows(), &bins, &bad, 1e-9, false, 1e-6, false).unwrap();
+        assert!(matches!(r.solve(&[0.0, 1.0], &[1.0, 1.0]), RelaxOutcome::Infeasible));
+        assert_eq!(r.solves, 0);
     }
 
     #[test]
