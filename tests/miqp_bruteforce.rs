@@ -246,8 +246,16 @@ fn check(p: &MiqpProblem, settings: Settings, what: &str) -> bool {
     }
 }
 
-/// A random small MIQP; `kind` selects extra structure.
+/// A random small MIQP.
 fn random_problem(seed: u64) -> MiqpProblem {
+    random_problem_with(seed, false)
+}
+
+/// A random small MIQP; with `covers`, cover rows (`sum b_k >= 1` or `= 1`) over random binaries are
+/// added after everything else is drawn, and in about half of the problems with two continuous
+/// variables a square obstacle the point `(x0, x1)` must leave through one of its faces (big-M rows on
+/// binaries with a cover row over them, the MPC's shape) while the objective pulls it inside.
+fn random_problem_with(seed: u64, covers: bool) -> MiqpProblem {
     let mut rng = StdRng::seed_from_u64(seed);
     let nb = if seed % 25 == 24 {
         rng.random_range(9..=12)
@@ -371,6 +379,35 @@ fn random_problem(seed: u64) -> MiqpProblem {
         }
         _ => {}
     }
+    if covers && nb >= 2 {
+        for _ in 0..rng.random_range(1..=2) {
+            let mut members: Vec<(usize, f64)> = bins
+                .iter()
+                .filter(|_| rng.random_bool(0.6))
+                .map(|&b| (b, 1.0))
+                .collect();
+            if members.len() < 2 {
+                members = vec![(bins[0], 1.0), (bins[1], 1.0)];
+            }
+            if rng.random_bool(0.3) {
+                pb.eq(&members, 1.0);
+            } else {
+                pb.ge(&members, 1.0);
+            }
+        }
+        if nc >= 2 && nb >= 3 && rng.random_bool(0.5) {
+            // |x0|, |x1| >= 0.5 on one face: x0 >= 0.5 - M (1 - v0), -x0 >= 0.5 - M (1 - v1), ...
+            let faces = nb.min(4);
+            let m = 12.0;
+            for (f, &v) in bins.iter().take(faces).enumerate() {
+                let (i, sign) = (cont[f / 2 % 2], if f % 2 == 0 { 1.0 } else { -1.0 });
+                pb.ge(&[(i, sign), (v, -m)], 0.5 - m);
+            }
+            let sum: Vec<(usize, f64)> = bins.iter().take(faces).map(|&b| (b, 1.0)).collect();
+            pb.ge(&sum, 1.0);
+            pb.quadratic(cont[0], cont[0], 4.0).quadratic(cont[1], cont[1], 4.0);
+        }
+    }
     pb.build().unwrap()
 }
 
@@ -415,6 +452,37 @@ fn other_search_rules_agree_too() {
             .unwrap();
         check(&p, s, &format!("seed {seed} (other rules)"));
     }
+}
+
+#[test]
+fn cover_branching_on_and_off_match_brute_force() {
+    use pamkit::miqp::NodeSelection;
+    let (mut differ, mut feasible) = (0, 0);
+    for seed in 2000..2160u64 {
+        let p = random_problem_with(seed, true);
+        let mut nodes = [0; 2];
+        for (i, cover) in [false, true].into_iter().enumerate() {
+            let s = SettingsBuilder::new()
+                .cover_branching(cover)
+                .node_selection(match seed % 3 {
+                    0 => NodeSelection::DepthFirstThenBestBound,
+                    1 => NodeSelection::BestBound,
+                    _ => NodeSelection::DepthFirst,
+                })
+                .strong_branching(if seed % 2 == 0 { 8 } else { 0 })
+                .build()
+                .unwrap();
+            feasible += usize::from(!check(&p, s.clone(), &format!("seed {seed} (cover {cover})")));
+            nodes[i] = solve(&p, s).unwrap().nodes;
+        }
+        differ += usize::from(nodes[0] != nodes[1]);
+    }
+    // the set exercises multiway branching: it changes the search on some instances
+    assert!(feasible >= 100, "only {feasible} feasible runs");
+    assert!(
+        differ >= 10,
+        "cover branching changed the search on only {differ} instances"
+    );
 }
 
 #[test]

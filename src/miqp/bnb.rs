@@ -8,7 +8,9 @@
 //!   product score; untried candidates are first initialised by strong branching, up to 8 per node
 //!   and 100 in a search, and a candidate with an infeasible child is chosen at once), most
 //!   fractional, or first fractional, always restricted to the binaries of the rows that the repair
-//!   heuristic could not satisfy when there are any.
+//!   heuristic could not satisfy when there are any; with `Settings::cover_branching` (off by
+//!   default) a binary chosen in a cover row (`sum x_k >= 1`) splits the node into one child per free
+//!   binary of that row instead ([`cover`](super::cover)).
 //! * **Heuristic**: at the root and every `rounding_frequency` nodes, all free binaries are fixed to
 //!   their rounded relaxed values and the resulting convex problem is solved; a feasible result becomes
 //!   an incumbent if better.
@@ -41,6 +43,7 @@ use std::time::Instant;
 
 use super::branching::PseudoCosts;
 use super::candidate::{fixed_solve, Candidates, Repaired};
+use super::cover::Covers;
 use super::error::Result;
 use super::heuristic::Repair;
 use super::node_prop::NodePropagator;
@@ -49,7 +52,7 @@ use super::relax::{RelaxOutcome, Relaxation};
 use super::settings::{Branching, NodeSelection, Settings};
 use super::status::{Limit, MiqpResult, Status};
 use super::tighten::{propagate_bounds, tighten_rows};
-use super::tree::{branch, Node, Open};
+use super::tree::{branch, branch_cover, Node, Open};
 use super::warm_start::{self, WarmStart};
 
 /// The branch-and-bound solver. The problem and settings are separate values, as in Clarabel.rs.
@@ -188,6 +191,13 @@ impl<'a> MiqpSolver<'a> {
 
         let node_prop = NodePropagator::new(&rows, &lower, &upper, &is_bin, &bins);
         let repair = Repair::new(prob.num_vars(), prob.rows(), &bins);
+        let covers = s.cover_branching.then(|| {
+            let mut slot = vec![None; prob.num_vars()];
+            for (k, &j) in bins.iter().enumerate() {
+                slot[j] = Some(k);
+            }
+            Covers::new(prob.rows(), &|j| slot[j], nb)
+        });
         let mut cand = Candidates::new(prob, s, &bins);
         let (mut root_outcome, outcome) = warm_start::try_warm_starts(
             &self.warm_start,
@@ -354,7 +364,10 @@ impl<'a> MiqpSolver<'a> {
                             pseudo.select(&free_frac, &bx, &node.lo, &node.hi, nbound, &mut relax, prop)
                         }
                     };
-                    branch(&mut open, &node, k, nbound, bx[k]);
+                    match covers.as_ref().and_then(|c| c.group(k, &node.lo, &node.hi, &bx)) {
+                        Some(group) => branch_cover(&mut open, &node, &group, nbound, &bx),
+                        None => branch(&mut open, &node, k, nbound, bx[k]),
+                    }
                 }
             }
             if !had_incumbent && cand.best.is_some() && s.node_selection == NodeSelection::DepthFirstThenBestBound {

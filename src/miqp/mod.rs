@@ -27,6 +27,7 @@
 mod bnb;
 mod branching;
 mod candidate;
+mod cover;
 mod error;
 pub mod generate;
 mod heuristic;

@@ -68,6 +68,12 @@ pub struct Settings {
     /// Candidates strong-branched at one node by [`Branching::PseudoCost`] (each costs two relaxations;
     /// 0 disables strong branching, averages then stand in for untried candidates). Default 8.
     pub strong_branching: usize,
+    /// Branch on a cover row (`sum x_k >= 1` or `= 1` over binaries) with one child per free binary of
+    /// the row (child `i` sets the `i`-th, in descending relaxed value, to 1 and the ones before it to
+    /// 0) instead of on a single binary of it. Default false: with the planner's settings it needed
+    /// more nodes than binary branching on the `gen-mpc` instances and on the simple scene, fewer only
+    /// on the cluttered scene.
+    pub cover_branching: bool,
     /// A known upper bound on the optimum (for example the objective of a solution found elsewhere):
     /// nodes whose bound is not below it (less the gaps) are pruned. When no point below it exists the
     /// search ends with [`Status::Infeasible`](super::Status::Infeasible), which then means "nothing
@@ -93,6 +99,7 @@ impl Default for Settings {
             branching: Branching::PseudoCost,
             verbosity: 0,
             strong_branching: 8,
+            cover_branching: false,
             cutoff: None,
         }
     }
@@ -228,6 +235,11 @@ impl SettingsBuilder {
     /// Sets [`Settings::strong_branching`].
     pub fn strong_branching(mut self, v: usize) -> Self {
         self.s.strong_branching = v;
+        self
+    }
+    /// Sets [`Settings::cover_branching`].
+    pub fn cover_branching(mut self, v: bool) -> Self {
+        self.s.cover_branching = v;
         self
     }
     /// Sets [`Settings::cutoff`].

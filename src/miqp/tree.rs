@@ -101,6 +101,28 @@ pub(crate) fn branch(open: &mut Open, node: &Node, k: usize, bound: f64, value: 
     }
 }
 
+/// Pushes one child of `node` per slot of the cover-row group `group` ([`super::cover`]): child `i`
+/// fixes `group[i]` to 1 and `group[..i]` to 0. The first slot's child is explored first in depth-first
+/// mode. Only that child records its branching for the pseudocosts: the others' bound gains also come
+/// from the slots they fix to 0, so they would overstate the up gain of their slot.
+pub(crate) fn branch_cover(open: &mut Open, node: &Node, group: &[usize], bound: f64, bx: &[f64]) {
+    let mut children = Vec::with_capacity(group.len());
+    for (i, &k) in group.iter().enumerate() {
+        let mut c = node.clone();
+        for &z in &group[..i] {
+            c.hi[z] = 0.0;
+        }
+        c.lo[k] = 1.0;
+        c.bound = bound;
+        c.depth += 1;
+        c.branched = (i == 0).then(|| (k, true, 1.0 - bx[k].clamp(0.0, 1.0)));
+        children.push(c);
+    }
+    for c in children.into_iter().rev() {
+        open.push(c);
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -134,6 +156,42 @@ mod tests {
         assert_eq!(open.pop().unwrap().bound, 1.0);
         assert_eq!(open.pop().unwrap().bound, 3.0);
         assert!(open.pop().is_none());
+    }
+
+    #[test]
+    fn cover_children_are_disjoint_and_complete() {
+        let mut open = Open {
+            stack: Vec::new(),
+            heap: BinaryHeap::new(),
+            best_bound_mode: false,
+        };
+        let parent = Node {
+            lo: vec![0.0; 4],
+            hi: vec![1.0; 4],
+            bound: 0.5,
+            depth: 0,
+            branched: None,
+        };
+        branch_cover(&mut open, &parent, &[2, 0, 3], 0.7, &[0.3, 0.0, 0.6, 0.1]);
+        let kids: Vec<Node> = std::iter::from_fn(|| open.pop()).collect();
+        // explored in the group's order; child i sets group[i] = 1 and the earlier ones 0
+        let fixed: Vec<(Vec<f64>, Vec<f64>)> = kids.iter().map(|n| (n.lo.clone(), n.hi.clone())).collect();
+        assert_eq!(fixed[0], (vec![0.0, 0.0, 1.0, 0.0], vec![1.0; 4]));
+        assert_eq!(fixed[1], (vec![1.0, 0.0, 0.0, 0.0], vec![1.0, 1.0, 0.0, 1.0]));
+        assert_eq!(fixed[2], (vec![0.0, 0.0, 0.0, 1.0], vec![0.0, 1.0, 0.0, 1.0]));
+        assert!(kids.iter().all(|n| n.bound == 0.7 && n.depth == 1));
+        assert_eq!(kids[0].branched, Some((2, true, 0.4)));
+        assert!(kids[1..].iter().all(|n| n.branched.is_none()));
+        // every 0/1 point with one of slots 0, 2, 3 at 1 is in exactly one child
+        for p in 0..16u32 {
+            let x: Vec<f64> = (0..4).map(|k| f64::from((p >> k) & 1)).collect();
+            let covered = x[0] + x[2] + x[3] >= 1.0;
+            let n = kids
+                .iter()
+                .filter(|c| (0..4).all(|k| c.lo[k] <= x[k] && x[k] <= c.hi[k]))
+                .count();
+            assert_eq!(n, usize::from(covered), "{x:?}");
+        }
     }
 
     #[test]

@@ -35,6 +35,9 @@ pub enum MiqpCommand {
         /// Candidates strong-branched per node (the engine's default otherwise).
         #[arg(long)]
         strong_branching: Option<usize>,
+        /// Multiway branching on cover rows (the engine's default otherwise).
+        #[arg(long)]
+        cover_branching: Option<bool>,
     },
     /// Write MPC-like instances (the planner's OptTraj shape) as MPS files.
     GenMpc {
@@ -86,6 +89,7 @@ pub fn run(cmd: MiqpCommand) -> anyhow::Result<ExitCode> {
             rel_gap,
             abs_gap,
             strong_branching,
+            cover_branching,
         } => {
             let model = mps::read_file(&file).with_context(|| format!("reading {}", file.display()))?;
             let d = Settings::default();
@@ -94,6 +98,7 @@ pub fn run(cmd: MiqpCommand) -> anyhow::Result<ExitCode> {
                 rel_gap: rel_gap.unwrap_or(d.rel_gap),
                 abs_gap: abs_gap.unwrap_or(d.abs_gap),
                 strong_branching: strong_branching.unwrap_or(d.strong_branching),
+                cover_branching: cover_branching.unwrap_or(d.cover_branching),
                 ..d
             };
             settings.validate()?;
