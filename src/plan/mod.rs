@@ -5,6 +5,7 @@
 //! of one step's problems ([`export`]).
 
 mod binaries;
+mod change;
 mod enumerate;
 pub mod export;
 pub mod geometry;

@@ -27,14 +27,20 @@
 //!    seed's total no switching point can beat it, so the joint optimum holds one leg and is found
 //!    exactly as the other legs' single-leg problems with cutoff (the same objective), without the
 //!    joint MIQP.
-//!    A leg change is not instantaneous: the object coasts unheld while the robot travels and
-//!    re-grasps, so a change whose predicted coast leaves the free space is dropped
-//!    ([`PlannerSettings::check_change_drift`]) unless nothing else is feasible.
+//!    A leg change is not instantaneous: the robot brakes the object, releases it, and the object
+//!    coasts unheld while the robot travels and re-grasps, so a change whose predicted brake and coast
+//!    leave the free space, or whose new pre-grasp pose comes within
+//!    [`PlannerSettings::change_margin`] of the scene, is dropped
+//!    ([`PlannerSettings::check_change_drift`], `change.rs`) unless nothing else is feasible (then only
+//!    the pre-grasp pose is checked). A first grasp or a change applies no force on its first step
+//!    ([`PlannerSettings::hold_on_grasp`]): the next step plans from the state after the grasp.
 //!    **Robot clearance**: each leg's problem carries linear rows that keep the robot's disc at its
 //!    grasp pose in the free space ([`super::robot_clearance`], [`PlannerSettings::robot_clearance`]),
 //!    about the leg's previous solution or the nominal path; a solution whose true grasp poses leave the
 //!    free space is solved once more about itself with the offending steps' force lines locked to clear
-//!    ones. Should no leg be feasible with the rows, the step is planned without them.
+//!    ones. Should the held leg fail with the rows, it is solved once more without them and kept when
+//!    no dearer than the change ([`PlannerSettings::prefer_held_leg`]); should no leg be feasible with
+//!    the rows, the step is planned without them.
 //! 6. **Warm start**: the previous call's chosen solution (per leg for `Enumerate`) shifted by one step
 //!    gives the binaries of the first incumbent; should it not be feasible (or a leg have none of its
 //!    own), the previous plan's path and then the nominal path are tried.
@@ -43,9 +49,10 @@
 //!    poses is clear ([`PlannerSettings::robot_check_steps`]); anything else is [`PlanStatus::StayPut`].
 //!
 //! The pieces live beside this file in `src/plan/`: `settings.rs` ([`PlannerSettings`] and its
-//! builder), `step_problem.rs` (steps 1 to 5: [`StepProblem`]), `enumerate.rs` and `binaries.rs` (the
-//! two leg strategies), `solve.rs` (one MIQP solve and its safety checks, one leg's solve with its
-//! robot-clearance re-solve), `robot_checks.rs` (the robot's grasp-pose check and clearance rows),
+//! builder), `step_problem.rs` (steps 1 to 5: [`StepProblem`]), `change.rs` (whether a leg change is
+//! safe to start), `enumerate.rs` and `binaries.rs` (the two leg strategies), `solve.rs` (one MIQP
+//! solve and its safety checks, one leg's solve with its robot-clearance re-solve), `robot_checks.rs`
+//! (the robot's grasp-pose check and clearance rows),
 //! `guess.rs` (step 6's warm-start guesses) and `result.rs` ([`Plan`] and its parts); this file holds
 //! [`Planner`] itself, [`Planner::plan`] and the assembly of the plan.
 
@@ -101,11 +108,16 @@ pub struct Planner {
     pub(super) settings: PlannerSettings,
     pub(super) workspace: Workspace,
     pub(super) robot_space: Workspace,
+    /// The robot's free space shrunk by [`PlannerSettings::change_margin`] more: pre-grasp poses of
+    /// leg changes.
+    pub(super) change_space: Workspace,
     pub(super) prev_joint: Option<Guess>,
     pub(super) prev_leg: Vec<Option<Guess>>,
     /// Set while a step is re-planned without the robot-clearance rows.
     pub(super) rows_off: bool,
-    /// Set while a step's legs are gathered without the drift check of leg changes.
+    /// Set while a step's legs are gathered with the drift check of leg changes relaxed to the robot's
+    /// part (the object may leave its free space, the robot's pre-grasp pose may not leave the robot's,
+    /// though without [`PlannerSettings::change_margin`]).
     pub(super) drift_off: bool,
 }
 
@@ -123,6 +135,10 @@ impl Planner {
         Self {
             workspace: Workspace::new(scene, radius),
             robot_space: Workspace::new(scene, robot.file.base.radius + settings.robot_margin),
+            change_space: Workspace::new(
+                scene,
+                robot.file.base.radius + settings.robot_margin + settings.change_margin.max(0.0),
+            ),
             prev_leg: vec![None; object.legs.len()],
             model,
             theta,
@@ -169,17 +185,18 @@ impl Planner {
         let mut reasons = Vec::new();
         let best = self.solve_with_fallback(&step, object_state, grasped_leg, &mut stats, &mut reasons);
         if best.is_none() && self.settings.check_change_drift && grasped_leg.is_some() {
-            // nothing feasible with the legs whose change is predicted to be safe: try the others too,
-            // a drift is no worse than staying put (the object coasts then as well)
+            // nothing feasible with the legs whose change is predicted to be safe: try those whose object
+            // drift is not, a drift is no worse than staying put (the object coasts then as well); a
+            // change whose robot would grasp inside the scene stays excluded
             self.drift_off = true;
             let all = self.step_problem(object_state, robot_state, grasped_leg);
             self.drift_off = false;
             if let Some(all) = all.ok().filter(|a| a.spec.legs.len() > step.spec.legs.len()) {
                 let best = self.solve_with_fallback(&all, object_state, grasped_leg, &mut stats, &mut reasons);
-                return self.finish(&all, object_state, best, stats, reasons);
+                return self.finish(&all, object_state, grasped_leg, best, stats, reasons);
             }
         }
-        self.finish(&step, object_state, best, stats, reasons)
+        self.finish(&step, object_state, grasped_leg, best, stats, reasons)
     }
 
     /// [`Planner::solve_strategy`] with the robot-clearance rows, and should nothing be feasible, without.
@@ -192,6 +209,23 @@ impl Planner {
         reasons: &mut Vec<String>,
     ) -> Option<(OptTrajSolution, usize)> {
         let mut best = self.solve_strategy(step, object_state, grasped_leg, stats, reasons);
+        // the held leg failed with the rows (its memory is cleared then; it was solved first, its cost of
+        // action being zero): a change costs the robot's travel, the re-grasp and the object's unheld
+        // coast, so try the held leg without the rows (the executed step's grasp poses are still checked
+        // exactly) and keep it when it is no dearer than the change
+        let held = grasped_leg.and_then(|g| step.spec.legs.iter().position(|l| l.leg == g));
+        if let (Some(slot), true) = (held, self.settings.robot_clearance && self.settings.prefer_held_leg) {
+            let g = step.spec.legs[slot].leg;
+            if best.as_ref().is_none_or(|(b, _)| b.legs[0] != g) && self.prev_leg[g].is_none() {
+                self.rows_off = true;
+                let mut kept = None;
+                self.enumerate_legs(step, &[slot], object_state, &mut kept, stats, reasons);
+                self.rows_off = false;
+                if let Some(k) = kept.filter(|(k, _)| best.as_ref().is_none_or(|(b, _)| k.total() <= b.total())) {
+                    best = Some(k);
+                }
+            }
+        }
         if best.is_none() && self.settings.robot_clearance {
             // the corridor of the robot-clearance rows can be empty where the free space is tight (a
             // doorway): plan without the rows; the executed step's grasp poses are still checked exactly
@@ -222,11 +256,13 @@ impl Planner {
         }
     }
 
-    /// The plan of `best` (or stay put, with the collected reasons).
+    /// The plan of `best` (or stay put, with the collected reasons); a grasp step holds still
+    /// ([`PlannerSettings::hold_on_grasp`]).
     fn finish(
         &mut self,
         step: &StepProblem,
         object_state: &[f64; 6],
+        grasped_leg: Option<usize>,
         best: Option<(OptTrajSolution, usize)>,
         stats: Vec<MiqpStats>,
         reasons: Vec<String>,
@@ -238,11 +274,15 @@ impl Planner {
         self.prev_joint = Some(Guess::of(&sol));
         let leg_idx = sol.legs[0];
         let leg = &self.object.legs[leg_idx];
-        let force = sol.forces[0];
+        let force = if self.settings.hold_on_grasp && grasped_leg != Some(leg_idx) {
+            [0.0; 2]
+        } else {
+            sol.forces[0]
+        };
         Plan {
             status: PlanStatus::Ok,
             leg: Some(leg_idx),
-            push_or_pull: Some(push_or_pull(object_state, leg, force)),
+            push_or_pull: Some(push_or_pull(object_state, leg, sol.forces[0])),
             force,
             grasp_pose: Some(grasp_pose(object_state, leg, self.robot.file.gripper.offset, force)),
             robot_path: step.approaches[slot].path.clone(),

@@ -65,9 +65,11 @@ pub struct Plan {
     pub leg: Option<usize>,
     /// Push or pull at that leg.
     pub push_or_pull: Option<PushPull>,
-    /// The world-frame force for the next step (zero when staying put).
+    /// The world-frame force for the next step (zero when staying put, and on a grasp step with
+    /// [`PlannerSettings::hold_on_grasp`](super::PlannerSettings::hold_on_grasp): then `forces` and
+    /// `trajectory` are the plan as solved, which the next step re-plans from the state after the grasp).
     pub force: [f64; 2],
-    /// Forces over the horizon.
+    /// Forces over the horizon, as solved.
     pub forces: Vec<[f64; 2]>,
     /// The leg of each horizon step.
     pub legs: Vec<usize>,

@@ -64,6 +64,26 @@ pub struct PlannerSettings {
     /// Time to release a leg and grasp another (s), for [`PlannerSettings::check_change_drift`].
     /// Default 1.0 (the simulator's `grasp_time`).
     pub regrasp_time: f64,
+    /// A plan whose leg is not the held one (a first grasp or a leg change) applies no force on its
+    /// first step: the robot travels and grasps first, and the force planned now would meet an object
+    /// that coasted (and, with process noise, turned) meanwhile; the next step plans from the state then.
+    /// The drift check ([`PlannerSettings::check_change_drift`]) covers that step too. Default true.
+    pub hold_on_grasp: bool,
+    /// When the held leg's problem fails with the robot-clearance rows while another leg's does not,
+    /// solve the held leg once more without the rows (the executed step's grasp poses are still checked
+    /// exactly, [`PlannerSettings::robot_check_steps`]) and keep it if it costs no more than the change:
+    /// a change costs the robot's travel and the re-grasp while the object coasts unheld. Default true.
+    pub prefer_held_leg: bool,
+    /// Extra clearance (m, beyond the robot's radius and [`PlannerSettings::robot_margin`]) the
+    /// pre-grasp pose of a leg change must keep from the scene along the object's predicted coast
+    /// ([`PlannerSettings::check_change_drift`]): the object also drifts and turns while the robot brakes,
+    /// travels and re-grasps in ways the model does not predict (process noise, braking), and the robot
+    /// grasps the leg where it is then. Default 0.12.
+    pub change_margin: f64,
+    /// How long the robot brakes the object at the held leg before it releases it for a change (s), for
+    /// the change's prediction ([`PlannerSettings::check_change_drift`]); 0: it releases at once.
+    /// Default 3.0 (the simulator's `brake_time`).
+    pub brake_time: f64,
 }
 
 impl Default for PlannerSettings {
@@ -86,6 +106,10 @@ impl Default for PlannerSettings {
             robot_margin: 0.02,
             check_change_drift: true,
             regrasp_time: 1.0,
+            hold_on_grasp: true,
+            prefer_held_leg: true,
+            change_margin: 0.12,
+            brake_time: 3.0,
         }
     }
 }
@@ -181,6 +205,26 @@ impl PlannerSettingsBuilder {
         self.s.regrasp_time = v;
         self
     }
+    /// Sets [`PlannerSettings::hold_on_grasp`].
+    pub fn hold_on_grasp(mut self, v: bool) -> Self {
+        self.s.hold_on_grasp = v;
+        self
+    }
+    /// Sets [`PlannerSettings::prefer_held_leg`].
+    pub fn prefer_held_leg(mut self, v: bool) -> Self {
+        self.s.prefer_held_leg = v;
+        self
+    }
+    /// Sets [`PlannerSettings::change_margin`].
+    pub fn change_margin(mut self, v: f64) -> Self {
+        self.s.change_margin = v;
+        self
+    }
+    /// Sets [`PlannerSettings::brake_time`].
+    pub fn brake_time(mut self, v: f64) -> Self {
+        self.s.brake_time = v;
+        self
+    }
     /// Sets [`PlannerSettings::robot_clearance`].
     pub fn robot_clearance(mut self, v: bool) -> Self {
         self.s.robot_clearance = v;
@@ -209,6 +253,8 @@ impl PlannerSettings {
             ("margin", s.margin),
             ("robot_margin", s.robot_margin),
             ("regrasp_time", s.regrasp_time),
+            ("change_margin", s.change_margin),
+            ("brake_time", s.brake_time),
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(format!("{name} = {v} must be finite and >= 0"));

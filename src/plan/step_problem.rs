@@ -40,38 +40,6 @@ fn wrap(a: f64) -> f64 {
 }
 
 impl Planner {
-    /// Whether the object, coasting without force from `s0` for `duration` seconds under the planner's
-    /// model, stays in its free space (no deeper into a grown part or beyond the shrunk room than at the
-    /// start, for a start already a little inside the margin).
-    fn coast_is_free(&self, s0: &[f64; 6], duration: f64) -> bool {
-        let ws = &self.workspace;
-        let depth = |p: [f64; 2]| {
-            let room = (p[0] - ws.min[0])
-                .min(ws.max[0] - p[0])
-                .min(p[1] - ws.min[1])
-                .min(ws.max[1] - p[1]);
-            ws.parts
-                .iter()
-                .map(|(_, hp, _)| hp.signed_distance(p))
-                .fold(room, f64::min)
-        };
-        let allowed = depth([s0[0], s0[1]]).min(0.0) - 1e-9;
-        let sub = self.settings.substep;
-        let n = (duration.min(20.0) / sub).ceil() as usize;
-        let mut s = *s0;
-        for _ in 0..n {
-            let g = grasp_world(&s, [0.0, 0.0]);
-            match self.model.step(&self.theta, &s, [0.0, 0.0], g, sub) {
-                Ok(next) if next.iter().all(|v| v.is_finite()) => s = next,
-                _ => return false,
-            }
-            if depth([s[0], s[1]]) < allowed {
-                return false;
-            }
-        }
-        true
-    }
-
     /// Builds one MPC step's problem data, or the reason to stay put.
     pub fn step_problem(
         &self,
@@ -159,17 +127,17 @@ impl Planner {
             return Err("the robot can reach no graspable leg".into());
         }
         // a leg change takes the robot's travel and the re-grasp, while the object rolls on unheld: keep
-        // only the changes whose predicted coast stays in the free space (the held leg always stays)
-        if st.check_change_drift && !self.drift_off && grasped_leg.is_some() {
+        // only the changes whose predicted brake and coast stay in the free space with the new leg's
+        // pre-grasp pose clear (the held leg always stays)
+        if st.check_change_drift && grasped_leg.is_some() {
             let speed = self
                 .robot
                 .file
                 .limits
                 .max_speed
                 .min(self.robot.file.base.max_wheel_speed);
-            approaches.retain(|a| {
-                Some(a.leg) == grasped_leg || self.coast_is_free(&s0, a.travel / speed.max(1e-3) + st.regrasp_time)
-            });
+            approaches
+                .retain(|a| Some(a.leg) == grasped_leg || self.change_is_safe(&s0, robot_state, grasped_leg, a, speed));
         }
 
         // dynamics: composed unforced sub-steps about each nominal state
