@@ -62,8 +62,16 @@ fn free_space_push_reduces_the_distance_to_the_goal() {
             PlannerSettingsBuilder::new().strategy(strategy).build().unwrap(),
         );
         let s0 = [1.5, 1.5, 0.0, 0.0, 0.0, 0.0];
-        let plan = p.plan(&s0, &[0.8, 1.5, 0.0], None);
+        // a first grasp holds still (hold_on_grasp): the plan as solved pushes, the executed force is zero
+        let first = p.plan(&s0, &[0.8, 1.5, 0.0], None);
+        assert_eq!(first.status, PlanStatus::Ok, "{strategy:?}");
+        assert_eq!(first.force, [0.0; 2], "{strategy:?}");
+        assert!(first.forces[0][0].hypot(first.forces[0][1]) > 0.1, "{strategy:?}");
+        assert!(first.grasp_pose.is_some() && !first.robot_path.is_empty());
+        // holding that leg, the robot at its grasp pose, the next step pushes
+        let plan = p.plan(&s0, &first.grasp_pose.unwrap(), first.leg);
         assert_eq!(plan.status, PlanStatus::Ok, "{strategy:?}");
+        assert_eq!(plan.leg, first.leg, "{strategy:?}");
         let goal = sc.file.goal.pose;
         let end = plan.trajectory.last().unwrap();
         assert!(
