@@ -67,15 +67,7 @@ impl<'a> NodePropagator<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn row(coeffs: &[(usize, f64)], lower: f64, upper: f64) -> LinearRow {
-        LinearRow {
-            coeffs: coeffs.to_vec(),
-            lower,
-            upper,
-            name: "r".into(),
-        }
-    }
+    use crate::miqp::problem::test_row as row;
 
     #[test]
     fn fixings_propagate_and_contradictions_are_found() {

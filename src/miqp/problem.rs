@@ -70,6 +70,17 @@ impl LinearRow {
     }
 }
 
+/// A row named `r` for unit tests: `lower <= sum coef * x[var] <= upper`.
+#[cfg(test)]
+pub(crate) fn test_row(coeffs: &[(usize, f64)], lower: f64, upper: f64) -> LinearRow {
+    LinearRow {
+        coeffs: coeffs.to_vec(),
+        lower,
+        upper,
+        name: "r".into(),
+    }
+}
+
 /// A validated mixed-integer quadratic / second-order-cone program (see the module docs).
 #[derive(Clone, Debug, PartialEq)]
 pub struct MiqpProblem {

@@ -82,15 +82,7 @@ pub(crate) fn tighten_rows(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn row(coeffs: &[(usize, f64)], lower: f64, upper: f64) -> LinearRow {
-        LinearRow {
-            coeffs: coeffs.to_vec(),
-            lower,
-            upper,
-            name: "r".into(),
-        }
-    }
+    use crate::miqp::problem::test_row as row;
 
     #[test]
     fn shrinks_a_big_m_to_the_box() {
