@@ -9,7 +9,7 @@ use pamkit::learn::{fit, LearnSettings};
 use pamkit::model::{compile, CompileOptions};
 
 mod common;
-use common::{pamkit, pamkit_ok, root};
+use common::{learn_walker_train_short, pamkit, root};
 
 #[test]
 fn real_walker_log_converges() {
@@ -56,19 +56,7 @@ fn real_walker_log_converges() {
 fn learn_command_writes_every_output() {
     let dir = tempfile::tempdir().unwrap();
     let out_dir = dir.path().to_str().unwrap();
-    let stdout = pamkit_ok(&[
-        "learn",
-        "--object",
-        "objects/walker.yaml",
-        "--data",
-        "data/walker_train.csv",
-        "--draws",
-        "500",
-        "--tune",
-        "300",
-        "--out",
-        out_dir,
-    ]);
+    let stdout = learn_walker_train_short(out_dir);
     assert!(stdout.contains("mu_y") && stdout.contains("ESS/s"), "{stdout}");
     for f in [
         "posterior.yaml",

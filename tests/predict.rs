@@ -5,7 +5,7 @@
 use std::path::Path;
 
 mod common;
-use common::{pamkit, pamkit_ok, root};
+use common::{learn_walker_train_short, pamkit, pamkit_ok, root};
 
 use pamkit::data::PreparedTrial;
 use pamkit::describe::{Kinematics, ObjectDesc, RobotDesc};
@@ -157,19 +157,7 @@ fn cli_predicts_the_held_out_walker_trials() {
     assert!(fb.is_finite() && fb > 0.0 && fb < open && fb < 0.1, "{fb} vs {open}");
 
     // a posterior learned from the training trials
-    pamkit_ok(&[
-        "learn",
-        "--object",
-        "objects/walker.yaml",
-        "--data",
-        "data/walker_train.csv",
-        "--draws",
-        "500",
-        "--tune",
-        "300",
-        "--out",
-        &d("post"),
-    ]);
+    learn_walker_train_short(&d("post"));
     let out = pamkit_ok(&[
         "predict",
         "--object",

@@ -37,6 +37,24 @@ pub fn pamkit_ok(args: &[&str]) -> String {
     String::from_utf8_lossy(&o.stdout).into_owned()
 }
 
+/// `pamkit learn` of the walker from the real training trials `data/walker_train.csv`, shortened to
+/// 4 chains x (300 warm-up + 500 draws), into `out`; returns its standard output (see [`pamkit_ok`]).
+pub fn learn_walker_train_short(out: &str) -> String {
+    pamkit_ok(&[
+        "learn",
+        "--object",
+        "objects/walker.yaml",
+        "--data",
+        "data/walker_train.csv",
+        "--draws",
+        "500",
+        "--tune",
+        "300",
+        "--out",
+        out,
+    ])
+}
+
 /// The walker with its compiled model, the parameters of `objects/walker.truth.yaml` and PAM.
 pub struct Fixture {
     pub model: CompiledModel,
