@@ -13,19 +13,6 @@ use crate::model::grasp_world;
 const BRAKE_DT: f64 = 1.0 / 120.0;
 
 impl Planner {
-    /// How deep `p` is in the object's free space (negative: inside a grown part or beyond the room).
-    fn free_depth(&self, p: [f64; 2]) -> f64 {
-        let ws = &self.workspace;
-        let room = (p[0] - ws.min[0])
-            .min(ws.max[0] - p[0])
-            .min(p[1] - ws.min[1])
-            .min(ws.max[1] - p[1]);
-        ws.parts
-            .iter()
-            .map(|(_, hp, _)| hp.signed_distance(p))
-            .fold(room, f64::min)
-    }
-
     /// The brake before a release under the planner's model, as the simulator does it: while the robot
     /// holds `held`, a force `-K v` at the leg (`K = max_force / max_speed`, at most `max_force`) until
     /// the object is nearly at rest or [`PlannerSettings::brake_time`](super::PlannerSettings::brake_time)
@@ -58,7 +45,7 @@ impl Planner {
                 f = [f[0] * umax / fnorm, f[1] * umax / fnorm];
             }
             s = self.model.step(&self.theta, &s, f, g, BRAKE_DT).ok()?;
-            if s.iter().any(|v| !v.is_finite()) || self.free_depth([s[0], s[1]]) < allowed {
+            if s.iter().any(|v| !v.is_finite()) || self.workspace.depth([s[0], s[1]]) < allowed {
                 return None;
             }
         }
@@ -77,7 +64,7 @@ impl Planner {
                 Ok(next) if next.iter().all(|v| v.is_finite()) => s = next,
                 _ => return false,
             }
-            if self.free_depth([s[0], s[1]]) < allowed || !ok(&s) {
+            if self.workspace.depth([s[0], s[1]]) < allowed || !ok(&s) {
                 return false;
             }
         }
@@ -105,7 +92,7 @@ impl Planner {
         let allowed = if self.drift_off {
             f64::NEG_INFINITY
         } else {
-            self.free_depth([s0[0], s0[1]]).min(0.0) - 1e-9
+            self.workspace.depth([s0[0], s0[1]]).min(0.0) - 1e-9
         };
         let released = match held {
             Some(h) if st.brake_time > 0.0 => match self.predict_brake(s0, robot, h, allowed) {

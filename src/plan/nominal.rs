@@ -63,6 +63,20 @@ impl Workspace {
             && p[1] <= self.max[1] + 1e-9
     }
 
+    /// How deep `p` is in the free space (m): the smallest of its signed distances to the shrunk room's
+    /// walls and to the grown parts ([`HalfPlanes::signed_distance`]); negative inside a part or beyond
+    /// the room.
+    pub fn depth(&self, p: Point) -> f64 {
+        let room = (p[0] - self.min[0])
+            .min(self.max[0] - p[0])
+            .min(p[1] - self.min[1])
+            .min(self.max[1] - p[1]);
+        self.parts
+            .iter()
+            .map(|(_, hp, _)| hp.signed_distance(p))
+            .fold(room, f64::min)
+    }
+
     /// Whether the disc centred at `p` touches no obstacle and no wall.
     pub fn is_free(&self, p: Point) -> bool {
         self.in_room(p) && self.parts.iter().all(|(_, hp, _)| hp.signed_distance(p) >= -1e-9)
