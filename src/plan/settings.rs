@@ -295,3 +295,30 @@ impl PlannerSettings {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn each_bad_value_is_rejected_naming_its_key() {
+        type Set = fn(PlannerSettingsBuilder, f64) -> PlannerSettingsBuilder;
+        let non_negative: [(&str, Set); 5] = [
+            ("margin", PlannerSettingsBuilder::margin),
+            ("robot_margin", PlannerSettingsBuilder::robot_margin),
+            ("regrasp_time", PlannerSettingsBuilder::regrasp_time),
+            ("change_margin", PlannerSettingsBuilder::change_margin),
+            ("brake_time", PlannerSettingsBuilder::brake_time),
+        ];
+        for (key, set) in non_negative {
+            assert!(set(PlannerSettingsBuilder::new(), 0.0).build().is_ok(), "{key} = 0");
+            for bad in [-1.0, f64::NAN, f64::INFINITY] {
+                let err = set(PlannerSettingsBuilder::new(), bad).build().unwrap_err();
+                assert!(err.contains(key) && err.contains(">= 0"), "{key} = {bad}: {err}");
+            }
+        }
+        let err = PlannerSettingsBuilder::new().dt(0.0).build().unwrap_err();
+        assert!(err.contains("dt") && err.contains("> 0"), "{err}");
+        assert!(PlannerSettingsBuilder::new().horizon(0).build().is_err());
+    }
+}
