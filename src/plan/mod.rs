@@ -10,6 +10,7 @@ mod enumerate;
 pub mod export;
 pub mod geometry;
 mod guess;
+pub mod lazy;
 pub mod legs;
 pub mod nominal;
 pub mod opt_traj;

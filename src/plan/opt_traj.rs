@@ -132,7 +132,7 @@ pub struct OptTrajSpec {
 }
 
 /// What a binary variable means (for warm starts and reporting).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum BinaryRole {
     /// Face `face` of obstacle part `part` separates the step `t-1 -> t` segment.
     Face {
@@ -163,6 +163,9 @@ pub struct OptTraj {
     leg_bin: Vec<Vec<usize>>,
     switch: Vec<Vec<usize>>,
     binaries: Vec<(usize, BinaryRole)>,
+    /// The variables before the first face binary (states, forces, leg binaries, switches): the same
+    /// in every problem built from specs that differ only in their obstacles.
+    core: usize,
     spec: OptTrajSpec,
 }
 
@@ -271,8 +274,16 @@ impl OptTraj {
     /// As [`OptTraj::build`], with extra linear rows on the predicted states and locked force lines (the
     /// robot-disc clearance of [`super::robot_clearance`]); rows on `xi(0)` or beyond the horizon are
     /// ignored.
-    #[allow(clippy::needless_range_loop)] // matrix indices read best as indices
     pub fn build_with_rows(spec: &OptTrajSpec, extra: &Corridor) -> Result<Self> {
+        Self::build_masked(spec, extra, None)
+    }
+
+    /// As [`OptTraj::build_with_rows`], with the obstacle disjunction of part `i` (in
+    /// `spec.obstacles`) at step `t` left out when `keep[i][t]` is false (`keep[i]` has `h + 1`
+    /// entries, the first unused): a relaxation of the full problem ([`super::lazy`]), with the same
+    /// variables otherwise and the same binary roles for what it keeps.
+    #[allow(clippy::needless_range_loop)] // matrix indices read best as indices
+    pub fn build_masked(spec: &OptTrajSpec, extra: &Corridor, keep: Option<&[Vec<bool>]>) -> Result<Self> {
         let rows: &[StateRow] = &extra.rows;
         let h = spec.a.len();
         assert!(h >= 1 && spec.d.len() == h, "one A and d per step");
@@ -401,10 +412,14 @@ impl OptTraj {
         }
 
         // obstacles
-        for part in &spec.obstacles {
+        let core = pb.num_vars();
+        for (pi, part) in spec.obstacles.iter().enumerate() {
             let hp = &part.hp;
             let inside_at_start = hp.signed_distance([spec.start[0], spec.start[1]]) < 0.0;
             for t in 1..=h {
+                if keep.is_some_and(|k| !k[pi][t]) {
+                    continue;
+                }
                 let (lo, hi) = step_box(spec, t);
                 let m_now: Vec<f64> = (0..hp.a.len()).map(|j| big_m(hp.a[j], hp.b[j], lo, hi)).collect();
                 if m_now.iter().any(|&m| m <= 0.0) {
@@ -505,8 +520,42 @@ impl OptTraj {
             leg_bin,
             switch,
             binaries,
+            core,
             spec: spec.clone(),
         })
+    }
+
+    /// The spec the problem was built from.
+    pub fn spec(&self) -> &OptTrajSpec {
+        &self.spec
+    }
+
+    /// A point `x` of `from`, a problem built from a spec that differs from this one's only in its
+    /// obstacles ([`OptTrajSpec::obstacles`]), carried over to this problem: states, forces, leg
+    /// binaries and switches are copied, each face binary takes the value of the same part, face and
+    /// step in `from`, and the face binaries of a part and step that `from` does not have are set as
+    /// [`OptTraj::guess_binaries`] sets them from the point's states (the face that separates the
+    /// step's segment best). Face binaries cost nothing, so the objective is `from`'s at `x`; the point
+    /// is feasible here when `x` is feasible in `from` and every segment is separated from every part
+    /// `from` lacks by one of its faces.
+    pub fn transfer_point(&self, from: &OptTraj, x: &[f64]) -> Vec<f64> {
+        debug_assert_eq!(self.core, from.core, "same spec up to the obstacles");
+        let mut out = vec![0.0; self.problem.num_vars()];
+        out[..self.core].copy_from_slice(&x[..self.core]);
+        let theirs: std::collections::HashMap<BinaryRole, usize> = from.binaries.iter().map(|&(j, r)| (r, j)).collect();
+        let states = from.solution(x).states;
+        let legs: Vec<usize> = from.solution(x).legs;
+        let guessed = self.guess_binaries(&states, &legs);
+        let bins = self.problem.binaries();
+        for &(j, role) in &self.binaries {
+            if let BinaryRole::Face { .. } = role {
+                out[j] = match theirs.get(&role) {
+                    Some(&k) => x[k],
+                    None => bins.iter().position(|&b| b == j).map_or(0.0, |slot| guessed[slot]),
+                };
+            }
+        }
+        out
     }
 
     /// The horizon `h`.
@@ -658,13 +707,13 @@ pub fn trajectory_cost(spec: &OptTrajSpec, states: &[[f64; 6]], forces: &[[f64; 
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::geometry::Polygon;
     use crate::miqp::{solve, Settings, Status};
 
     /// A double integrator (unit mass, no friction) with force on x and y, exact at step `dt`.
-    fn spec(h: usize, start: [f64; 6], target: [f64; 6], obstacles: Vec<ObstaclePart>) -> OptTrajSpec {
+    pub(crate) fn spec(h: usize, start: [f64; 6], target: [f64; 6], obstacles: Vec<ObstaclePart>) -> OptTrajSpec {
         let dt = 0.5;
         let mut a = SMatrix::<f64, 6, 6>::identity();
         let mut b = SMatrix::<f64, 6, 2>::zeros();

@@ -41,6 +41,19 @@ pub struct PlannerSettings {
     /// on the shipped scenes each strong-branching relaxation costs as much as a node and the
     /// pseudocost averages branch about as well (BENCHMARKS.md, planner section).
     pub strong_branching: usize,
+    /// Lazy obstacle disjunctions ([`super::lazy`]): each MIQP starts with the disjunction of a grown
+    /// obstacle part at a horizon step only when the part's outer distance from that step's segment
+    /// of some warm-start path is below this (m), and adds the others when its solution fails them; the
+    /// optimum is the full problem's either way. Infinity keeps every disjunction from the start.
+    /// Default 0: only the parts a warm-start path touches (on the cluttered scene the p99 MIQP time
+    /// per step falls from about 110 to 29 ms, with [`PlannerSettings::cover_branching`] to 20 ms;
+    /// BENCHMARKS.md, issue 6).
+    pub lazy_reach: f64,
+    /// Branch on the obstacle disjunctions' cover rows, one child per face
+    /// ([`crate::miqp::Settings::cover_branching`]). Default true: with lazy disjunctions the few left
+    /// are the ones that bind, and one child per face closes them in fewer nodes than single binaries
+    /// (cluttered scene: at most 17 nodes per step against 28).
+    pub cover_branching: bool,
     /// `Binaries` only: first solve the single-leg problem of the held leg (or, holding none, of the
     /// leg cheapest to reach) and give its solution to the joint search as a starting incumbent, so the
     /// joint problem always has one when that leg's problem is feasible. Default true.
@@ -106,6 +119,8 @@ impl Default for PlannerSettings {
             force_limit: ForceLimit::Round,
             warm_start: true,
             strong_branching: 0,
+            lazy_reach: 0.0,
+            cover_branching: true,
             seed_binaries: true,
             robot_check_steps: 1,
             robot_clearance: true,
@@ -243,6 +258,16 @@ impl PlannerSettingsBuilder {
         self.s.nominal_turn_rate = v;
         self
     }
+    /// Sets [`PlannerSettings::lazy_reach`].
+    pub fn lazy_reach(mut self, v: f64) -> Self {
+        self.s.lazy_reach = v;
+        self
+    }
+    /// Sets [`PlannerSettings::cover_branching`].
+    pub fn cover_branching(mut self, v: bool) -> Self {
+        self.s.cover_branching = v;
+        self
+    }
     /// Sets [`PlannerSettings::robot_clearance`].
     pub fn robot_clearance(mut self, v: bool) -> Self {
         self.s.robot_clearance = v;
@@ -283,6 +308,12 @@ impl PlannerSettings {
                 return Err(format!("{name} = {v} must be finite and >= 0"));
             }
         }
+        if s.lazy_reach.is_nan() || s.lazy_reach < 0.0 {
+            return Err(format!(
+                "lazy_reach = {} must be >= 0 (infinity keeps every part)",
+                s.lazy_reach
+            ));
+        }
         let w = &s.weights;
         if w.terminal
             .iter()
@@ -317,6 +348,14 @@ mod tests {
                 assert!(err.contains(key) && err.contains(">= 0"), "{key} = {bad}: {err}");
             }
         }
+        for bad in [-1.0, f64::NAN] {
+            let err = PlannerSettingsBuilder::new().lazy_reach(bad).build().unwrap_err();
+            assert!(
+                err.contains("lazy_reach") && err.contains(">= 0"),
+                "lazy_reach = {bad}: {err}"
+            );
+        }
+        assert!(PlannerSettingsBuilder::new().lazy_reach(f64::INFINITY).build().is_ok());
         let err = PlannerSettingsBuilder::new().dt(0.0).build().unwrap_err();
         assert!(err.contains("dt") && err.contains("> 0"), "{err}");
         assert!(PlannerSettingsBuilder::new().horizon(0).build().is_err());

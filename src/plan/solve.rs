@@ -3,12 +3,13 @@
 //! once about its own solution when its grasp poses leave the robot's free space.
 
 use super::guess::Guess;
+use super::lazy::{self, near_steps};
 use super::opt_traj::{OptTraj, OptTrajSolution, OptTrajSpec};
 use super::planner::Planner;
 use super::result::MiqpStats;
 use super::robot_clearance::{Corridor, RobotRef};
 use super::step_problem::StepProblem;
-use crate::miqp::{MiqpSolver, Settings, Status, WarmStart};
+use crate::miqp::{MiqpResult, Settings, Status, WarmStart};
 
 /// A usable solution with its problem and point.
 pub(super) struct Solved {
@@ -41,32 +42,14 @@ impl Planner {
             size: (0, 0),
             warm_start_accepted: false,
         };
-        let ot = match OptTraj::build_with_rows(spec, rows) {
+        let full = match OptTraj::build_with_rows(spec, rows) {
             Ok(o) => o,
             Err(e) => return (None, stats, format!("building the MIQP failed: {e}"), None),
         };
-        stats.size = (ot.problem.num_vars(), ot.problem.binaries().len());
-        let settings = Settings {
-            time_limit: Some(self.settings.time_limit),
-            strong_branching: self.settings.strong_branching,
-            cutoff,
-            ..Settings::default()
-        };
-        let mut solver = match MiqpSolver::new(&ot.problem, settings) {
-            Ok(s) => s,
-            Err(e) => return (None, stats, format!("solver setup failed: {e}"), None),
-        };
-        for g in guesses {
-            if g.states.len() == spec.a.len() + 1 && !ot.problem.binaries().is_empty() {
-                solver = solver.with_warm_start(WarmStart::Binaries(ot.guess_binaries(&g.states, &g.legs)));
-            }
-        }
-        for seed in seeds {
-            solver = solver.with_warm_start(seed);
-        }
-        let r = match solver.solve() {
-            Ok(r) => r,
-            Err(e) => return (None, stats, format!("the MIQP solve failed: {e}"), None),
+        stats.size = (full.problem.num_vars(), full.problem.binaries().len());
+        let (ot, r) = match self.solve_lazy(&full, rows, guesses, &seeds, cutoff) {
+            Ok(v) => v,
+            Err(e) => return (None, stats, e, None),
         };
         stats.status = r.status;
         stats.objective = r.objective;
@@ -113,6 +96,55 @@ impl Planner {
                 (None, stats, why, None)
             }
         }
+    }
+
+    /// Solves `full` with lazy obstacle disjunctions ([`super::lazy`]): it starts with those whose part
+    /// a warm-start path (guesses and seed points) comes near at that step
+    /// ([`PlannerSettings::lazy_reach`](super::PlannerSettings::lazy_reach)). Returns the problem the
+    /// result's point belongs to and the result (nodes, solves and time of all the solves together).
+    fn solve_lazy(
+        &self,
+        full: &OptTraj,
+        rows: &Corridor,
+        guesses: &[Guess],
+        seeds: &[WarmStart],
+        cutoff: Option<f64>,
+    ) -> Result<(OptTraj, MiqpResult), String> {
+        let spec = full.spec();
+        let h = spec.a.len();
+        let mut paths: Vec<Vec<[f64; 6]>> = guesses
+            .iter()
+            .filter(|g| g.states.len() == h + 1)
+            .map(|g| g.states.clone())
+            .collect();
+        for seed in seeds {
+            if let WarmStart::Point(p) = seed {
+                paths.push(full.solution(p).states);
+            }
+        }
+        let kept = near_steps(spec, &paths, self.settings.lazy_reach);
+        let settings = Settings {
+            time_limit: Some(self.settings.time_limit),
+            strong_branching: self.settings.strong_branching,
+            cutoff,
+            cover_branching: self.settings.cover_branching,
+            ..Settings::default()
+        };
+        let warm = |ot: &OptTraj| {
+            let mut w = Vec::new();
+            for g in guesses {
+                if g.states.len() == h + 1 && !ot.problem.binaries().is_empty() {
+                    w.push(WarmStart::Binaries(ot.guess_binaries(&g.states, &g.legs)));
+                }
+            }
+            for seed in seeds {
+                if let WarmStart::Point(p) = seed {
+                    w.push(WarmStart::Point(ot.transfer_point(full, p)));
+                }
+            }
+            w
+        };
+        lazy::solve(full, rows, kept, &settings, &warm).map_err(|e| format!("the MIQP solve failed: {e}"))
     }
 
     /// Solves the single-leg problem of `step.spec.legs[slot]` with its robot-clearance rows about

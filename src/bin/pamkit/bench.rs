@@ -71,6 +71,14 @@ pub struct Args {
     /// `planner`: override whether `binaries` is seeded by the held leg's solution.
     #[arg(long)]
     seed_binaries: Option<bool>,
+
+    /// `planner`: override the reach (m) of the lazy obstacle disjunctions (`inf` keeps all from the start)
+    #[arg(long)]
+    lazy_reach: Option<f64>,
+
+    /// `planner`: override whether the MIQPs branch on cover rows
+    #[arg(long)]
+    cover_branching: Option<bool>,
 }
 
 /// Run the command.
@@ -152,6 +160,8 @@ fn run_planner(args: &Args) -> anyhow::Result<ExitCode> {
         &crate::bench_planner::Tune {
             strong_branching: args.strong_branching,
             seed_binaries: args.seed_binaries,
+            lazy_reach: args.lazy_reach,
+            cover_branching: args.cover_branching,
         },
     )?;
     Ok(ExitCode::SUCCESS)

@@ -16,6 +16,10 @@ pub struct Tune {
     pub strong_branching: Option<usize>,
     /// [`pamkit::plan::PlannerSettings::seed_binaries`].
     pub seed_binaries: Option<bool>,
+    /// [`pamkit::plan::PlannerSettings::lazy_reach`].
+    pub lazy_reach: Option<f64>,
+    /// [`pamkit::plan::PlannerSettings::cover_branching`].
+    pub cover_branching: Option<bool>,
 }
 
 /// One closed-loop run's record.
@@ -67,6 +71,12 @@ pub fn closed_loop(
     }
     if let Some(v) = tune.seed_binaries {
         b = b.seed_binaries(v);
+    }
+    if let Some(v) = tune.lazy_reach {
+        b = b.lazy_reach(v);
+    }
+    if let Some(v) = tune.cover_branching {
+        b = b.cover_branching(v);
     }
     let settings = b.build().map_err(anyhow::Error::msg)?;
     let dt = settings.dt;
