@@ -1,5 +1,6 @@
 //! Planning: the hybrid manipulation planner. Geometry and the global reference path
-//! ([`geometry`], [`nominal`]), the MIQP of one MPC step ([`opt_traj`], on [`crate::miqp`]), legs and the
+//! ([`geometry`], [`nominal`]), the MIQP of one MPC step ([`opt_traj`], on [`crate::miqp`], solved with
+//! lazy obstacle disjunctions by [`lazy`]), legs and the
 //! cost of action ([`legs`]), the planner that ties them together ([`planner`], with its settings, step
 //! problem, leg strategies, robot checks and result types in private modules beside it), and MPS export
 //! of one step's problems ([`export`]).

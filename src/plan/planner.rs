@@ -51,7 +51,8 @@
 //! The pieces live beside this file in `src/plan/`: `settings.rs` ([`PlannerSettings`] and its
 //! builder), `step_problem.rs` (steps 1 to 5: [`StepProblem`]), `change.rs` (whether a leg change is
 //! safe to start), `enumerate.rs` and `binaries.rs` (the two leg strategies), `solve.rs` (one MIQP
-//! solve and its safety checks, one leg's solve with its robot-clearance re-solve), `robot_checks.rs`
+//! solve and its safety checks, one leg's solve with its robot-clearance re-solve), `lazy.rs` (each
+//! MIQP solved with lazy obstacle disjunctions, [`super::lazy`]), `robot_checks.rs`
 //! (the robot's grasp-pose check and clearance rows),
 //! `guess.rs` (step 6's warm-start guesses) and `result.rs` ([`Plan`] and its parts); this file holds
 //! [`Planner`] itself, [`Planner::plan`] and the assembly of the plan.
