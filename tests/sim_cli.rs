@@ -68,6 +68,7 @@ fn report_json_has_every_field_and_consistent_totals() {
     assert_eq!(per.len(), 2);
     let mut reached = 0;
     let mut collisions = 0;
+    let (mut violations, mut lag) = (0, 0.0f64);
     for s in per {
         for k in [
             "reached",
@@ -81,6 +82,8 @@ fn report_json_has_every_field_and_consistent_totals() {
             "min_clearance",
             "leg_changes",
             "nodes_per_solve",
+            "robot_speed_violations",
+            "robot_max_lag",
         ] {
             assert!(s.get(k).is_some(), "per_seed entry lacks `{k}`: {s}");
         }
@@ -91,6 +94,8 @@ fn report_json_has_every_field_and_consistent_totals() {
         assert!(s["path_ratio"].as_f64().unwrap() >= 1.0 - 1e-9 || !s["reached"].as_bool().unwrap());
         reached += usize::from(s["reached"].as_bool().unwrap());
         collisions += s["collisions"].as_u64().unwrap();
+        violations += s["robot_speed_violations"].as_u64().unwrap();
+        lag = lag.max(s["robot_max_lag"].as_f64().unwrap());
         let seed = s["seed"].as_u64().unwrap();
         let svg = std::fs::read_to_string(out.join(format!("seed_{seed}.svg"))).unwrap();
         assert!(svg.starts_with("<svg") && svg.contains("box"), "seed {seed}");
@@ -98,6 +103,8 @@ fn report_json_has_every_field_and_consistent_totals() {
     }
     assert_eq!(r["success_rate"].as_f64().unwrap(), reached as f64 / 2.0);
     assert_eq!(r["collisions"].as_u64().unwrap(), collisions);
+    assert_eq!(r["robot_speed_violations"].as_u64().unwrap(), violations);
+    assert_eq!(r["robot_max_lag"].as_f64().unwrap(), lag);
     // the goal is 0.78 m away in an open part of the room: the true model gets there
     assert_eq!(reached, 2);
 }

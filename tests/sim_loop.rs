@@ -1,9 +1,14 @@
 //! The closed-loop simulator: it detects a collision it must detect (the walker pushed into a wall),
-//! a planner run on the shipped simple scene reaches the goal without the walker touching anything, and
-//! in an open room neither the walker nor the robot touches anything.
+//! a planner run on the shipped simple scene reaches the goal without the walker touching anything, in
+//! an open room neither the walker nor the robot touches anything, and the robot's base keeps to its
+//! wheels' limits (a commanded change of the force line takes the time its wheels need).
+
+use std::f64::consts::FRAC_PI_2;
 
 use pamkit::describe::SceneDesc;
+use pamkit::plan::legs::{grasp_pose, leg_world};
 use pamkit::plan::{LegStrategy, Planner, PlannerSettingsBuilder};
+use pamkit::sim::base::WheelLimits;
 use pamkit::sim::{Action, Controller, NoObserver, SimSettings, Simulator, StopReason};
 
 mod common;
@@ -107,25 +112,157 @@ fn simple_scene_reaches_the_goal_without_the_walker_touching_anything() {
     assert!(run.min_clearance > 0.0);
 }
 
+fn wheels(f: &Fixture) -> WheelLimits {
+    WheelLimits {
+        max_wheel_speed: f.robot.file.base.max_wheel_speed,
+        wheel_base: f.robot.file.base.wheel_base,
+    }
+}
+
 #[test]
-fn a_leg_change_costs_the_robots_travel_at_its_speed_and_the_regrasp_time() {
+fn a_leg_change_costs_the_robots_turns_travel_and_approach_at_its_speed_and_the_regrasp_time() {
     let f = fixture();
     let sc = SceneDesc::from_yaml_str(OPEN, "open.yaml").unwrap();
-    let s = sim(&f, &sc, 1.0);
-    let run = s.run(&mut Constant([5.0, 0.0]), &mut NoObserver, 1).unwrap();
+    // no noise and no start jitter: the walker stays at rest at (2.0, 2.0, 0.0) until it is pulled
+    let settings = SimSettings {
+        max_time: 6.0,
+        noise_v: 0.0,
+        noise_w: 0.0,
+        start_jitter: (0.0, 0.0),
+        ..SimSettings::default()
+    };
+    let s = Simulator::new(&sc, &f.walker, &f.robot, f.model.clone(), f.theta.clone(), settings).unwrap();
+    // the path ends at the leg's grasp pose for the force: pulling +x at the front-left leg, the base
+    // 0.26 m east of the leg (2.178, 2.273) facing west
+    let end = [2.178 + 0.26, 2.273];
+    let run = s.run(&mut ConstantTo([5.0, 0.0], end), &mut NoObserver, 1).unwrap();
     let first = &run.steps[0];
-    // from the robot's start (1.3, 2.0) to the path's one point (1.5, 2.5)
-    let d = 0.2f64.hypot(0.5);
+    // from the robot's start (1.3, 2.0, heading 0): a turn in place toward the path, the drive, then
+    // the approach turns the base in place to face the leg (about 2.9 rad)
+    let (dx, dy) = (end[0] - 1.3, end[1] - 2.0);
+    let d = dx.hypot(dy);
     assert!((first.travel - d).abs() < 1e-9, "{}", first.travel);
     let speed = f.robot.file.limits.max_speed.min(f.robot.file.base.max_wheel_speed);
     let st = s.settings();
-    let want = d / speed + st.grasp_time + st.dt;
-    assert!((first.duration - want).abs() < 1e-6, "{} vs {want}", first.duration);
+    let w = wheels(&f);
+    let turns = w.swing_time(0.0, dy.atan2(dx)) + w.swing_time(0.0, std::f64::consts::PI - dy.atan2(dx));
+    let want = turns + d / speed + st.grasp_time + st.dt;
+    // the approach runs in whole fine steps
+    let slack = st.fine_dt + 1e-9;
+    assert!(
+        first.duration >= want - 1e-6 && first.duration <= want + slack,
+        "{} vs {want}",
+        first.duration
+    );
     // holding the same leg afterwards costs just the step
     assert!(run.steps[1..]
         .iter()
         .all(|r| r.travel == 0.0 && (r.duration - st.dt).abs() < 1e-9));
     assert_eq!(run.leg_changes, 0, "the first grasp is not a change");
+}
+
+/// Holds the front-left leg with a constant world force; the robot's path ends at `to`.
+struct ConstantTo([f64; 2], [f64; 2]);
+impl Controller for ConstantTo {
+    fn act(&mut self, _: &[f64; 6], _: &[f64; 3], _: Option<usize>) -> Action {
+        Action {
+            leg: Some(0),
+            force: self.0,
+            robot_path: vec![self.1],
+            ..Action::default()
+        }
+    }
+}
+
+/// Pulls the front-left leg for four steps along its outward direction turned by -45 degrees, then by
+/// +45 degrees (both pulls: the base stays on the leg's outer side); the force is tiny, so the walker
+/// stays where it is.
+struct TurnAfter4(usize);
+const TINY: f64 = 1e-3;
+fn outward_turned(deg: f64) -> [f64; 2] {
+    let a = 0.273f64.atan2(0.178) + deg.to_radians();
+    [a.cos(), a.sin()]
+}
+impl Controller for TurnAfter4 {
+    fn act(&mut self, _: &[f64; 6], _: &[f64; 3], _: Option<usize>) -> Action {
+        self.0 += 1;
+        let d = outward_turned(if self.0 <= 4 { -45.0 } else { 45.0 });
+        let first = outward_turned(-45.0);
+        Action {
+            leg: Some(0),
+            force: [TINY * d[0], TINY * d[1]],
+            robot_path: vec![[2.178 + 0.26 * first[0], 2.273 + 0.26 * first[1]]],
+            ..Action::default()
+        }
+    }
+}
+
+#[test]
+fn a_commanded_ninety_degree_turn_of_the_force_takes_the_base_the_time_its_wheels_need() {
+    let f = fixture();
+    let sc = SceneDesc::from_yaml_str(OPEN, "open.yaml").unwrap();
+    let settings = SimSettings {
+        max_time: 10.0,
+        noise_v: 0.0,
+        noise_w: 0.0,
+        start_jitter: (0.0, 0.0),
+        ..SimSettings::default()
+    };
+    let s = Simulator::new(&sc, &f.walker, &f.robot, f.model.clone(), f.theta.clone(), settings).unwrap();
+    let run = s.run(&mut TurnAfter4(0), &mut NoObserver, 5).unwrap();
+    let (leg, offset) = (&f.walker.legs[0], f.robot.file.gripper.offset);
+    let turn = &run.steps[4];
+    let i0 = run.trace.iter().position(|p| p.t >= turn.t - 1e-9).unwrap();
+    let u = turn.force;
+    let at_target = |p: &pamkit::sim::TracePoint| {
+        let g = grasp_pose(&p.state, leg, offset, u);
+        (p.robot[0] - g[0]).hypot(p.robot[1] - g[1]) < 1e-9 && (p.robot[2] - g[2]).abs() < 1e-9
+    };
+    // the base was on the old line when the turn was commanded, and not on the new one
+    assert!(!at_target(&run.trace[i0]));
+    let i1 = i0 + run.trace[i0..].iter().position(at_target).unwrap();
+    let took = run.trace[i1].t - turn.t;
+    // a swing of 90 degrees about the leg at the gripper offset, facing it: arc plus the same turn
+    let want = wheels(&f).swing_time(offset, FRAC_PI_2);
+    assert!((want - 1.186).abs() < 1e-3, "{want}");
+    // the walker moves by less than a millimetre under 1 mN; that and the last fine step are the slack
+    let h = s.settings().fine_dt;
+    assert!(
+        took >= want - 1e-3 && took <= want + h + 2e-3,
+        "took {took} s, want {want} s"
+    );
+    // every fine step of the swing but the last asked for more than the wheels give
+    assert_eq!(run.robot_speed_violations, i1 - i0 - 1);
+    // the largest lag is right after the command: the chord of 90 degrees at 0.26 m, less one step
+    let chord = 2.0 * offset * (FRAC_PI_2 / 2.0).sin();
+    assert!(
+        run.robot_max_lag < chord && run.robot_max_lag > chord - 0.5 * h,
+        "{}",
+        run.robot_max_lag
+    );
+    assert!((turn.robot_lag - run.robot_max_lag).abs() < 1e-12);
+    // during the swing the base stays 0.26 m from the leg, and the force reaching the walker is the
+    // command's component along the base's line to the leg: none at first, all of it at the end
+    for p in &run.trace[i0 + 1..=i1] {
+        let g = leg_world(&p.state, leg);
+        assert!(((p.robot[0] - g[0]).hypot(p.robot[1] - g[1]) - offset).abs() < 1e-6);
+    }
+    let norm = |v: [f64; 2]| v[0].hypot(v[1]);
+    assert!(
+        norm(run.trace[i0 + 1].force) < 1e-3 * TINY,
+        "{:?}",
+        run.trace[i0 + 1].force
+    );
+    let after = run.trace[i1 + 1].force;
+    assert!((after[0] - u[0]).abs() < 1e-6 * TINY && (after[1] - u[1]).abs() < 1e-6 * TINY);
+    // and the wheels' budget holds at every fine step while the leg is held
+    let w = wheels(&f);
+    for q in run.trace[i0..].windows(2) {
+        let d = (q[1].robot[0] - q[0].robot[0]).hypot(q[1].robot[1] - q[0].robot[1]);
+        let a = (q[1].robot[2] - q[0].robot[2] + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
+            - std::f64::consts::PI;
+        assert!(w.wheel_speed(d, a, q[1].t - q[0].t) <= w.max_wheel_speed + 1e-9);
+    }
 }
 
 #[test]

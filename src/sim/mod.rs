@@ -1,9 +1,11 @@
 //! Closed-loop simulation of the planner (issue 6): the problem ([`Simulator`]: scene, object, robot and
 //! the object's true dynamics, with the collision [`World`]), the runner loop with its limits
 //! ([`Simulator::run`] driving a [`Controller`] such as the [`crate::plan::Planner`], seen by
-//! [`Observer`]s), and what is made of runs: per-seed and overall reports, the R-squared of paths
-//! ([`report`]) and Fig. 8-style figures ([`figure`]).
+//! [`Observer`]s; the robot's base within its wheels' limits, [`base`]), and what is made of runs:
+//! per-seed and overall reports, the R-squared of paths ([`report`]) and Fig. 8-style figures
+//! ([`figure`]).
 
+pub mod base;
 pub mod control;
 pub mod figure;
 pub mod records;

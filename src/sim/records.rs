@@ -95,7 +95,8 @@ pub struct StepRecord {
     pub state: [f64; 6],
     /// The held leg after the step (`None` while staying put without a grasp).
     pub leg: Option<usize>,
-    /// The applied world-frame force (N).
+    /// The commanded world-frame force (N); what reached the object at each fine step (its component
+    /// along the base's line to the leg) is [`TracePoint::force`].
     pub force: [f64; 2],
     /// The stay-put reason, if the controller stayed put.
     pub stay_put: Option<String>,
@@ -115,6 +116,9 @@ pub struct StepRecord {
     pub clearance: f64,
     /// The smallest robot clearance during the step (m).
     pub robot_clearance: f64,
+    /// The largest distance of the robot's base behind its commanded pose while it held a leg during
+    /// the step (m): the wheels could not follow.
+    pub robot_lag: f64,
 }
 
 /// One fine step of the trace.
@@ -126,6 +130,9 @@ pub struct TracePoint {
     pub state: [f64; 6],
     /// Robot pose.
     pub robot: [f64; 3],
+    /// The world-frame force the robot applied to the object during the step that ended here (N): the
+    /// commanded force projected on the base's line to the leg (zero when nothing is held).
+    pub force: [f64; 2],
 }
 
 /// Why a run ended.
@@ -182,9 +189,11 @@ pub struct SimRun {
     pub leg_changes: usize,
     /// Steps the controller stayed put.
     pub stay_puts: usize,
-    /// Fine steps in which holding the leg moved the robot's base faster than `base.max_wheel_speed`
-    /// (a switch between pushing and pulling moves the base to the leg's other side at once).
+    /// Fine steps in which holding the leg asked the robot's base for more than its wheels give
+    /// (translation plus turn, see [`super::base`]): there the base lagged behind its commanded pose.
     pub robot_speed_violations: usize,
+    /// The largest distance of the base behind its commanded pose while holding a leg (m).
+    pub robot_max_lag: f64,
 }
 
 impl SimRun {

@@ -161,8 +161,10 @@ pub struct SeedReport {
     pub leg_changes: usize,
     /// Steps the planner stayed put.
     pub stay_puts: usize,
-    /// Fine steps where holding the leg asked the robot's base to move faster than its wheels allow.
+    /// Fine steps where holding the leg asked the robot's base for more than its wheels give.
     pub robot_speed_violations: usize,
+    /// The largest distance of the base behind its commanded pose while holding a leg (m).
+    pub robot_max_lag: f64,
     /// MIQP time per MPC step (ms).
     pub solve_ms: SolveSummary,
     /// B&B nodes per MIQP solve.
@@ -204,6 +206,7 @@ impl SeedReport {
             leg_changes: run.leg_changes,
             stay_puts: run.stay_puts,
             robot_speed_violations: run.robot_speed_violations,
+            robot_max_lag: run.robot_max_lag,
             solve_ms: SolveSummary::of(&ms),
             nodes_per_solve: NodeSummary::of(&nodes),
             solves: nodes.len(),
@@ -246,6 +249,10 @@ pub struct Report {
     pub path_ratio_max: Option<f64>,
     /// Smallest object clearance over all seeds (m).
     pub min_clearance: f64,
+    /// Fine steps over all seeds where holding a leg asked the base for more than its wheels give.
+    pub robot_speed_violations: usize,
+    /// The largest lag of the base behind its commanded pose of a seed (m).
+    pub robot_max_lag: f64,
     /// MIQP time per MPC step over all seeds (ms).
     pub solve_ms: SolveSummary,
     /// Each seed.
@@ -292,6 +299,8 @@ impl Report {
             steps_1s_max: percentile(&steps, 1.0),
             path_ratio_max: ratio,
             min_clearance: per_seed.iter().map(|s| s.min_clearance).fold(f64::INFINITY, f64::min),
+            robot_speed_violations: per_seed.iter().map(|s| s.robot_speed_violations).sum(),
+            robot_max_lag: per_seed.iter().map(|s| s.robot_max_lag).fold(0.0, f64::max),
             solve_ms: SolveSummary::of(&ms),
             per_seed,
         }

@@ -1,12 +1,15 @@
 //! The closed loop: a [`Controller`] (the planner, or a scripted one in tests) decides every MPC step;
 //! the true object moves by the compiled model's rigid-body `step` at a fine time step with process
-//! noise; the robot drives to a new grasp at its speed limit when the leg changes; every fine step is
-//! checked for collisions in the [`World`]. [`Observer`]s see each step before and after it runs.
+//! noise; the robot drives to a new grasp at its speed limit when the leg changes and, while it holds
+//! a leg, follows the commanded grasp pose within its wheels' limits and applies the force its actual
+//! line to the leg gives ([`super::base`]); every fine step is checked for collisions in the [`World`].
+//! [`Observer`]s see each step before and after it runs.
 
 use rand::rngs::StdRng;
 use rand::SeedableRng;
 use rand_distr::{Distribution, Normal};
 
+use super::base::{applied_force, track, track_held, WheelLimits};
 use super::control::{Controller, Observer};
 use super::records::{SimRun, SimSettings, StepRecord, StopReason, TracePoint};
 use super::world::World;
@@ -32,6 +35,9 @@ pub struct Simulator {
 /// wall (m).
 const BRAKE_RELEASE_CLEARANCE: f64 = 0.01;
 
+/// The longest the base drives on from the end of its travel to a leg's grasp pose (s).
+const APPROACH_LIMIT: f64 = 30.0;
+
 fn wrap(a: f64) -> f64 {
     (a + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI
 }
@@ -46,15 +52,38 @@ struct Loop<'a> {
     in_collision: (bool, bool),
     rigid: Option<[f64; 3]>,
     noise: (Normal<f64>, Normal<f64>),
+    wheels: WheelLimits,
+    /// The largest lag of the base behind its commanded pose in the current MPC step (m).
+    step_lag: f64,
+    /// Whether the last fine step that moved the base toward a leg reached its commanded pose.
+    arrived: bool,
+}
+
+/// What the robot does with a leg during a fine step.
+#[derive(Debug, Clone, Copy)]
+enum Grip {
+    /// Nothing (coasting, or driving between grasps: the caller moves the base).
+    Free,
+    /// Reaching the leg and closing the gripper on it: no force yet, the base moves toward the grasp pose
+    /// of the force.
+    Approach(usize, [f64; 2]),
+    /// Holding the leg and applying the force (as far as the base's line to the leg gives it).
+    Hold(usize, [f64; 2]),
+    /// Holding the leg without force (staying put): the base keeps its place relative to the leg.
+    Idle(usize),
 }
 
 impl Loop<'_> {
-    /// One fine step of the object under `force` at `leg` (none: no force); the robot is at `robot`.
-    fn fine(&mut self, leg: Option<usize>, force: [f64; 2], h: f64, clear: &mut (f64, f64)) -> Result<(), SimError> {
+    /// One fine step of the object with the robot doing `grip`.
+    fn fine(&mut self, grip: Grip, h: f64, clear: &mut (f64, f64)) -> Result<(), SimError> {
         let sim = self.sim;
-        let (f, g) = match leg {
-            Some(l) => (force, grasp_world(&self.s, sim.object.legs[l].at)),
-            None => ([0.0; 2], [self.s[0], self.s[1]]),
+        let leg_before = match grip {
+            Grip::Hold(l, _) | Grip::Approach(l, _) | Grip::Idle(l) => grasp_world(&self.s, sim.object.legs[l].at),
+            Grip::Free => [self.s[0], self.s[1]],
+        };
+        let (f, g) = match grip {
+            Grip::Hold(_, u) => (applied_force(self.robot, leg_before, u), leg_before),
+            _ => ([0.0; 2], [self.s[0], self.s[1]]),
         };
         let mut n = sim.model.step(&sim.theta, &self.s, f, g, h)?;
         n[3] += self.noise.0.sample(&mut self.rng);
@@ -66,26 +95,7 @@ impl Loop<'_> {
         self.run.path_length += (n[0] - self.s[0]).hypot(n[1] - self.s[1]);
         self.s = n;
         self.t += h;
-        if let Some(l) = leg {
-            let before = self.robot;
-            self.robot = match self.rigid {
-                // braking: the base keeps its place and heading relative to the object
-                Some(rel) => {
-                    let (sn, cs) = (self.s[2].sin(), self.s[2].cos());
-                    [
-                        self.s[0] + cs * rel[0] - sn * rel[1],
-                        self.s[1] + sn * rel[0] + cs * rel[1],
-                        self.s[2] + rel[2],
-                    ]
-                }
-                None => grasp_pose(&self.s, &sim.object.legs[l], sim.robot.file.gripper.offset, force),
-            };
-            // the base follows the grasp pose rigidly: flag where that asks for more than its wheels give
-            let v = (self.robot[0] - before[0]).hypot(self.robot[1] - before[1]) / h;
-            if v > sim.robot.file.base.max_wheel_speed + 1e-9 {
-                self.run.robot_speed_violations += 1;
-            }
-        }
+        self.move_base(grip, leg_before, h);
         let oc = sim.world.object(&self.s);
         let rc = sim.world.robot([self.robot[0], self.robot[1]]);
         if oc.collides || rc.collides {
@@ -104,28 +114,78 @@ impl Loop<'_> {
             t: self.t,
             state: self.s,
             robot: self.robot,
+            force: f,
         });
         Ok(())
     }
 
-    /// Holds (`leg`, `force`) or coasts for `duration` in fine steps.
-    fn hold(
-        &mut self,
-        leg: Option<usize>,
-        force: [f64; 2],
-        duration: f64,
-        clear: &mut (f64, f64),
-    ) -> Result<(), SimError> {
+    /// Moves the base for `grip` after a fine step of `h` in which the held leg moved from `leg_before`.
+    fn move_base(&mut self, grip: Grip, leg_before: Point, h: f64) {
+        let sim = self.sim;
+        let (Grip::Hold(l, _) | Grip::Approach(l, _) | Grip::Idle(l)) = grip else {
+            return;
+        };
+        let leg = &sim.object.legs[l];
+        let leg_after = grasp_world(&self.s, leg.at);
+        let target = match (grip, self.rigid) {
+            // braking: the base keeps its place and heading relative to the object
+            (Grip::Hold(..), Some(rel)) => {
+                let (sn, cs) = (self.s[2].sin(), self.s[2].cos());
+                [
+                    self.s[0] + cs * rel[0] - sn * rel[1],
+                    self.s[1] + sn * rel[0] + cs * rel[1],
+                    self.s[2] + rel[2],
+                ]
+            }
+            (Grip::Hold(_, u) | Grip::Approach(_, u), _) => grasp_pose(&self.s, leg, sim.robot.file.gripper.offset, u),
+            // staying put: the base keeps its place relative to the leg
+            _ => [
+                self.robot[0] + leg_after[0] - leg_before[0],
+                self.robot[1] + leg_after[1] - leg_before[1],
+                self.robot[2],
+            ],
+        };
+        let moved = match grip {
+            Grip::Approach(..) => track(&self.wheels, self.robot, target, leg_after, h),
+            _ => track_held(&self.wheels, self.robot, target, leg_before, leg_after, h),
+        };
+        self.robot = moved.pose;
+        self.arrived = !moved.limited;
+        if !matches!(grip, Grip::Approach(..)) {
+            // holding the leg asked for more than the wheels give: the base lags behind
+            self.run.robot_speed_violations += usize::from(moved.limited);
+            self.step_lag = self.step_lag.max(moved.lag);
+            self.run.robot_max_lag = self.run.robot_max_lag.max(moved.lag);
+        }
+    }
+
+    /// From the end of its travel the base drives on to the grasp pose of `force` at `leg` (the object
+    /// may have drifted during the travel), then closes the gripper for `grasp_time`. The approach ends
+    /// early at the run's time limit (the run ends after this step) or after [`APPROACH_LIMIT`] (a leg
+    /// that outruns the wheels is grasped where the base got to).
+    fn grasp(&mut self, leg: usize, force: [f64; 2], clear: &mut (f64, f64)) -> Result<(), SimError> {
+        let st = &self.sim.settings;
+        self.arrived = false;
+        let until = (self.t + APPROACH_LIMIT).min(st.max_time);
+        while !self.arrived && self.t < until - 1e-9 {
+            self.fine(Grip::Approach(leg, force), st.fine_dt, clear)?;
+        }
+        self.hold(Grip::Approach(leg, force), st.grasp_time.max(st.fine_dt), clear)
+    }
+
+    /// Does `grip` for `duration` in fine steps.
+    fn hold(&mut self, grip: Grip, duration: f64, clear: &mut (f64, f64)) -> Result<(), SimError> {
         let n = (duration / self.sim.settings.fine_dt).round().max(1.0) as usize;
         for _ in 0..n {
-            self.fine(leg, force, duration / n as f64, clear)?;
+            self.fine(grip, duration / n as f64, clear)?;
         }
         Ok(())
     }
 
-    /// Still holding `leg`, damps the leg's velocity with up to the robot's force limit until the object
-    /// is nearly at rest (or `brake_time` has passed, or the base, which moves rigidly with the object,
-    /// comes within [`BRAKE_RELEASE_CLEARANCE`] of an obstacle or a wall).
+    /// Still holding `leg`, damps the leg's velocity with up to the robot's force limit (along the base's
+    /// line to the leg) until the object is nearly at rest (or `brake_time` has passed, or the base, which
+    /// keeps its place relative to the object as far as its wheels allow, comes within
+    /// [`BRAKE_RELEASE_CLEARANCE`] of an obstacle or a wall).
     fn brake(&mut self, leg: usize, clear: &mut (f64, f64)) -> Result<(), SimError> {
         let sim = self.sim;
         let st = &sim.settings;
@@ -152,7 +212,7 @@ impl Loop<'_> {
             if n > umax {
                 f = [f[0] * umax / n, f[1] * umax / n];
             }
-            let r = self.fine(Some(leg), f, st.fine_dt, clear);
+            let r = self.fine(Grip::Hold(leg, f), st.fine_dt, clear);
             t += st.fine_dt;
             if r.is_err() {
                 self.rigid = None;
@@ -163,7 +223,8 @@ impl Loop<'_> {
         Ok(())
     }
 
-    /// Drives the robot along `path` at its speed while the object coasts; returns the distance.
+    /// Drives the robot along `path` at its speed while the object coasts, turning in place toward each
+    /// segment first; returns the distance.
     fn travel(&mut self, path: &[Point], clear: &mut (f64, f64)) -> Result<f64, SimError> {
         let sim = self.sim;
         let speed = sim.robot.file.limits.max_speed.min(sim.robot.file.base.max_wheel_speed);
@@ -178,11 +239,21 @@ impl Loop<'_> {
                 continue;
             }
             let heading = (b[1] - a[1]).atan2(b[0] - a[0]);
+            // the base turns in place toward the segment at its wheels' limit, then drives it
+            let (h0, turn) = (self.robot[2], wrap(heading - self.robot[2]));
+            let tt = self.wheels.swing_time(0.0, turn);
+            if tt > 0.0 {
+                let n = (tt / h).ceil().max(1.0) as usize;
+                for i in 1..=n {
+                    self.robot[2] = wrap(h0 + turn * i as f64 / n as f64);
+                    self.fine(Grip::Free, tt / n as f64, clear)?;
+                }
+            }
             let n = (len / (speed * h)).ceil().max(1.0) as usize;
             for i in 1..=n {
                 let f = i as f64 / n as f64;
                 self.robot = [a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1]), heading];
-                self.fine(None, [0.0; 2], len / n as f64 / speed, clear)?;
+                self.fine(Grip::Free, len / n as f64 / speed, clear)?;
             }
             dist += len;
         }
@@ -262,6 +333,12 @@ impl Simulator {
             t: 0.0,
             in_collision: (false, false),
             rigid: None,
+            wheels: WheelLimits {
+                max_wheel_speed: self.robot.file.base.max_wheel_speed,
+                wheel_base: self.robot.file.base.wheel_base,
+            },
+            step_lag: 0.0,
+            arrived: false,
             run: SimRun {
                 seed,
                 stop: StopReason::TimeLimit,
@@ -277,12 +354,14 @@ impl Simulator {
                 leg_changes: 0,
                 stay_puts: 0,
                 robot_speed_violations: 0,
+                robot_max_lag: 0.0,
             },
         };
         lp.run.trace.push(TracePoint {
             t: 0.0,
             state: s,
             robot: lp.robot,
+            force: [0.0; 2],
         });
         let (op, oh) = (normal(st.obs_pose)?, normal(st.obs_heading)?);
         let mut grasped: Option<usize> = None;
@@ -307,6 +386,7 @@ impl Simulator {
             let mut clear = (f64::INFINITY, f64::INFINITY);
             let mut travel = 0.0;
             let mut brake = 0.0;
+            lp.step_lag = 0.0;
             match act.leg {
                 Some(l) if act.stay_put.is_none() && l < self.object.legs.len() => {
                     stay_run = 0;
@@ -320,15 +400,17 @@ impl Simulator {
                             }
                         }
                         travel = lp.travel(&act.robot_path, &mut clear)?;
-                        lp.hold(None, [0.0; 2], st.grasp_time.max(st.fine_dt), &mut clear)?;
+                        lp.grasp(l, act.force, &mut clear)?;
                         grasped = Some(l);
                     }
-                    lp.hold(Some(l), act.force, st.dt, &mut clear)?;
+                    lp.hold(Grip::Hold(l, act.force), st.dt, &mut clear)?;
                 }
                 _ => {
                     stay_run += 1;
                     lp.run.stay_puts += 1;
-                    lp.hold(None, [0.0; 2], st.dt, &mut clear)?;
+                    // a held leg stays held: the base is carried along with it
+                    let grip = grasped.map_or(Grip::Free, Grip::Idle);
+                    lp.hold(grip, st.dt, &mut clear)?;
                 }
             }
             lp.run.min_clearance = lp.run.min_clearance.min(clear.0);
@@ -348,6 +430,7 @@ impl Simulator {
                 duration: lp.t - t0,
                 clearance: clear.0,
                 robot_clearance: clear.1,
+                robot_lag: lp.step_lag,
             };
             obs.after_step(&rec);
             lp.run.steps.push(rec);

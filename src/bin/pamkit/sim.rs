@@ -191,12 +191,12 @@ fn write(path: &Path, text: &str) -> anyhow::Result<()> {
 
 fn steps_csv(run: &SimRun) -> String {
     let mut s = String::from(
-        "k,t,x,y,theta,vx,vy,omega,leg,fx,fy,solve_ms,nodes,travel,brake,duration,clearance,robot_clearance,stay_put\n",
+        "k,t,x,y,theta,vx,vy,omega,leg,fx,fy,solve_ms,nodes,travel,brake,duration,clearance,robot_clearance,robot_lag,stay_put\n",
     );
     for r in &run.steps {
         let st = r.state;
         s += &format!(
-            "{},{:.4},{:.5},{:.5},{:.5},{:.5},{:.5},{:.5},{},{:.4},{:.4},{:.4},{},{:.4},{:.4},{:.4},{:.5},{:.5},\"{}\"\n",
+            "{},{:.4},{:.5},{:.5},{:.5},{:.5},{:.5},{:.5},{},{:.4},{:.4},{:.4},{},{:.4},{:.4},{:.4},{:.5},{:.5},{:.4},\"{}\"\n",
             r.k,
             r.t,
             st[0],
@@ -215,6 +215,7 @@ fn steps_csv(run: &SimRun) -> String {
             r.duration,
             r.clearance,
             r.robot_clearance,
+            r.robot_lag,
             r.stay_put.as_deref().unwrap_or("").replace('"', "'")
         );
     }
@@ -282,7 +283,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         &(serde_json::to_string_pretty(&report)? + "\n"),
     )?;
     crate::out::println(&format!(
-        "{} / {} / {} / h={}: success {:.0}% ({} of {}), {} collisions ({} object, {} robot), steps (1 s) median {:.1} max {:.1}, path ratio max {}, min clearance {:.3} m, MIQP per step p50 {:.2} ms p99 {:.2} ms max {:.2} ms; wrote {}",
+        "{} / {} / {} / h={}: success {:.0}% ({} of {}), {} collisions ({} object, {} robot), steps (1 s) median {:.1} max {:.1}, path ratio max {}, min clearance {:.3} m, base beyond its wheels {} fine steps (max lag {:.3} m), MIQP per step p50 {:.2} ms p99 {:.2} ms max {:.2} ms; wrote {}",
         report.scene,
         report.model,
         report.strategy,
@@ -297,6 +298,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         report.steps_1s_max,
         report.path_ratio_max.map_or("n/a".into(), |r| format!("{r:.3}")),
         report.min_clearance,
+        report.robot_speed_violations,
+        report.robot_max_lag,
         report.solve_ms.p50,
         report.solve_ms.p99,
         report.solve_ms.max,
