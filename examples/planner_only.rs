@@ -113,6 +113,7 @@ fn main() -> Result<(), Box<dyn Error>> {
             omega_max: 1.0,
             u_max,
             force_limit: ForceLimit::Round,
+            cones: Vec::new(),
             weights: Weights::default(),
         };
         let opt = OptTraj::build(&spec)?;

@@ -199,12 +199,24 @@ fn binaries_are_never_worse_than_the_best_enumerated_leg_on_recorded_steps() {
         let joint = OptTraj::build(&sp.spec).unwrap();
         let rj = solve(&joint.problem, Settings::default()).unwrap();
         assert_eq!(rj.status, Status::Optimal, "step {step}");
+        // `best` over the legs on the cone's side as built (the joint problem's), `best_any` also over
+        // the held leg's other push/pull side (the planner solves both)
         let mut best = f64::INFINITY;
+        let mut best_any = f64::INFINITY;
         for slot in 0..sp.spec.legs.len() {
-            let one = OptTraj::build(&sp.single_leg(slot)).unwrap();
-            let r = solve(&one.problem, Settings::default()).unwrap();
-            if r.status == Status::Optimal {
-                best = best.min(r.objective.unwrap());
+            let spec = sp.single_leg(slot);
+            let mut other = spec.clone();
+            other.cones.iter_mut().for_each(|c| *c = c.flipped());
+            for (k, spec) in [spec, other].iter().enumerate() {
+                let one = OptTraj::build(spec).unwrap();
+                let r = solve(&one.problem, Settings::default()).unwrap();
+                if r.status == Status::Optimal {
+                    let v = r.objective.unwrap();
+                    if k == 0 {
+                        best = best.min(v);
+                    }
+                    best_any = best_any.min(v);
+                }
             }
         }
         let bj = rj.objective.unwrap();
@@ -217,7 +229,7 @@ fn binaries_are_never_worse_than_the_best_enumerated_leg_on_recorded_steps() {
         compared += 1;
         let plan = p.plan(&s, &robot, grasped);
         assert!(plan.is_ok(), "{:?}", plan.status);
-        assert!((plan.cost.total() - best).abs() <= 1e-5 * (1.0 + best.abs()));
+        assert!((plan.cost.total() - best_any).abs() <= 1e-5 * (1.0 + best_any.abs()));
         grasped = plan.leg;
         s = apply(&f, &plan, s, 0.5, 0.01);
     }
@@ -228,8 +240,20 @@ fn binaries_are_never_worse_than_the_best_enumerated_leg_on_recorded_steps() {
 /// Runs the loop; returns whether the goal was reached and the MIQP time of each step (ms, all of a
 /// step's MIQPs together).
 fn closed_loop(f: &Fixture, sc: &SceneDesc, strategy: LegStrategy, max_steps: usize) -> (bool, Vec<f64>) {
+    closed_loop_with(f, sc, PlannerSettingsBuilder::new().strategy(strategy), max_steps)
+}
+
+/// [`closed_loop`] with the planner settings of `settings`.
+fn closed_loop_with(
+    f: &Fixture,
+    sc: &SceneDesc,
+    settings: PlannerSettingsBuilder,
+    max_steps: usize,
+) -> (bool, Vec<f64>) {
+    let settings = settings.build().unwrap();
+    let strategy = settings.strategy;
     let mut warm = (0usize, 0usize);
-    let mut p = planner(f, sc, PlannerSettingsBuilder::new().strategy(strategy).build().unwrap());
+    let mut p = planner(f, sc, settings);
     let st = sc.file.object.start;
     let mut s = [st[0], st[1], st[2], 0.0, 0.0, 0.0];
     let mut robot = sc.file.robot.start;
@@ -296,7 +320,11 @@ fn simple_scene_closed_loop_keeps_clear_and_reaches_the_goal() {
     let f = fixture();
     let sc = SceneDesc::from_path(root().join("scenes/simple.yaml")).unwrap();
     for strategy in [LegStrategy::Enumerate, LegStrategy::Binaries] {
-        let (reached, mut t) = closed_loop(&f, &sc, strategy, 60);
+        // this loop's base jumps to each grasp pose (no swing limit), so the planner's cone of the
+        // directions a base can swing to is off here; with it this loop needs 72 steps (the cone's own
+        // closed loop is tests/force_cone.rs)
+        let settings = PlannerSettingsBuilder::new().strategy(strategy).force_cone(false);
+        let (reached, mut t) = closed_loop_with(&f, &sc, settings, 60);
         eprintln!(
             "simple scene {strategy:?}: {} steps, MIQP time per step median {:.2} ms, p99 {:.2} ms, max {:.2} ms",
             t.len(),

@@ -2,6 +2,7 @@
 //! problem of the held leg (holding none, the leg cheapest to reach), with every leg's robot-clearance
 //! rows tied to its binaries.
 
+use super::force_cone::on_side_of;
 use super::guess::Guess;
 use super::opt_traj::{OptTraj, OptTrajSolution};
 use super::planner::Planner;
@@ -52,6 +53,7 @@ impl Planner {
             })
             .collect();
         let mut seed_total = None;
+        let mut joint_spec = step.spec.clone();
         if self.settings.seed_binaries {
             let leg = legs[seed_slot].leg;
             let own = self.prev_leg[leg].as_ref();
@@ -59,13 +61,17 @@ impl Planner {
             let reference = self.robot_ref(step, own, object_state);
             let (sol, st, why, rows) = self.solve_leg(step, seed_slot, &guesses, None, reference);
             joint_rows[seed_slot] = rows;
+            if let Some(Solved { sol, .. }) = &sol {
+                // the joint problem takes the push/pull side of the seed (so the embedded seed is feasible)
+                joint_spec = on_side_of(&step.spec, sol);
+            }
             stats.push(st);
             match sol {
                 Some(Solved { sol, ot, x }) => {
                     self.prev_leg[leg] = Some(Guess::of(&sol));
                     seed_total = Some(sol.total());
                     let rows = joint(&joint_rows);
-                    match OptTraj::build_with_rows(&step.spec, &rows) {
+                    match OptTraj::build_with_rows(&joint_spec, &rows) {
                         Ok(joint) => {
                             seeds.push(WarmStart::Point(joint.embed_single_leg(&ot, &x, seed_slot)));
                         }
@@ -100,7 +106,7 @@ impl Planner {
                 Vec::new()
             };
             let rows = joint(&joint_rows);
-            let (sol, st, why, _) = self.solve_one(&step.spec, None, &guesses, seeds, None, &rows);
+            let (sol, st, why, _) = self.solve_one(&joint_spec, None, &guesses, seeds, None, &rows);
             stats.push(st);
             match sol {
                 Some(Solved { sol, .. }) => {

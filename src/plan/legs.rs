@@ -68,6 +68,29 @@ pub(crate) fn outward(s: &[f64; 6], leg: &Leg) -> Point {
     }
 }
 
+/// The band about the leg's tangent in which a held leg's push/pull choice keeps the base's side of
+/// its line ([`push_or_pull_held`]): the sine of the force's angle off the tangent, 0.5 (30 degrees).
+pub const TANGENT_BAND: f64 = 0.5;
+
+/// [`push_or_pull`] with a hysteresis for a base holding the leg along the unit line `line` (from the
+/// base to the leg): while `u` is within [`TANGENT_BAND`] of the leg's tangent the base keeps its side
+/// (push when `u` is along `line`), so a force turning across the tangent does not send the base around
+/// the leg; outside the band, and without a line, the rule of [`push_or_pull`].
+pub fn push_or_pull_held(s: &[f64; 6], leg: &Leg, u: [f64; 2], line: Option<Point>) -> PushPull {
+    let o = outward(s, leg);
+    let n = u[0].hypot(u[1]);
+    match line {
+        Some(d) if n > 1e-9 && (o[0] * u[0] + o[1] * u[1]).abs() < TANGENT_BAND * n => {
+            if d[0] * u[0] + d[1] * u[1] > 0.0 {
+                PushPull::Push
+            } else {
+                PushPull::Pull
+            }
+        }
+        _ => push_or_pull(s, leg, u),
+    }
+}
+
 /// Push or pull for a force `u` applied at `leg`.
 pub fn push_or_pull(s: &[f64; 6], leg: &Leg, u: [f64; 2]) -> PushPull {
     let o = outward(s, leg);
@@ -83,13 +106,19 @@ pub fn push_or_pull(s: &[f64; 6], leg: &Leg, u: [f64; 2]) -> PushPull {
 /// it is `offset` ahead of the leg and heads against `u` (driving backward), so the base stays on the
 /// outer side. A zero force gives the pre-grasp pose.
 pub fn grasp_pose(s: &[f64; 6], leg: &Leg, offset: f64, u: [f64; 2]) -> [f64; 3] {
+    grasp_pose_held(s, leg, offset, u, None)
+}
+
+/// [`grasp_pose`] with the push/pull choice of [`push_or_pull_held`] (the base, holding the leg along
+/// `line`, keeps its side near the tangent, and may then stand a little on the leg's inner side).
+pub fn grasp_pose_held(s: &[f64; 6], leg: &Leg, offset: f64, u: [f64; 2], line: Option<Point>) -> [f64; 3] {
     let g = leg_world(s, leg);
     let n = u[0].hypot(u[1]);
     if n < 1e-9 {
         return pregrasp_pose(s, leg, offset);
     }
     let d = [u[0] / n, u[1] / n];
-    match push_or_pull(s, leg, u) {
+    match push_or_pull_held(s, leg, u, line) {
         PushPull::Push => [g[0] - offset * d[0], g[1] - offset * d[1], d[1].atan2(d[0])],
         PushPull::Pull => [g[0] + offset * d[0], g[1] + offset * d[1], (-d[1]).atan2(-d[0])],
     }
@@ -190,6 +219,28 @@ pub(crate) mod tests {
             contact: Contact::Glide,
             wheel: None,
         }
+    }
+
+    #[test]
+    fn a_held_base_keeps_its_side_near_the_tangent_only() {
+        let s = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+        let l = leg([0.3, 0.0]); // outward along +x, tangent along y
+        let at = |a: f64| [a.cos(), a.sin()]; // force direction at angle a
+                                              // a base on the leg's outer side at (0.56, 0.0) holds along d = -x
+        let d = Some([-1.0, 0.0]);
+        // a force just past the tangent toward the outside: the o-rule pulls, the held base keeps pushing
+        let u = at(std::f64::consts::FRAC_PI_2 - 0.3);
+        assert_eq!(push_or_pull(&s, &l, u), PushPull::Pull);
+        assert_eq!(push_or_pull_held(&s, &l, u, Some([0.0, 1.0])), PushPull::Push);
+        assert_eq!(push_or_pull_held(&s, &l, u, None), PushPull::Pull);
+        // beyond the band (30 degrees off the tangent) the o-rule again
+        let far = at(std::f64::consts::FRAC_PI_2 - 0.6);
+        assert_eq!(push_or_pull_held(&s, &l, far, Some([0.0, 1.0])), PushPull::Pull);
+        // along the line, the line's sign: pull for a force along +x (away from the base)
+        assert_eq!(push_or_pull_held(&s, &l, [1.0, 0.0], d), PushPull::Pull);
+        // the held pose of the kept side stands behind the force
+        let p = grasp_pose_held(&s, &l, 0.26, u, Some([0.0, 1.0]));
+        assert!((p[0] - (0.3 - 0.26 * u[0])).abs() < 1e-12 && (p[1] + 0.26 * u[1]).abs() < 1e-12);
     }
 
     #[test]

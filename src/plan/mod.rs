@@ -1,12 +1,13 @@
 //! Planning: the hybrid manipulation planner. Geometry and the global reference path
 //! ([`geometry`], [`nominal`]), the MIQP of one MPC step ([`opt_traj`], on [`crate::miqp`]), legs and the
-//! cost of action ([`legs`]), the planner that ties them together ([`planner`], with its settings, step
+//! cost of action ([`legs`]), the held leg's force cone ([`force_cone`]), the planner that ties them together ([`planner`], with its settings, step
 //! problem, leg strategies, robot checks and result types in private modules beside it), and MPS export
 //! of one step's problems ([`export`]).
 
 mod binaries;
 mod enumerate;
 pub mod export;
+pub mod force_cone;
 pub mod geometry;
 mod guess;
 pub mod legs;

@@ -35,6 +35,7 @@
 
 use nalgebra::{SMatrix, SVector};
 
+use super::force_cone::ForceCone;
 use super::geometry::HalfPlanes;
 use super::robot_clearance::{Corridor, StateRow};
 use crate::miqp::{ConeHead, MiqpProblem, ProblemBuilder, Result};
@@ -129,6 +130,9 @@ pub struct OptTrajSpec {
     pub force_limit: ForceLimit,
     /// Cost weights.
     pub weights: Weights,
+    /// Cones the forces of their legs are kept in ([`ForceCone`]; a cone whose leg is not among
+    /// `legs` is ignored).
+    pub cones: Vec<ForceCone>,
 }
 
 /// What a binary variable means (for warm starts and reporting).
@@ -325,6 +329,13 @@ impl OptTraj {
                     }
                 } else if spec.force_limit == ForceLimit::Round {
                     pb.soc(ConeHead::Constant(umax), &[(ux, 1.0), (uy, 1.0)]);
+                }
+            }
+            for cone in spec.cones.iter().filter(|c| c.leg == leg.leg) {
+                for (t, u) in fu.iter().enumerate() {
+                    for r in cone.rows(t) {
+                        pb.le(&[(u[0], r[0]), (u[1], r[1])], 0.0);
+                    }
                 }
             }
             force.push(fu);
@@ -695,6 +706,7 @@ mod tests {
             omega_max: 1.0,
             u_max: 2.0,
             force_limit: ForceLimit::Round,
+            cones: Vec::new(),
             weights: Weights::default(),
         }
     }

@@ -50,7 +50,7 @@
 //! [`Planner`] itself, [`Planner::plan`] and the assembly of the plan.
 
 use super::guess::Guess;
-use super::legs::{grasp_pose, push_or_pull};
+use super::legs::{grasp_pose_held, push_or_pull_held};
 use super::nominal::Workspace;
 use super::opt_traj::OptTrajSolution;
 use crate::describe::{ObjectDesc, RobotDesc, SceneDesc};
@@ -239,12 +239,14 @@ impl Planner {
         let leg_idx = sol.legs[0];
         let leg = &self.object.legs[leg_idx];
         let force = sol.forces[0];
+        let line = step.spec.cones.iter().find(|c| c.leg == leg_idx).map(|c| c.line);
+        let offset = self.robot.file.gripper.offset;
         Plan {
             status: PlanStatus::Ok,
             leg: Some(leg_idx),
-            push_or_pull: Some(push_or_pull(object_state, leg, force)),
+            push_or_pull: Some(push_or_pull_held(object_state, leg, force, line)),
             force,
-            grasp_pose: Some(grasp_pose(object_state, leg, self.robot.file.gripper.offset, force)),
+            grasp_pose: Some(grasp_pose_held(object_state, leg, offset, force, line)),
             robot_path: step.approaches[slot].path.clone(),
             cost: CostParts {
                 trajectory: sol.trajectory_cost,

@@ -2,8 +2,9 @@
 //! the robot-clearance rows of a leg's problem (their reference, the rows, and the force lines locked
 //! for a re-solve), on [`super::robot_clearance`].
 
+use super::force_cone::ForceCone;
 use super::guess::Guess;
-use super::legs::grasp_pose;
+use super::legs::{grasp_pose, grasp_pose_held};
 use super::opt_traj::{step_limit, OptTrajSolution};
 use super::planner::Planner;
 use super::robot_clearance::{clear_line, clearance_rows, Corridor, ForceLine, RobotRef};
@@ -20,18 +21,25 @@ impl Planner {
     /// follows the grasp pose as the object moves with the force held); `None` when the robot stays
     /// clear there.
     pub fn robot_collision(&self, sol: &OptTrajSolution) -> Option<(usize, [f64; 2])> {
-        self.robot_collision_within(sol, self.settings.robot_check_steps)
+        self.robot_collision_within(sol, self.settings.robot_check_steps, &[])
     }
 
-    /// As [`Planner::robot_collision`] over the first `steps` steps.
-    pub(super) fn robot_collision_within(&self, sol: &OptTrajSolution, steps: usize) -> Option<(usize, [f64; 2])> {
+    /// As [`Planner::robot_collision`] over the first `steps` steps; the first step's grasp pose of a
+    /// leg with a cone in `cones` keeps the base's side near the tangent ([`grasp_pose_held`]).
+    pub(super) fn robot_collision_within(
+        &self,
+        sol: &OptTrajSolution,
+        steps: usize,
+        cones: &[ForceCone],
+    ) -> Option<(usize, [f64; 2])> {
         let offset = self.robot.file.gripper.offset;
         for (t, (f, &l)) in sol.forces.iter().zip(&sol.legs).enumerate().take(steps) {
             let Some(leg) = self.object.legs.get(l) else {
                 return Some((t, [f64::NAN; 2]));
             };
+            let line = cones.iter().find(|c| t == 0 && c.leg == l).map(|c| c.line);
             for s in sol.states.iter().skip(t).take(2) {
-                let p = grasp_pose(s, leg, offset, *f);
+                let p = grasp_pose_held(s, leg, offset, *f, line);
                 if !self.robot_space.is_free([p[0], p[1]]) {
                     return Some((t, [p[0], p[1]]));
                 }

@@ -70,6 +70,19 @@ pub struct PlannerSettings {
     pub align_rolling_axis: bool,
     /// The nominal headings' turn rate (rad/s, [`super::reference::HeadingRule::turn_rate`]). Default 0.5.
     pub nominal_turn_rate: f64,
+    /// Keep the held leg's force at each horizon step in the cone of directions the base can swing to
+    /// by then at its wheels' speed, on its push/pull side ([`super::force_cone`]). Default true.
+    pub force_cone: bool,
+    /// The part of the first MPC step the base may spend swinging before its force is on the new line:
+    /// the first step's half-angle is `share * dT` times the swing rate (38 degrees for PAM at `dT` 0.5
+    /// and share 1). In `(0, 1]`. Default 1.0: the simulated base delivers the force projected on its
+    /// line, so a force the base reaches only late in the step still mostly gets through, and 0.5
+    /// measured worse (BENCHMARKS.md, force cone section).
+    pub force_cone_share: f64,
+    /// How many horizon steps carry the cone (widening by the swing rate each step). Default 1: with
+    /// the widening cones on the later steps the MPC measured worse (it defers the force to the steps
+    /// where the cone is wide). At least 1.
+    pub force_cone_steps: usize,
 }
 
 impl Default for PlannerSettings {
@@ -94,6 +107,9 @@ impl Default for PlannerSettings {
             regrasp_time: 1.0,
             align_rolling_axis: true,
             nominal_turn_rate: 0.5,
+            force_cone: true,
+            force_cone_share: 1.0,
+            force_cone_steps: 1,
         }
     }
 }
@@ -204,6 +220,21 @@ impl PlannerSettingsBuilder {
         self.s.robot_clearance = v;
         self
     }
+    /// Sets [`PlannerSettings::force_cone`].
+    pub fn force_cone(mut self, v: bool) -> Self {
+        self.s.force_cone = v;
+        self
+    }
+    /// Sets [`PlannerSettings::force_cone_share`].
+    pub fn force_cone_share(mut self, v: f64) -> Self {
+        self.s.force_cone_share = v;
+        self
+    }
+    /// Sets [`PlannerSettings::force_cone_steps`].
+    pub fn force_cone_steps(mut self, v: usize) -> Self {
+        self.s.force_cone_steps = v;
+        self
+    }
     /// Validates and returns the settings.
     pub fn build(self) -> Result<PlannerSettings, String> {
         self.s.validate()?;
@@ -236,6 +267,12 @@ impl PlannerSettings {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(format!("{name} = {v} must be finite and >= 0"));
             }
+        }
+        if !(s.force_cone_share > 0.0 && s.force_cone_share <= 1.0) {
+            return Err(format!("force_cone_share = {} must be in (0, 1]", s.force_cone_share));
+        }
+        if s.force_cone_steps == 0 {
+            return Err("force_cone_steps must be >= 1 (turn the cone off with force_cone)".into());
         }
         let w = &s.weights;
         if w.terminal

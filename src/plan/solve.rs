@@ -95,7 +95,7 @@ impl Planner {
                     return (None, stats, why, None);
                 }
                 // safety: the robot's disc at the grasp poses of the checked steps clear of the scene
-                if let Some((t, p)) = self.robot_collision(&sol) {
+                if let Some((t, p)) = self.robot_collision_within(&sol, self.settings.robot_check_steps, &spec.cones) {
                     let why = format!(
                         "the robot's disc at its grasp pose ({:.2}, {:.2}) of horizon step {t} would hit an \
                          obstacle or a wall",
@@ -130,12 +130,51 @@ impl Planner {
         reference: RobotRef,
     ) -> (Option<Solved>, MiqpStats, String, Corridor) {
         let spec = step.single_leg(slot);
+        let flipped = spec.cones.iter().position(|c| !c.half_angles.is_empty()).map(|i| {
+            let mut f = spec.clone();
+            f.cones[i] = f.cones[i].flipped();
+            f
+        });
+        let a = self.solve_leg_spec(step, slot, &spec, guesses, cutoff, reference.clone());
+        // the side is a binary choice (the two cones meet only at zero force): try the other side too
+        let Some(f) = flipped else {
+            return a;
+        };
+        let cut = match (&a.0, cutoff) {
+            (Some(s), c) => Some(c.map_or(s.sol.total(), |c| c.min(s.sol.total()))),
+            (None, c) => c,
+        };
+        let mut b = self.solve_leg_spec(step, slot, &f, guesses, cut, reference);
+        b.1.time_s += a.1.time_s;
+        b.1.nodes += a.1.nodes;
+        match (&a.0, &b.0) {
+            (_, Some(y)) if a.0.as_ref().is_none_or(|x| y.sol.total() < x.sol.total()) => b,
+            _ => {
+                let mut a = a;
+                a.1.time_s = b.1.time_s;
+                a.1.nodes = b.1.nodes;
+                a
+            }
+        }
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn solve_leg_spec(
+        &self,
+        step: &StepProblem,
+        slot: usize,
+        spec: &OptTrajSpec,
+        guesses: &[Guess],
+        cutoff: Option<f64>,
+        reference: RobotRef,
+    ) -> (Option<Solved>, MiqpStats, String, Corridor) {
+        let spec = spec.clone();
         let leg = step.spec.legs[slot].leg;
         let rows = self.clearance(step, slot, &reference);
         let (sol, mut stats, why, rejected) = self.solve_one(&spec, Some(leg), guesses, Vec::new(), cutoff, &rows);
         let h = self.settings.horizon;
         let off_reference = match (&sol, rejected) {
-            (Some(s), _) if self.robot_collision_within(&s.sol, h).is_some() => Some(s.sol.clone()),
+            (Some(s), _) if self.robot_collision_within(&s.sol, h, &spec.cones).is_some() => Some(s.sol.clone()),
             (_, r) => r,
         };
         match off_reference {

@@ -231,6 +231,10 @@ impl Planner {
             })
             .collect();
         let room = &self.workspace;
+        let cones = self
+            .force_cone(&s0, robot_state, grasped_leg, &nominal)
+            .into_iter()
+            .collect();
         Ok(StepProblem {
             spec: OptTrajSpec {
                 dt,
@@ -249,6 +253,7 @@ impl Planner {
                 u_max: self.robot.file.limits.max_force,
                 force_limit: st.force_limit,
                 weights: st.weights,
+                cones,
             },
             approaches,
             nominal,

@@ -17,7 +17,7 @@ use super::SimError;
 use crate::describe::{ObjectDesc, RobotDesc, SceneDesc};
 use crate::geometry::Point;
 use crate::model::{grasp_world, CompiledModel};
-use crate::plan::legs::grasp_pose;
+use crate::plan::legs::{grasp_pose, grasp_pose_held};
 
 /// The simulated world: scene, object, robot and the object's true dynamics.
 #[derive(Debug)]
@@ -137,7 +137,15 @@ impl Loop<'_> {
                     self.s[2] + rel[2],
                 ]
             }
-            (Grip::Hold(_, u) | Grip::Approach(_, u), _) => grasp_pose(&self.s, leg, sim.robot.file.gripper.offset, u),
+            // holding the leg, the base keeps its side of its line near the leg's tangent (the planner's
+            // push/pull rule, legs::push_or_pull_held)
+            (Grip::Hold(_, u), _) => {
+                let d = [leg_before[0] - self.robot[0], leg_before[1] - self.robot[1]];
+                let n = d[0].hypot(d[1]);
+                let line = (n > 1e-9).then(|| [d[0] / n, d[1] / n]);
+                grasp_pose_held(&self.s, leg, sim.robot.file.gripper.offset, u, line)
+            }
+            (Grip::Approach(_, u), _) => grasp_pose(&self.s, leg, sim.robot.file.gripper.offset, u),
             // staying put: the base keeps its place relative to the leg
             _ => [
                 self.robot[0] + leg_after[0] - leg_before[0],

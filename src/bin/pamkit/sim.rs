@@ -88,6 +88,10 @@ pub struct Common {
     /// without the rows, so compare an export with `--robot-clearance false`).
     #[arg(long, default_value_t = true, action = clap::ArgAction::Set)]
     pub robot_clearance: bool,
+    /// Keep the held leg's force in the directions the base can swing to in time
+    /// (`PlannerSettings::force_cone`). `false` lets the force turn freely between MPC steps.
+    #[arg(long, default_value_t = true, action = clap::ArgAction::Set)]
+    pub force_cone: bool,
 }
 
 /// Everything a run needs, loaded and checked.
@@ -147,6 +151,7 @@ impl Common {
             .strategy(self.strategy.strategy())
             .time_limit(Duration::from_secs_f64(self.time_limit_ms / 1e3))
             .robot_clearance(self.robot_clearance)
+            .force_cone(self.force_cone)
             .robot_check_steps(usize::from(self.robot_clearance))
             .build()
             .map_err(|e| anyhow::anyhow!("planner settings: {e}"))?;
