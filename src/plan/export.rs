@@ -1,6 +1,8 @@
 //! Export of one MPC step's MIQPs as free MPS (for cross-checks with Gurobi or SCIP): the joint
 //! `Binaries` problem, or one problem per reachable leg for `Enumerate`, exactly as
-//! [`Planner::plan`](super::Planner::plan) would build them (without the warm start).
+//! [`Planner::plan`](super::Planner::plan) would build them (without the warm start). A held leg's
+//! force cone ([`super::force_cone`]) has two push/pull sides and the planner solves on both: each
+//! such problem is exported once more with the cone on the other side (`NAME_flip`).
 
 use std::path::{Path, PathBuf};
 
@@ -8,7 +10,8 @@ use super::opt_traj::OptTraj;
 use super::planner::{LegStrategy, Planner};
 use crate::miqp::mps::{write_file, MpsModel};
 
-/// The MIQPs of one MPC step under the planner's strategy, named `step_binaries` or `step_leg{L}`.
+/// The MIQPs of one MPC step under the planner's strategy, named `step_binaries` or `step_leg{L}`,
+/// each with a `_flip` twin on the other push/pull side where it has a held leg's cone.
 pub fn step_models(
     planner: &Planner,
     object_state: &[f64; 6],
@@ -22,6 +25,17 @@ pub fn step_models(
             .map(|slot| (format!("step_leg{}", step.spec.legs[slot].leg), step.single_leg(slot)))
             .collect(),
     };
+    let specs: Vec<(String, _)> = specs
+        .into_iter()
+        .flat_map(|(name, spec)| {
+            let flip = spec.cones.iter().position(|c| !c.half_angles.is_empty()).map(|i| {
+                let mut f = spec.clone();
+                f.cones[i] = f.cones[i].flipped();
+                (format!("{name}_flip"), f)
+            });
+            std::iter::once((name, spec)).chain(flip)
+        })
+        .collect();
     specs
         .into_iter()
         .map(|(name, spec)| {
