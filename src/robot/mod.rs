@@ -38,6 +38,7 @@ pub mod create2;
 pub mod emulated;
 pub mod emulator_handle;
 mod error;
+pub mod force_law;
 pub mod gripper;
 pub mod gripper_emulator;
 pub mod natnet_server;

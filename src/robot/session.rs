@@ -20,28 +20,17 @@ use super::clock::Clock;
 use super::create2::driver::{BaseDriver, Create2Driver};
 use super::create2::odometry::wrap_angle;
 use super::error::{Result, RobotError};
+use super::force_law::{ForceLaw, HeldLeg};
 use super::gripper::{GraspState, GripperDriver, GripperRequest};
 use super::safety::SafeBase;
 use super::tracker::Tracker;
 use crate::describe::{Leg, RobotDesc};
 use crate::geometry::Point;
-use crate::model::grasp_world;
 
 /// The control period.
 pub const PERIOD: Duration = Duration::from_millis(10);
 
-/// Wheel speed per newton of force error (m/s per N).
-pub const ADMITTANCE: f64 = 0.004;
-
-/// Force control asks for at most this fraction of `limits.max_force` (the rest is margin for
-/// overshoot before the load-cell watchdog stops the base).
-pub const FORCE_MARGIN: f64 = 0.7;
-
-/// Gain of [`Pam::force_track`]'s tracking of the predicted leg position across the heading (1/s).
-pub const TRACK_GAIN: f64 = 3.0;
-
-/// The largest correction speed of that tracking (m/s).
-pub const TRACK_MAX: f64 = 0.1;
+pub use super::force_law::{ADMITTANCE, FORCE_MARGIN, TRACK_GAIN, TRACK_MAX};
 
 /// How close [`Pam::drive_to`] gets: position (m) and heading (rad).
 pub const POSE_TOLERANCE: (f64, f64) = (0.012, 0.04);
@@ -279,50 +268,44 @@ impl<D: BaseDriver> Pam<D> {
         }
     }
 
+    /// What the force laws see of the held `leg` now.
+    fn held(&self, leg: &Leg) -> Result<HeldLeg> {
+        Ok(HeldLeg {
+            pose: self.robot_pose()?,
+            object: self.object_state()?,
+            at: leg.at,
+        })
+    }
+
+    fn law(&self) -> ForceLaw {
+        let f = &self.robot.file;
+        ForceLaw {
+            max_force: f.limits.max_force,
+            max_speed: f.limits.max_speed,
+            offset: f.gripper.offset,
+        }
+    }
+
     /// One control step of force control at the held `leg`: `wanted` is the force on the object
-    /// (N, world frame); only its component along the heading can be applied.
+    /// (N, world frame); only its component along the heading can be applied
+    /// ([`ForceLaw::step_command`]).
     pub fn force_step(&mut self, leg: &Leg, wanted: [f64; 2]) -> Result<()> {
-        let p = self.robot_pose()?;
-        let o = self.object_state()?;
-        let g = grasp_world(&o, leg.at);
-        let h = [p[2].cos(), p[2].sin()];
-        let vg = [o[3] - o[5] * (g[1] - o[1]), o[4] + o[5] * (g[0] - o[0])];
-        // a margin below the load-cell watchdog's limit, for the controller's overshoot
-        let cap = FORCE_MARGIN * self.robot.file.limits.max_force;
-        let f_want = (wanted[0] * h[0] + wanted[1] * h[1]).clamp(-cap, cap);
-        let f_meas = -self.force();
-        let vmax = self.robot.file.limits.max_speed;
-        let v = (vg[0] * h[0] + vg[1] * h[1] + ADMITTANCE * (f_want - f_meas)).clamp(-vmax, vmax);
-        let bearing = (g[1] - p[1]).atan2(g[0] - p[0]);
-        let w = (4.0 * wrap_angle(bearing - p[2])).clamp(-1.5, 1.5);
+        let (v, w) = self.law().step_command(&self.held(leg)?, wanted, -self.force());
         self.wheels(v, w)
     }
 
-    /// One control step of hybrid force/motion control at the held `leg` following a plan: along the
-    /// heading (the load cell's axis) the same admittance as [`Pam::force_step`] on the heading
-    /// component of `wanted`; across it (which the one-axis cell cannot measure) the gripper point
-    /// follows the plan's predicted leg motion `target` = (position, velocity), world frame, with
-    /// gain [`TRACK_GAIN`]. The base drives its gripper point (`gripper.offset` ahead of the axle) with
-    /// `v = u . h` and `w = (u . h_perp) / offset`, so both components of the gripper's velocity `u`
-    /// are commanded (a differential-drive base controls any point ahead of its axle).
+    /// One control step of hybrid force/motion control at the held `leg` following a plan
+    /// ([`ForceLaw::track_command`]): along the heading (the load cell's axis) the same admittance as
+    /// [`Pam::force_step`] on the heading component of `wanted`; across it (which the one-axis cell
+    /// cannot measure) the gripper point follows the plan's predicted leg motion `target` =
+    /// (position, velocity), world frame, with gain [`TRACK_GAIN`]. The base drives its gripper point
+    /// (`gripper.offset` ahead of the axle) with `v = u . h` and `w = (u . h_perp) / offset`, so both
+    /// components of the gripper's velocity `u` are commanded (a differential-drive base controls any
+    /// point ahead of its axle).
     pub fn force_track(&mut self, leg: &Leg, wanted: [f64; 2], target: ([f64; 2], [f64; 2])) -> Result<()> {
-        let p = self.robot_pose()?;
-        let o = self.object_state()?;
-        let g = grasp_world(&o, leg.at);
-        let h = [p[2].cos(), p[2].sin()];
-        let n = [-h[1], h[0]];
-        let vg = [o[3] - o[5] * (g[1] - o[1]), o[4] + o[5] * (g[0] - o[0])];
-        let cap = FORCE_MARGIN * self.robot.file.limits.max_force;
-        let f_want = (wanted[0] * h[0] + wanted[1] * h[1]).clamp(-cap, cap);
-        let f_meas = -self.force();
-        let vmax = self.robot.file.limits.max_speed;
-        let u_par = vg[0] * h[0] + vg[1] * h[1] + ADMITTANCE * (f_want - f_meas);
-        let (tp, tv) = target;
-        let e_perp = ((tp[0] - g[0]) * n[0] + (tp[1] - g[1]) * n[1]) * TRACK_GAIN;
-        let u_perp = tv[0] * n[0] + tv[1] * n[1] + e_perp.clamp(-TRACK_MAX, TRACK_MAX);
-        let offset = self.robot.file.gripper.offset.max(0.05);
-        let v = u_par.clamp(-vmax, vmax);
-        let w = (u_perp / offset).clamp(-1.5, 1.5);
+        let (v, w) = self
+            .law()
+            .track_command(&self.held(leg)?, wanted, -self.force(), target);
         self.wheels(v, w)
     }
 

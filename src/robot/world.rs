@@ -32,6 +32,13 @@ use crate::model::{grasp_world, CompiledModel};
 use crate::plan::geometry::distance_to_polygon;
 use crate::plan::legs::footprint_world;
 
+/// The emulated gripper's spring stiffness (N/m), [`WorldConfig::new`]'s default and the closed-loop
+/// simulator's gripper ([`crate::sim::base`]).
+pub const GRIPPER_STIFFNESS: f64 = 3000.0;
+
+/// The emulated gripper's damping (N s/m), as [`GRIPPER_STIFFNESS`].
+pub const GRIPPER_DAMPING: f64 = 150.0;
+
 /// The world's settings.
 #[derive(Debug, Clone)]
 pub struct WorldConfig {
@@ -79,8 +86,8 @@ impl WorldConfig {
             scene: None,
             object_start,
             dt: 1e-3,
-            stiffness: 3000.0,
-            damping: 150.0,
+            stiffness: GRIPPER_STIFFNESS,
+            damping: GRIPPER_DAMPING,
             grasp_tolerance: 0.04,
             bodies,
             sim_clock: None,
