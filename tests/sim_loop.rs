@@ -1,12 +1,11 @@
 //! The closed-loop simulator: it detects a collision it must detect (the walker pushed into a wall),
 //! a planner run on the shipped simple scene reaches the goal without the walker touching anything, in
-//! an open room neither the walker nor the robot touches anything, and the robot's base keeps to its
-//! wheels' limits (a commanded change of the force line takes the time its wheels need).
+//! an open room neither the walker nor the robot touches anything, and the held leg gets the executor's
+//! force (`pamkit run`'s force control through the stiff gripper) within the wheels' limits.
 
-use std::f64::consts::FRAC_PI_2;
+use std::f64::consts::{PI, TAU};
 
 use pamkit::describe::SceneDesc;
-use pamkit::plan::legs::{grasp_pose, leg_world};
 use pamkit::plan::{LegStrategy, Planner, PlannerSettingsBuilder};
 use pamkit::sim::base::WheelLimits;
 use pamkit::sim::{Action, Controller, NoObserver, SimSettings, Simulator, StopReason};
@@ -43,9 +42,10 @@ impl Controller for Constant {
 fn pushing_the_walker_into_a_wall_is_a_collision_and_resting_is_not() {
     let f = fixture();
     let sc = SceneDesc::from_yaml_str(OPEN, "open.yaml").unwrap();
-    let s = sim(&f, &sc, 12.0);
-    // 40 N along +x: the walker (6 kg, 5 N s/m along its wheels) tends to 8 m/s with a 1.2 s time
-    // constant, so it crosses the 2.8 m to the east wall (x = 5) well within 12 s
+    let s = sim(&f, &sc, 20.0);
+    // 40 N along +x: the walker (6 kg, 5 N s/m along its wheels) would tend to 8 m/s; the base pushing
+    // it drives at most at limits.max_speed (0.3 m/s), so it crosses the 2.8 m to the east wall
+    // (x = 5) within 20 s
     let run = s.run(&mut Constant([40.0, 0.0]), &mut NoObserver, 7).unwrap();
     assert!(
         run.object_collisions >= 1,
@@ -174,95 +174,124 @@ impl Controller for ConstantTo {
     }
 }
 
-/// Pulls the front-left leg for four steps along its outward direction turned by -45 degrees, then by
-/// +45 degrees (both pulls: the base stays on the leg's outer side); the force is tiny, so the walker
-/// stays where it is.
-struct TurnAfter4(usize);
-const TINY: f64 = 1e-3;
-fn outward_turned(deg: f64) -> [f64; 2] {
-    let a = 0.273f64.atan2(0.178) + deg.to_radians();
-    [a.cos(), a.sin()]
-}
-impl Controller for TurnAfter4 {
-    fn act(&mut self, _: &[f64; 6], _: &[f64; 3], _: Option<usize>) -> Action {
-        self.0 += 1;
-        let d = outward_turned(if self.0 <= 4 { -45.0 } else { 45.0 });
-        let first = outward_turned(-45.0);
+/// Holds the front-left leg with force `0` (world frame) from a grasp pose reached along `1`; with
+/// `2`, the plan's prediction moves the walker by that velocity (m/s) over each step.
+struct HoldWith([f64; 2], [f64; 2], Option<[f64; 2]>);
+impl Controller for HoldWith {
+    fn act(&mut self, o: &[f64; 6], _: &[f64; 3], _: Option<usize>) -> Action {
+        let trajectory = self.2.map_or_else(Vec::new, |v| {
+            let dt = PlannerSettingsBuilder::new().build().unwrap().dt;
+            vec![
+                [o[0], o[1], o[2], v[0], v[1], 0.0],
+                [o[0] + v[0] * dt, o[1] + v[1] * dt, o[2], v[0], v[1], 0.0],
+            ]
+        });
         Action {
             leg: Some(0),
-            force: [TINY * d[0], TINY * d[1]],
-            robot_path: vec![[2.178 + 0.26 * first[0], 2.273 + 0.26 * first[1]]],
+            force: self.0,
+            robot_path: vec![self.1],
+            trajectory,
             ..Action::default()
         }
     }
 }
 
-#[test]
-fn a_commanded_ninety_degree_turn_of_the_force_takes_the_base_the_time_its_wheels_need() {
-    let f = fixture();
-    let sc = SceneDesc::from_yaml_str(OPEN, "open.yaml").unwrap();
-    let settings = SimSettings {
-        max_time: 10.0,
+fn quiet(max_time: f64, dt: f64) -> SimSettings {
+    SimSettings {
+        max_time,
+        dt,
         noise_v: 0.0,
         noise_w: 0.0,
         start_jitter: (0.0, 0.0),
         ..SimSettings::default()
-    };
-    let s = Simulator::new(&sc, &f.walker, &f.robot, f.model.clone(), f.theta.clone(), settings).unwrap();
-    let run = s.run(&mut TurnAfter4(0), &mut NoObserver, 5).unwrap();
-    let (leg, offset) = (&f.walker.legs[0], f.robot.file.gripper.offset);
-    let turn = &run.steps[4];
-    let i0 = run.trace.iter().position(|p| p.t >= turn.t - 1e-9).unwrap();
-    let u = turn.force;
-    let at_target = |p: &pamkit::sim::TracePoint| {
-        let g = grasp_pose(&p.state, leg, offset, u);
-        (p.robot[0] - g[0]).hypot(p.robot[1] - g[1]) < 1e-9 && (p.robot[2] - g[2]).abs() < 1e-9
-    };
-    // the base was on the old line when the turn was commanded, and not on the new one
-    assert!(!at_target(&run.trace[i0]));
-    let i1 = i0 + run.trace[i0..].iter().position(at_target).unwrap();
-    let took = run.trace[i1].t - turn.t;
-    // a swing of 90 degrees about the leg at the gripper offset, facing it: arc plus the same turn
-    let want = wheels(&f).swing_time(offset, FRAC_PI_2);
-    assert!((want - 1.186).abs() < 1e-3, "{want}");
-    // the walker moves by less than a millimetre under 1 mN; that and the last fine step are the slack
-    let h = s.settings().fine_dt;
-    assert!(
-        took >= want - 1e-3 && took <= want + h + 2e-3,
-        "took {took} s, want {want} s"
-    );
-    // every fine step of the swing but the last asked for more than the wheels give
-    assert_eq!(run.robot_speed_violations, i1 - i0 - 1);
-    // the largest lag is right after the command: the chord of 90 degrees at 0.26 m, less one step
-    let chord = 2.0 * offset * (FRAC_PI_2 / 2.0).sin();
-    assert!(
-        run.robot_max_lag < chord && run.robot_max_lag > chord - 0.5 * h,
-        "{}",
-        run.robot_max_lag
-    );
-    assert!((turn.robot_lag - run.robot_max_lag).abs() < 1e-12);
-    // during the swing the base stays 0.26 m from the leg, and the force reaching the walker is the
-    // command's component along the base's line to the leg: none at first, all of it at the end
-    for p in &run.trace[i0 + 1..=i1] {
-        let g = leg_world(&p.state, leg);
-        assert!(((p.robot[0] - g[0]).hypot(p.robot[1] - g[1]) - offset).abs() < 1e-6);
     }
-    let norm = |v: [f64; 2]| v[0].hypot(v[1]);
-    assert!(
-        norm(run.trace[i0 + 1].force) < 1e-3 * TINY,
-        "{:?}",
-        run.trace[i0 + 1].force
-    );
-    let after = run.trace[i1 + 1].force;
-    assert!((after[0] - u[0]).abs() < 1e-6 * TINY && (after[1] - u[1]).abs() < 1e-6 * TINY);
-    // and the wheels' budget holds at every fine step while the leg is held
-    let w = wheels(&f);
-    for q in run.trace[i0..].windows(2) {
-        let d = (q[1].robot[0] - q[0].robot[0]).hypot(q[1].robot[1] - q[0].robot[1]);
-        let a = (q[1].robot[2] - q[0].robot[2] + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
-            - std::f64::consts::PI;
-        assert!(w.wheel_speed(d, a, q[1].t - q[0].t) <= w.max_wheel_speed + 1e-9);
+}
+
+/// The wheel speed the base's move between two trace points needed.
+fn wheel_speed(w: &WheelLimits, a: &pamkit::sim::TracePoint, b: &pamkit::sim::TracePoint) -> f64 {
+    let d = (b.robot[0] - a.robot[0]).hypot(b.robot[1] - a.robot[1]);
+    let turn = (b.robot[2] - a.robot[2] + PI).rem_euclid(TAU) - PI;
+    w.wheel_speed(d, turn, b.t - a.t)
+}
+
+#[test]
+fn a_held_leg_gets_the_executors_force_along_the_heading_within_the_wheels_limits() {
+    let f = fixture();
+    let sc = SceneDesc::from_yaml_str(OPEN, "open.yaml").unwrap();
+    // pulling +x at the front-left leg (2.178, 2.273): the base 0.26 m east of it, facing west
+    let end = [2.178 + 0.26, 2.273];
+    let s = Simulator::new(
+        &sc,
+        &f.walker,
+        &f.robot,
+        f.model.clone(),
+        f.theta.clone(),
+        quiet(12.0, 4.0),
+    )
+    .unwrap();
+    let run = s.run(&mut HoldWith([1.0, 0.0], end, None), &mut NoObserver, 3).unwrap();
+    let first = &run.steps[0];
+    let held_from = first.t + first.duration - s.settings().dt;
+    let held: Vec<_> = run.trace.iter().filter(|p| p.t > held_from + 1e-9).collect();
+    assert!(held.len() > 500, "{}", held.len());
+    // the load cell's force (along the heading) follows the wanted 1 N once the admittance has settled
+    // (its time constant is 1 / (stiffness * ADMITTANCE) = 83 ms), and the walker moves with it
+    let settled: Vec<f64> = held
+        .iter()
+        .filter(|p| p.t > held_from + 1.0)
+        .map(|p| -(p.force[0] * p.robot[2].cos() + p.force[1] * p.robot[2].sin()))
+        .collect();
+    let mean = settled.iter().sum::<f64>() / settled.len() as f64;
+    assert!((mean - 1.0).abs() < 0.05, "mean pull {mean} N");
+    assert!(held.last().unwrap().state[0] > 2.3, "{:?}", held.last().unwrap().state);
+    // every fine step within the wheels: `limits.max_speed`, the executor's scaling of its commands
+    let w = WheelLimits {
+        max_wheel_speed: f.robot.file.limits.max_speed,
+        wheel_base: f.robot.file.base.wheel_base,
+    };
+    for q in held.windows(2) {
+        assert!(wheel_speed(&w, q[0], q[1]) <= w.max_wheel_speed + 1e-9, "at {}", q[1].t);
     }
+}
+
+#[test]
+fn across_the_heading_the_stiff_gripper_moves_the_leg_along_the_plans_prediction() {
+    let f = fixture();
+    let sc = SceneDesc::from_yaml_str(OPEN, "open.yaml").unwrap();
+    let end = [2.178 + 0.26, 2.273];
+    // no force wanted along the heading (west), the prediction moving the walker north at 5 cm/s: only
+    // the gripper's sideways force (the executor tracking the prediction) can move it so
+    let v = [0.0, 0.05];
+    let s = Simulator::new(
+        &sc,
+        &f.walker,
+        &f.robot,
+        f.model.clone(),
+        f.theta.clone(),
+        quiet(12.0, 0.5),
+    )
+    .unwrap();
+    let run = s
+        .run(&mut HoldWith([0.0, 0.0], end, Some(v)), &mut NoObserver, 3)
+        .unwrap();
+    let first = &run.steps[0];
+    let (y0, t0) = (run.steps[1].state[1], run.steps[1].t);
+    let last = run.trace.last().unwrap();
+    let want = v[1] * (last.t - t0);
+    let moved = last.state[1] - y0;
+    assert!(first.duration > 1.0 && run.steps.len() > 6, "{}", run.steps.len());
+    // the gripper point turns about the axle (w = u_perp / offset) while the heading's admittance lets
+    // it give way along the heading, so the leg follows part of the prediction, never more than it
+    assert!(
+        moved > 0.2 * want && moved < want,
+        "moved {moved} m north, want {want} m"
+    );
+    // sideways (north) force reached the walker, though none was wanted along the heading
+    assert!(run.trace.iter().any(|p| p.force[1] > 1.0));
+    // and without the prediction (Pam::force_step) the walker stays where it is
+    let still = s.run(&mut HoldWith([0.0, 0.0], end, None), &mut NoObserver, 3).unwrap();
+    let y1 = still.trace.last().unwrap().state[1] - still.steps[1].state[1];
+    assert!(y1.abs() < 0.01, "{y1}");
 }
 
 #[test]

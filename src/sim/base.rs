@@ -1,34 +1,39 @@
-//! The simulated Create 2 base while it holds (or approaches) a leg: it moves toward a commanded pose
-//! no faster than its wheels allow, and pushes or pulls only along the line from its centre to the leg.
+//! The simulated Create 2 base: it drives to a grasp pose no faster than its wheels allow ([`track`]),
+//! and while it holds a leg it runs `pamkit run`'s force control ([`HeldBase`]), so the force that
+//! reaches the leg in simulation is what PAM's executor would apply.
 //!
-//! The two wheels, `wheel_base` apart, each turn at most at `max_wheel_speed`; a base that translates
-//! at `v` and turns at `w` needs wheel speeds `v +- w * wheel_base / 2`, so one fine step of `h` seconds
-//! moves it by `d` and turns it by `a` only if `d + |a| * wheel_base / 2 <= max_wheel_speed * h` (a turn
-//! in place at most at `2 * max_wheel_speed / wheel_base`, 4.3 rad/s for PAM). Translation is treated as
-//! holonomic, an idealisation: a differential drive holding the leg at its gripper point cannot swing
-//! about a still leg without its wheels slipping sideways (its centre would move across its heading),
-//! and `pamkit run` on the robot does not swing at all (it keeps the heading, tracks the leg across it
-//! and re-grasps when the plan's grasp heading is more than `REGRASP_HEADING` off). So the swing time
-//! here is a lower bound on what a change of the force line costs the real robot.
+//! **Wheels.** The two wheels, `wheel_base` apart, each turn at most at `max_wheel_speed`; a base that
+//! translates at `v` and turns at `w` needs wheel speeds `v +- w * wheel_base / 2`.
 //!
-//! Each fine step the base moves along the way from its pose to the commanded one **in polar
-//! coordinates about the leg** (radius, bearing and heading interpolated together), so a change of the
-//! force line swings the base around the leg instead of through it, as far along that way as the wheel
-//! budget allows ([`track`]). A base that holds a leg is first carried along with the leg's motion
-//! ([`track_held`]): the gripper does not let go, so when the leg alone moves faster than the wheels go
-//! the base is dragged (its wheels slip) and cannot swing in that step. Either way, when the commanded
-//! pose is out of reach in one step, the step counts as a speed violation ("asked for more than the
-//! wheels give") and the base lags behind; the lag is the distance from the base to the commanded pose
-//! after the step.
+//! **Approach** ([`track`]). Each fine step the base moves along the way from its pose to the grasp
+//! pose **in polar coordinates about the leg** (radius, bearing and heading interpolated together), as
+//! far along that way as `d + |a| * wheel_base / 2 <= max_wheel_speed * h` allows (translation treated
+//! as holonomic, an idealisation of `Pam::drive_to`'s turn-drive-turn).
 //!
-//! The force the base applies is the commanded force projected on its actual line of action, the unit
-//! vector from the base's centre to the leg (the load cell's axis is the heading, and the base faces the
-//! leg): a commanded change of direction takes the wheels' time to reach the object, and in between the
-//! object sees only the component the robot can give. That is `Pam::force_step`'s force control on
-//! the one-axis load cell; `Pam::force_track` also pushes the leg across the heading along the plan's
-//! predicted motion (through the gripper's stiffness), which is not modelled here.
+//! **Holding a leg** ([`HeldBase`]). The executor (`pamkit run`, [`crate::robot::run`]) does not swing
+//! the base to the plan's force direction: it keeps the grasp it has and, every control period, runs
+//! the force laws of [`crate::robot::force_law`] on the tracked poses and the load-cell reading. Along
+//! the heading an admittance on the load cell's force, across it the gripper point following the plan's
+//! predicted leg motion ([`Hold::Track`], `Pam::force_track`); while braking before a leg change the
+//! admittance on the braking force with the base turning to face the leg ([`Hold::Face`],
+//! `Pam::force_step`); staying put, the wheels stopped ([`Hold::Still`], `Pam::hold_still`). The sim
+//! runs the same functions once per fine step (the executor's 10 ms period is close to the sim's
+//! 1/120 s), scales the wheel speeds down to `limits.max_speed` as `SafeBase` does
+//! ([`crate::robot::safety::limit_speed`]; a scaled step counts as a speed violation), and drives the
+//! base kinematically (the Create 2 executes its wheel speeds). The leg is held through the gripper of
+//! the `--emulate` rig ([`crate::robot::world`]): a stiff spring-damper ([`GRIPPER_STIFFNESS`],
+//! [`GRIPPER_DAMPING`]) between the leg and the point of the gripper it was grasped at, its force
+//! capped at the load cell's capacity, integrated at [`SUBSTEP`] like the rig's. So a stiff gripper
+//! passes the sideways force the motion tracking needs to the leg (what a one-axis projection would
+//! drop), and a force along a new direction reaches the leg only as far as the base's wheels let the
+//! gripper point move. The base's lag is the spring's stretch, the distance of the leg from its held
+//! point.
 
 use crate::geometry::Point;
+use crate::model::grasp_world;
+use crate::robot::force_law::{ForceLaw, HeldLeg};
+use crate::robot::safety::limit_speed;
+pub use crate::robot::world::{GRIPPER_DAMPING, GRIPPER_STIFFNESS};
 
 fn wrap(a: f64) -> f64 {
     (a + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI
@@ -92,31 +97,6 @@ fn need(lim: &WheelLimits, from: [f64; 3], p: [f64; 3], h: f64) -> f64 {
 /// One fine step of `h` seconds of the base at `pose` toward the commanded pose `target`, swinging
 /// about `leg` (see the module docs).
 pub fn track(lim: &WheelLimits, pose: [f64; 3], target: [f64; 3], leg: Point, h: f64) -> Tracked {
-    track_from(lim, pose, pose, target, leg, h)
-}
-
-/// As [`track`] for a base that holds the leg while it moves from `leg_before` to `leg_after`: the
-/// base is carried along with the leg (dragged if that alone is more than its wheels give) and swings
-/// toward `target` with what is left of its wheel budget.
-pub fn track_held(
-    lim: &WheelLimits,
-    pose: [f64; 3],
-    target: [f64; 3],
-    leg_before: Point,
-    leg_after: Point,
-    h: f64,
-) -> Tracked {
-    let carried = [
-        pose[0] + leg_after[0] - leg_before[0],
-        pose[1] + leg_after[1] - leg_before[1],
-        pose[2],
-    ];
-    track_from(lim, pose, carried, target, leg_after, h)
-}
-
-/// The step from `pose` along the polar way about `leg` from `start` to `target`, as far as the
-/// wheels allow (measured from `pose`); `start` itself even where they do not.
-fn track_from(lim: &WheelLimits, pose: [f64; 3], start: [f64; 3], target: [f64; 3], leg: Point, h: f64) -> Tracked {
     let vmax = lim.max_wheel_speed;
     let done = |p: [f64; 3], limited: bool| Tracked {
         pose: p,
@@ -126,34 +106,156 @@ fn track_from(lim: &WheelLimits, pose: [f64; 3], start: [f64; 3], target: [f64; 
     if need(lim, pose, target, h) <= vmax * (1.0 + 1e-12) {
         return done(target, false);
     }
-    if need(lim, pose, start, h) > vmax {
-        return done(start, true);
-    }
     // the largest fraction of the way within the wheel budget (the need grows with the fraction)
     let (mut lo, mut hi) = (0.0, 1.0);
     for _ in 0..40 {
         let mid = 0.5 * (lo + hi);
-        if need(lim, pose, along(leg, start, target, mid), h) <= vmax {
+        if need(lim, pose, along(leg, pose, target, mid), h) <= vmax {
             lo = mid;
         } else {
             hi = mid;
         }
     }
-    done(along(leg, start, target, lo), true)
+    done(along(leg, pose, target, lo), true)
 }
 
-/// The force the base at `pose` gives for the commanded `force` on `leg`: its projection on the unit
-/// line from the base's centre to the leg (along the heading when the two coincide).
-pub fn applied_force(pose: [f64; 3], leg: Point, force: [f64; 2]) -> [f64; 2] {
-    let (dx, dy) = (leg[0] - pose[0], leg[1] - pose[1]);
-    let n = dx.hypot(dy);
-    let d = if n < 1e-9 {
-        [pose[2].cos(), pose[2].sin()]
-    } else {
-        [dx / n, dy / n]
-    };
-    let k = force[0] * d[0] + force[1] * d[1];
-    [k * d[0], k * d[1]]
+/// The time step of the gripper's spring-damper and the object under it (s), the `--emulate` rig's.
+pub const SUBSTEP: f64 = 1e-3;
+
+/// What the executor does with the held leg during a fine step (see the module docs).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Hold {
+    /// `Pam::force_track`: the force `wanted` along the heading, the gripper point following the
+    /// predicted leg `(position, velocity)` across it; without a prediction as [`Hold::Face`].
+    Track([f64; 2], Option<(Point, [f64; 2])>),
+    /// `Pam::force_step`: the force `wanted` along the heading, the base turning to face the leg.
+    Face([f64; 2]),
+    /// `Pam::hold_still`: the wheels stopped, the gripper still closed (braking the object).
+    Still,
+}
+
+/// What one fine step of a [`HeldBase`] did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HeldStep {
+    /// The force on the object at the leg at the end of the step (N, world frame).
+    pub force: [f64; 2],
+    /// Whether the command needed more than the wheels give (it was scaled down).
+    pub limited: bool,
+    /// The largest distance of the leg from its held point on the gripper during the step (m).
+    pub stretch: f64,
+}
+
+/// The base holding a leg under the executor's force control (see the module docs).
+#[derive(Debug, Clone, PartialEq)]
+pub struct HeldBase {
+    /// The force laws' robot data.
+    pub law: ForceLaw,
+    /// The wheels.
+    pub wheels: WheelLimits,
+    /// `limits.max_speed`: the fastest a wheel is commanded (m/s).
+    pub max_speed: f64,
+    /// The load cell's capacity (N): the gripper's force is capped at it.
+    pub capacity: f64,
+    /// Where on the gripper the leg is held, in the base's frame (m).
+    pub held_at: Point,
+    /// The load cell's last reading: the force on the object along the heading (N).
+    pub measured: f64,
+}
+
+fn rotate(a: f64, p: Point) -> Point {
+    let (s, c) = a.sin_cos();
+    [c * p[0] - s * p[1], s * p[0] + c * p[1]]
+}
+
+impl HeldBase {
+    /// The gripper closing on the leg at world point `leg` with the base at `pose`: the leg is held
+    /// where it is on the gripper.
+    pub fn grasp(
+        law: ForceLaw,
+        wheels: WheelLimits,
+        max_speed: f64,
+        capacity: f64,
+        pose: [f64; 3],
+        leg: Point,
+    ) -> Self {
+        let held_at = rotate(-pose[2], [leg[0] - pose[0], leg[1] - pose[1]]);
+        Self {
+            law,
+            wheels,
+            max_speed,
+            capacity,
+            held_at,
+            measured: 0.0,
+        }
+    }
+
+    /// The wheel speeds `(v, w)` the executor commands for `hold` (after `SafeBase`'s scaling) and
+    /// whether they were scaled down.
+    pub fn command(&self, hold: Hold, leg: &HeldLeg) -> ((f64, f64), bool) {
+        let (v, w) = match hold {
+            Hold::Track(u, Some(t)) => self.law.track_command(leg, u, self.measured, t),
+            Hold::Track(u, None) | Hold::Face(u) => self.law.step_command(leg, u, self.measured),
+            Hold::Still => (0.0, 0.0),
+        };
+        let b = self.wheels.wheel_base;
+        let (l, r) = (v - w * b / 2.0, v + w * b / 2.0);
+        let top = self.max_speed.min(self.wheels.max_wheel_speed);
+        let (l2, r2) = limit_speed(l, r, top);
+        (((l2 + r2) / 2.0, (r2 - l2) / b), (l2, r2) != (l, r))
+    }
+
+    /// One fine step of `h` seconds: the executor's command from the base's `pose` and the object's
+    /// state `s` (the leg's point `at` on it), then substeps of at most [`SUBSTEP`] of the gripper's
+    /// spring-damper, the object moved by `step(state, force, point, dt)` and the base by its wheels.
+    pub fn fine<E>(
+        &mut self,
+        hold: Hold,
+        pose: &mut [f64; 3],
+        s: &mut [f64; 6],
+        at: Point,
+        h: f64,
+        mut step: impl FnMut(&[f64; 6], [f64; 2], Point, f64) -> Result<[f64; 6], E>,
+    ) -> Result<HeldStep, E> {
+        let leg = HeldLeg {
+            pose: *pose,
+            object: *s,
+            at,
+        };
+        let ((v, w), limited) = self.command(hold, &leg);
+        let n = (h / SUBSTEP).ceil().max(1.0) as usize;
+        let dt = h / n as f64;
+        let (mut force, mut stretch) = ([0.0; 2], 0.0f64);
+        for _ in 0..n {
+            let g = grasp_world(s, at);
+            let r = rotate(pose[2], self.held_at);
+            let held = [pose[0] + r[0], pose[1] + r[1]];
+            let (c, sn) = (pose[2].cos(), pose[2].sin());
+            let vh = [v * c - w * r[1], v * sn + w * r[0]];
+            let vg = [s[3] - s[5] * (g[1] - s[1]), s[4] + s[5] * (g[0] - s[0])];
+            for k in 0..2 {
+                force[k] = GRIPPER_STIFFNESS * (held[k] - g[k]) + GRIPPER_DAMPING * (vh[k] - vg[k]);
+            }
+            let m = force[0].hypot(force[1]);
+            if m > self.capacity {
+                force = [force[0] * self.capacity / m, force[1] * self.capacity / m];
+            }
+            stretch = stretch.max((held[0] - g[0]).hypot(held[1] - g[1]));
+            *s = step(s, force, g, dt)?;
+            let mid = pose[2] + 0.5 * w * dt;
+            *pose = [
+                pose[0] + v * dt * mid.cos(),
+                pose[1] + v * dt * mid.sin(),
+                wrap(pose[2] + w * dt),
+            ];
+            // the load cell reads the force along the heading (on the object: positive pushes)
+            self.measured = force[0] * pose[2].cos() + force[1] * pose[2].sin();
+        }
+        Ok(HeldStep {
+            force,
+            limited,
+            stretch,
+        })
+    }
 }
 
 #[cfg(test)]
@@ -219,38 +321,74 @@ mod tests {
         assert_eq!(pose, target);
     }
 
-    #[test]
-    fn a_held_base_is_carried_with_the_leg_and_dragged_when_the_leg_outruns_the_wheels() {
-        let h = 1.0 / 120.0;
-        let pose = [-0.26, 0.0, 0.0];
-        // the leg moves 2 mm east (0.24 m/s), the command asks for a swing: carried, then swinging
-        let t = track_held(&PAM, pose, [0.002, -0.26, FRAC_PI_2], [0.0, 0.0], [0.002, 0.0], h);
-        assert!(t.limited);
-        let (d, _) = polar([0.002, 0.0], t.pose);
-        assert!((d - 0.26).abs() < 1e-9 && t.pose[1] < 0.0);
-        let step = (t.pose[0] - pose[0]).hypot(t.pose[1] - pose[1]);
-        assert!(PAM.wheel_speed(step, wrap(t.pose[2] - pose[2]), h) <= 0.5 + 1e-9);
-        // the leg moves 1 cm (1.2 m/s, more than the wheels): dragged along, no swing
-        let t = track_held(&PAM, pose, [0.01, -0.26, FRAC_PI_2], [0.0, 0.0], [0.01, 0.0], h);
-        assert!(t.limited);
-        assert_eq!(t.pose, [-0.25, 0.0, 0.0]);
-        // the command follows the leg: the pose is right, but the base was dragged faster than its wheels
-        let t = track_held(&PAM, pose, [-0.25, 0.0, 0.0], [0.0, 0.0], [0.01, 0.0], h);
-        assert!(t.limited && t.lag == 0.0);
-        // at 2 mm the same is within the wheels
-        let t = track_held(&PAM, pose, [-0.258, 0.0, 0.0], [0.0, 0.0], [0.002, 0.0], h);
-        assert!(!t.limited && t.lag == 0.0);
+    /// A 6 kg point mass with 5 N s/m of viscous friction, at the leg point (0, 0) of its frame.
+    fn mass(s: &[f64; 6], f: [f64; 2], _: Point, dt: f64) -> Result<[f64; 6], ()> {
+        let a = [(f[0] - 5.0 * s[3]) / 6.0, (f[1] - 5.0 * s[4]) / 6.0];
+        let v = [s[3] + a[0] * dt, s[4] + a[1] * dt];
+        Ok([s[0] + v[0] * dt, s[1] + v[1] * dt, s[2], v[0], v[1], 0.0])
+    }
+
+    fn held(pose: [f64; 3], leg: Point) -> HeldBase {
+        let law = ForceLaw {
+            max_force: 60.0,
+            max_speed: 0.3,
+            offset: 0.26,
+        };
+        HeldBase::grasp(law, PAM, 0.3, 220.0, pose, leg)
     }
 
     #[test]
-    fn the_applied_force_is_the_commanded_one_on_the_base_leg_line() {
-        let pose = [0.0, 0.0, 0.0];
-        assert_eq!(applied_force(pose, [0.26, 0.0], [10.0, 5.0]), [10.0, 0.0]);
-        // perpendicular to the line: nothing reaches the object
-        let f = applied_force(pose, [0.26, 0.0], [0.0, 7.0]);
-        assert!(f[0].abs() < 1e-12 && f[1].abs() < 1e-12);
-        // at 45 degrees off the line: the component cos(45) * 10 along the line
-        let f = applied_force(pose, [0.26, 0.0], [10.0 / 2f64.sqrt(), 10.0 / 2f64.sqrt()]);
-        assert!((f[0] - 10.0 / 2f64.sqrt()).abs() < 1e-12 && f[1] == 0.0);
+    fn holding_still_brakes_the_leg_through_the_gripper() {
+        // the base at the origin facing +x holds the leg 0.26 m ahead, which moves at 0.2 m/s along y
+        let mut b = held([0.0, 0.0, 0.0], [0.26, 0.0]);
+        let (mut pose, mut s) = ([0.0, 0.0, 0.0], [0.26, 0.0, 0.0, 0.0, 0.2, 0.0]);
+        for _ in 0..120 {
+            let r = b
+                .fine(Hold::Still, &mut pose, &mut s, [0.0, 0.0], 1.0 / 120.0, mass)
+                .unwrap();
+            assert!(!r.limited);
+        }
+        assert_eq!(pose, [0.0, 0.0, 0.0]);
+        // the spring-damper stopped it within a few centimetres of the held point
+        assert!(s[4].abs() < 1e-3 && s[1].abs() < 0.03, "{s:?}");
+    }
+
+    #[test]
+    fn pushing_settles_on_the_wanted_force_and_a_fast_command_is_scaled_to_the_wheels() {
+        let mut b = held([0.0, 0.0, 0.0], [0.26, 0.0]);
+        let (mut pose, mut s) = ([0.0, 0.0, 0.0], [0.26, 0.0, 0.0, 0.0, 0.0, 0.0]);
+        let h = 1.0 / 120.0;
+        let mut last = HeldStep {
+            force: [0.0; 2],
+            limited: false,
+            stretch: 0.0,
+        };
+        for _ in 0..720 {
+            last = b
+                .fine(Hold::Face([0.5, 0.0]), &mut pose, &mut s, [0.0, 0.0], h, mass)
+                .unwrap();
+        }
+        // 0.5 N ahead: after 6 s (five time constants) the mass is near 0.1 m/s, the base following it
+        // and pushing 0.5 N
+        assert!(
+            (last.force[0] - 0.5).abs() < 0.02 && last.force[1].abs() < 1e-9,
+            "{last:?}"
+        );
+        assert!((s[3] - 0.1).abs() < 0.01, "{s:?}");
+        assert!((b.measured - last.force[0]).abs() < 1e-12);
+        // a leg running away at 1 m/s off to the left: the law asks for max_speed and a turn toward it,
+        // more than a wheel may do; the wheels are scaled down keeping the curvature
+        s[3] = 1.0;
+        s[1] = pose[1] + 0.1;
+        let leg = HeldLeg {
+            pose,
+            object: s,
+            at: [0.0, 0.0],
+        };
+        let (v0, w0) = b.law.step_command(&leg, [0.5, 0.0], b.measured);
+        let ((v, w), limited) = b.command(Hold::Face([0.5, 0.0]), &leg);
+        assert!(limited && v0 == 0.3 && w0 > 1.0 && v < v0, "{v0} {w0} {v} {w}");
+        assert!((w / v - w0 / v0).abs() < 1e-9);
+        assert!((v + w * PAM.wheel_base / 2.0 - 0.3).abs() < 1e-12);
     }
 }

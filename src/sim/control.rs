@@ -26,6 +26,9 @@ pub struct Action {
     pub force: [f64; 2],
     /// The robot's path to the leg's pre-grasp pose (used when the leg changes).
     pub robot_path: Vec<Point>,
+    /// The plan's predicted object states from the step's start (the first two are the step's start
+    /// and end: the executor's gripper follows the held leg's motion between them); empty for none.
+    pub trajectory: Vec<[f64; 6]>,
     /// Why the controller stays put, if it does.
     pub stay_put: Option<String>,
     /// Each MIQP solved for this step.
@@ -54,6 +57,7 @@ impl Controller for Planner {
                 leg: plan.leg,
                 force: plan.force,
                 robot_path: plan.robot_path,
+                trajectory: plan.trajectory,
                 stay_put: None,
                 solves,
             },

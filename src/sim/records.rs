@@ -130,8 +130,8 @@ pub struct TracePoint {
     pub state: [f64; 6],
     /// Robot pose.
     pub robot: [f64; 3],
-    /// The world-frame force the robot applied to the object during the step that ended here (N): the
-    /// commanded force projected on the base's line to the leg (zero when nothing is held).
+    /// The world-frame force the robot applied to the object at the end of the step that ended here (N):
+    /// the gripper's spring-damper under the executor's force control (zero when nothing is held).
     pub force: [f64; 2],
 }
 

@@ -1,15 +1,15 @@
 //! The closed loop: a [`Controller`] (the planner, or a scripted one in tests) decides every MPC step;
 //! the true object moves by the compiled model's rigid-body `step` at a fine time step with process
 //! noise; the robot drives to a new grasp at its speed limit when the leg changes and, while it holds
-//! a leg, follows the commanded grasp pose within its wheels' limits and applies the force its actual
-//! line to the leg gives ([`super::base`]); every fine step is checked for collisions in the [`World`].
+//! a leg, runs the executor's force control within its wheels' limits, the leg held through the
+//! gripper's spring ([`super::base`]); every fine step is checked for collisions in the [`World`].
 //! [`Observer`]s see each step before and after it runs.
 
 use rand::rngs::StdRng;
 use rand::SeedableRng;
 use rand_distr::{Distribution, Normal};
 
-use super::base::{applied_force, track, track_held, WheelLimits};
+use super::base::{track, HeldBase, Hold, WheelLimits};
 use super::control::{Controller, Observer};
 use super::records::{SimRun, SimSettings, StepRecord, StopReason, TracePoint};
 use super::world::World;
@@ -17,7 +17,9 @@ use super::SimError;
 use crate::describe::{ObjectDesc, RobotDesc, SceneDesc};
 use crate::geometry::Point;
 use crate::model::{grasp_world, CompiledModel};
-use crate::plan::legs::{grasp_pose, grasp_pose_held};
+use crate::plan::legs::grasp_pose;
+use crate::robot::force_law::ForceLaw;
+use crate::robot::run::predicted_leg;
 
 /// The simulated world: scene, object, robot and the object's true dynamics.
 #[derive(Debug)]
@@ -50,7 +52,10 @@ struct Loop<'a> {
     t: f64,
     run: SimRun,
     in_collision: (bool, bool),
-    rigid: Option<[f64; 3]>,
+    /// The base holding a leg (from the end of its grasp until it lets go).
+    held: Option<HeldBase>,
+    /// When the current step's force phase began and the plan's predicted object states.
+    predicted: (f64, Vec<[f64; 6]>),
     noise: (Normal<f64>, Normal<f64>),
     wheels: WheelLimits,
     /// The largest lag of the base behind its commanded pose in the current MPC step (m).
@@ -67,9 +72,11 @@ enum Grip {
     /// Reaching the leg and closing the gripper on it: no force yet, the base moves toward the grasp pose
     /// of the force.
     Approach(usize, [f64; 2]),
-    /// Holding the leg and applying the force (as far as the base's line to the leg gives it).
+    /// Holding the leg and applying the force by the executor's force tracking (`Pam::force_track`).
     Hold(usize, [f64; 2]),
-    /// Holding the leg without force (staying put): the base keeps its place relative to the leg.
+    /// Holding the leg and braking it with the force along the heading, facing it (`Pam::force_step`).
+    Brake(usize, [f64; 2]),
+    /// Holding the leg without force (staying put): the wheels stopped, the gripper closed.
     Idle(usize),
 }
 
@@ -77,25 +84,31 @@ impl Loop<'_> {
     /// One fine step of the object with the robot doing `grip`.
     fn fine(&mut self, grip: Grip, h: f64, clear: &mut (f64, f64)) -> Result<(), SimError> {
         let sim = self.sim;
-        let leg_before = match grip {
-            Grip::Hold(l, _) | Grip::Approach(l, _) | Grip::Idle(l) => grasp_world(&self.s, sim.object.legs[l].at),
-            Grip::Free => [self.s[0], self.s[1]],
+        let before = self.s;
+        let f = match grip {
+            Grip::Hold(l, _) | Grip::Brake(l, _) | Grip::Idle(l) => self.held_step(grip, l, h)?,
+            Grip::Free | Grip::Approach(..) => {
+                self.s = sim
+                    .model
+                    .step(&sim.theta, &self.s, [0.0; 2], [self.s[0], self.s[1]], h)?;
+                if let Grip::Approach(l, u) = grip {
+                    let leg = &sim.object.legs[l];
+                    let target = grasp_pose(&self.s, leg, sim.robot.file.gripper.offset, u);
+                    let moved = track(&self.wheels, self.robot, target, grasp_world(&self.s, leg.at), h);
+                    self.robot = moved.pose;
+                    self.arrived = !moved.limited;
+                }
+                [0.0; 2]
+            }
         };
-        let (f, g) = match grip {
-            Grip::Hold(_, u) => (applied_force(self.robot, leg_before, u), leg_before),
-            _ => ([0.0; 2], [self.s[0], self.s[1]]),
-        };
-        let mut n = sim.model.step(&sim.theta, &self.s, f, g, h)?;
-        n[3] += self.noise.0.sample(&mut self.rng);
-        n[4] += self.noise.0.sample(&mut self.rng);
-        n[5] += self.noise.1.sample(&mut self.rng);
-        if n.iter().any(|v| !v.is_finite()) {
+        self.s[3] += self.noise.0.sample(&mut self.rng);
+        self.s[4] += self.noise.0.sample(&mut self.rng);
+        self.s[5] += self.noise.1.sample(&mut self.rng);
+        if self.s.iter().any(|v| !v.is_finite()) {
             return Err(SimError::Diverged { t: self.t });
         }
-        self.run.path_length += (n[0] - self.s[0]).hypot(n[1] - self.s[1]);
-        self.s = n;
+        self.run.path_length += (self.s[0] - before[0]).hypot(self.s[1] - before[1]);
         self.t += h;
-        self.move_base(grip, leg_before, h);
         let oc = sim.world.object(&self.s);
         let rc = sim.world.robot([self.robot[0], self.robot[1]]);
         if oc.collides || rc.collides {
@@ -119,52 +132,45 @@ impl Loop<'_> {
         Ok(())
     }
 
-    /// Moves the base for `grip` after a fine step of `h` in which the held leg moved from `leg_before`.
-    fn move_base(&mut self, grip: Grip, leg_before: Point, h: f64) {
+    /// One fine step of `h` of the base holding leg `l` under the executor's force control for `grip`
+    /// (the gripper closes at the first); returns the force on the object at the end of the step.
+    fn held_step(&mut self, grip: Grip, l: usize, h: f64) -> Result<[f64; 2], SimError> {
         let sim = self.sim;
-        let (Grip::Hold(l, _) | Grip::Approach(l, _) | Grip::Idle(l)) = grip else {
-            return;
-        };
         let leg = &sim.object.legs[l];
-        let leg_after = grasp_world(&self.s, leg.at);
-        let target = match (grip, self.rigid) {
-            // braking: the base keeps its place and heading relative to the object
-            (Grip::Hold(..), Some(rel)) => {
-                let (sn, cs) = (self.s[2].sin(), self.s[2].cos());
-                [
-                    self.s[0] + cs * rel[0] - sn * rel[1],
-                    self.s[1] + sn * rel[0] + cs * rel[1],
-                    self.s[2] + rel[2],
-                ]
+        let file = &sim.robot.file;
+        let mut base = match self.held.take() {
+            Some(b) => b,
+            None => {
+                let law = ForceLaw {
+                    max_force: file.limits.max_force,
+                    max_speed: file.limits.max_speed,
+                    offset: file.gripper.offset,
+                };
+                let g = grasp_world(&self.s, leg.at);
+                let cap = file.force_sensor.capacity;
+                HeldBase::grasp(law, self.wheels, file.limits.max_speed, cap, self.robot, g)
             }
-            // holding the leg, the base keeps its side of its line near the leg's tangent (the planner's
-            // push/pull rule, legs::push_or_pull_held)
-            (Grip::Hold(_, u), _) => {
-                let d = [leg_before[0] - self.robot[0], leg_before[1] - self.robot[1]];
-                let n = d[0].hypot(d[1]);
-                let line = (n > 1e-9).then(|| [d[0] / n, d[1] / n]);
-                grasp_pose_held(&self.s, leg, sim.robot.file.gripper.offset, u, line)
+        };
+        let hold = match grip {
+            Grip::Hold(_, u) => {
+                let (t0, traj) = &self.predicted;
+                let tau = ((self.t - t0) / sim.settings.dt).clamp(0.0, 1.0);
+                Hold::Track(u, predicted_leg(traj, leg, tau))
             }
-            (Grip::Approach(_, u), _) => grasp_pose(&self.s, leg, sim.robot.file.gripper.offset, u),
-            // staying put: the base keeps its place relative to the leg
-            _ => [
-                self.robot[0] + leg_after[0] - leg_before[0],
-                self.robot[1] + leg_after[1] - leg_before[1],
-                self.robot[2],
-            ],
+            Grip::Brake(_, u) => Hold::Face(u),
+            _ => Hold::Still,
         };
-        let moved = match grip {
-            Grip::Approach(..) => track(&self.wheels, self.robot, target, leg_after, h),
-            _ => track_held(&self.wheels, self.robot, target, leg_before, leg_after, h),
-        };
-        self.robot = moved.pose;
-        self.arrived = !moved.limited;
-        if !matches!(grip, Grip::Approach(..)) {
-            // holding the leg asked for more than the wheels give: the base lags behind
-            self.run.robot_speed_violations += usize::from(moved.limited);
-            self.step_lag = self.step_lag.max(moved.lag);
-            self.run.robot_max_lag = self.run.robot_max_lag.max(moved.lag);
-        }
+        let (model, theta) = (&sim.model, &sim.theta);
+        let r = base.fine(hold, &mut self.robot, &mut self.s, leg.at, h, |s, f, g, dt| {
+            model.step(theta, s, f, g, dt)
+        });
+        self.held = Some(base);
+        let r = r?;
+        // holding the leg asked for more than the wheels give: the base lags behind the leg
+        self.run.robot_speed_violations += usize::from(r.limited);
+        self.step_lag = self.step_lag.max(r.stretch);
+        self.run.robot_max_lag = self.run.robot_max_lag.max(r.stretch);
+        Ok(r.force)
     }
 
     /// From the end of its travel the base drives on to the grasp pose of `force` at `leg` (the object
@@ -190,16 +196,14 @@ impl Loop<'_> {
         Ok(())
     }
 
-    /// Still holding `leg`, damps the leg's velocity with up to the robot's force limit (along the base's
-    /// line to the leg) until the object is nearly at rest (or `brake_time` has passed, or the base, which
-    /// keeps its place relative to the object as far as its wheels allow, comes within
+    /// Still holding `leg`, damps the leg's velocity with up to the robot's force limit (its component
+    /// along the heading, by `Pam::force_step`'s law, the base facing the leg) until the object is nearly
+    /// at rest (or `brake_time` has passed, or the base, which follows the leg as far as its wheels allow,
+    /// comes within
     /// [`BRAKE_RELEASE_CLEARANCE`] of an obstacle or a wall).
     fn brake(&mut self, leg: usize, clear: &mut (f64, f64)) -> Result<(), SimError> {
         let sim = self.sim;
         let st = &sim.settings;
-        let (sn, cs) = (self.s[2].sin(), self.s[2].cos());
-        let d = [self.robot[0] - self.s[0], self.robot[1] - self.s[1]];
-        self.rigid = Some([cs * d[0] + sn * d[1], -sn * d[0] + cs * d[1], self.robot[2] - self.s[2]]);
         let umax = sim.robot.file.limits.max_force;
         let gain = umax / sim.robot.file.limits.max_speed.max(1e-3);
         let mut t = 0.0;
@@ -220,14 +224,9 @@ impl Loop<'_> {
             if n > umax {
                 f = [f[0] * umax / n, f[1] * umax / n];
             }
-            let r = self.fine(Grip::Hold(leg, f), st.fine_dt, clear);
+            self.fine(Grip::Brake(leg, f), st.fine_dt, clear)?;
             t += st.fine_dt;
-            if r.is_err() {
-                self.rigid = None;
-                return r;
-            }
         }
-        self.rigid = None;
         Ok(())
     }
 
@@ -340,7 +339,8 @@ impl Simulator {
             robot: self.scene.file.robot.start,
             t: 0.0,
             in_collision: (false, false),
-            rigid: None,
+            held: None,
+            predicted: (0.0, Vec::new()),
             wheels: WheelLimits {
                 max_wheel_speed: self.robot.file.base.max_wheel_speed,
                 wheel_base: self.robot.file.base.wheel_base,
@@ -407,10 +407,13 @@ impl Simulator {
                                 brake = lp.t - t;
                             }
                         }
+                        // the gripper lets go
+                        lp.held = None;
                         travel = lp.travel(&act.robot_path, &mut clear)?;
                         lp.grasp(l, act.force, &mut clear)?;
                         grasped = Some(l);
                     }
+                    lp.predicted = (lp.t, act.trajectory.clone());
                     lp.hold(Grip::Hold(l, act.force), st.dt, &mut clear)?;
                 }
                 _ => {
