@@ -391,14 +391,25 @@ goal: {pose: [3.5, 0.45, 0.0], tolerance: {position: 0.15, heading: 0.3}}\n";
 
 /// The smallest distance of the robot's base to the room's walls over the grasp poses of every horizon
 /// step, at the step's start and end (the base follows the grasp pose as the object moves), minus the
-/// robot's radius: negative means the disc is in a wall.
-fn robot_wall_clearance(f: &Fixture, plan: &Plan, sc: &SceneDesc) -> f64 {
+/// robot's radius: negative means the disc is in a wall. `held`: a held leg and the base's direction
+/// from it, which its base keeps (the executor's force tracking does not swing it).
+fn robot_wall_clearance(f: &Fixture, plan: &Plan, sc: &SceneDesc, held: Option<(usize, [f64; 2])>) -> f64 {
     let (lo, hi) = (sc.file.room.min, sc.file.room.max);
     let offset = f.robot.file.gripper.offset;
     let mut worst = f64::INFINITY;
     for (t, (u, &l)) in plan.forces.iter().zip(&plan.legs).enumerate() {
         for s in &plan.trajectory[t..t + 2] {
-            let p = pamkit::plan::grasp_pose(s, &f.walker.legs[l], offset, *u);
+            let leg = &f.walker.legs[l];
+            let p = match held.filter(|h| h.0 == l) {
+                Some((_, e)) => {
+                    let g = pamkit::plan::legs::leg_world(s, leg);
+                    [g[0] + offset * e[0], g[1] + offset * e[1]]
+                }
+                None => {
+                    let p = pamkit::plan::grasp_pose(s, leg, offset, *u);
+                    [p[0], p[1]]
+                }
+            };
             let d = (p[0] - lo[0]).min(hi[0] - p[0]).min(p[1] - lo[1]).min(hi[1] - p[1]);
             worst = worst.min(d - f.robot.file.base.radius);
         }
@@ -406,42 +417,49 @@ fn robot_wall_clearance(f: &Fixture, plan: &Plan, sc: &SceneDesc) -> f64 {
     worst
 }
 
-/// Pulling the walker along a wall by the leg next to it: without the robot-clearance rows (and the
-/// grasp-pose check) the plan puts the robot's base in the wall; with them (the default) every grasp
-/// pose of the horizon keeps the robot's disc out of the walls and the walker still moves toward the
-/// goal.
+/// Pulling the walker along a wall: with the robot-clearance rows (the default) every grasp pose of
+/// the horizon keeps the robot's disc out of the walls and the walker still moves toward the goal.
+/// Holding the leg next to the wall from a base 30 degrees off it, the plan keeps the base on that line
+/// (the executor's force tracking does not swing it), clear of the wall; held from a base already in
+/// the wall's margin (the scene's robot start, on the wall's line), that leg has no plan.
 #[test]
 fn pulling_along_a_wall_keeps_the_robot_out_of_it() {
     let f = fixture();
     let sc = scene(WALL);
     let s0 = [1.0, 0.42, 0.0, 0.0, 0.0, 0.0];
-    let robot = sc.file.robot.start;
-    let held = Some(1); // front_right, 0.147 m from the wall
+    // the scene's robot start holds front_right from inside the wall: a free start to grasp from
+    let robot = [1.6, 1.2, 0.0];
     let goal = sc.file.goal.pose;
     for strategy in [LegStrategy::Enumerate, LegStrategy::Binaries] {
-        let off = PlannerSettingsBuilder::new()
-            .strategy(strategy)
-            .robot_clearance(false)
-            .robot_check_steps(0)
-            .build()
-            .unwrap();
-        let plan = planner(&f, &sc, off).plan(&s0, &robot, held);
-        assert_eq!(plan.status, PlanStatus::Ok, "{strategy:?}");
-        let c = robot_wall_clearance(&f, &plan, &sc);
-        assert!(
-            c < 0.0,
-            "{strategy:?}: without the rows the base is {c} m clear of the wall"
-        );
-
         let on = PlannerSettingsBuilder::new().strategy(strategy).build().unwrap();
-        let plan = planner(&f, &sc, on).plan(&s0, &robot, held);
+        let plan = planner(&f, &sc, on.clone()).plan(&s0, &robot, None);
         assert_eq!(plan.status, PlanStatus::Ok, "{strategy:?}");
-        let c = robot_wall_clearance(&f, &plan, &sc);
+        let c = robot_wall_clearance(&f, &plan, &sc, None);
         assert!(c >= 0.0, "{strategy:?}: the base is {} m inside a wall", -c);
         let end = plan.trajectory.last().unwrap();
         assert!(
             dist(end, goal) < dist(&s0, goal) - 0.3,
             "{strategy:?}: predicted end {end:?}"
+        );
+
+        // front_right, 0.147 m from the wall, held from 30 degrees off the wall
+        let g = pamkit::plan::legs::leg_world(&s0, &f.walker.legs[1]);
+        let e = [30f64.to_radians().cos(), 30f64.to_radians().sin()];
+        let offset = f.robot.file.gripper.offset;
+        let base = [g[0] + offset * e[0], g[1] + offset * e[1], (-e[1]).atan2(-e[0])];
+        let plan = planner(&f, &sc, on.clone()).plan(&s0, &base, Some(1));
+        assert_eq!(plan.status, PlanStatus::Ok, "{strategy:?}");
+        let c = robot_wall_clearance(&f, &plan, &sc, Some((1, e)));
+        assert!(c >= 0.0, "{strategy:?}: the held base is {} m inside a wall", -c);
+        let end = plan.trajectory.last().unwrap();
+        assert!(
+            dist(end, goal) < dist(&s0, goal) - 0.3,
+            "{strategy:?}: held, predicted end {end:?}"
+        );
+        let plan = planner(&f, &sc, on).plan(&s0, &sc.file.robot.start, Some(1));
+        assert!(
+            plan.status != PlanStatus::Ok || plan.leg != Some(1),
+            "{strategy:?}: {plan:?}"
         );
     }
 }

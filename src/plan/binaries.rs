@@ -48,7 +48,12 @@ impl Planner {
         // its seed was solved (so the embedded seed stays feasible)
         let mut joint_rows: Vec<Corridor> = (0..legs.len())
             .map(|slot| {
-                let r = self.robot_ref(step, self.prev_leg[legs[slot].leg].as_ref(), object_state);
+                let r = self.robot_ref(
+                    step,
+                    legs[slot].leg,
+                    self.prev_leg[legs[slot].leg].as_ref(),
+                    object_state,
+                );
                 self.clearance(step, slot, &r)
             })
             .collect();
@@ -58,7 +63,7 @@ impl Planner {
             let leg = legs[seed_slot].leg;
             let own = self.prev_leg[leg].as_ref();
             let guesses = self.guesses(step, own, leg, object_state);
-            let reference = self.robot_ref(step, own, object_state);
+            let reference = self.robot_ref(step, leg, own, object_state);
             let (sol, st, why, rows) = self.solve_leg(step, seed_slot, &guesses, None, reference);
             joint_rows[seed_slot] = rows;
             if let Some(Solved { sol, .. }) = &sol {

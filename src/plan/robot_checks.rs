@@ -4,7 +4,7 @@
 
 use super::force_cone::ForceCone;
 use super::guess::Guess;
-use super::legs::{grasp_pose, grasp_pose_held};
+use super::legs::{grasp_pose, leg_world};
 use super::opt_traj::{step_limit, OptTrajSolution};
 use super::planner::Planner;
 use super::robot_clearance::{clear_line, clearance_rows, Corridor, ForceLine, RobotRef};
@@ -24,8 +24,9 @@ impl Planner {
         self.robot_collision_within(sol, self.settings.robot_check_steps, &[])
     }
 
-    /// As [`Planner::robot_collision`] over the first `steps` steps; the first step's grasp pose of a
-    /// leg with a cone in `cones` keeps the base's side near the tangent ([`grasp_pose_held`]).
+    /// As [`Planner::robot_collision`] over the first `steps` steps; a leg with a cone in `cones` (the
+    /// held leg) has its base on its current line at every step ([`held_line`]: the executor's force
+    /// tracking carries the base with the leg and does not swing it to the force's line).
     pub(super) fn robot_collision_within(
         &self,
         sol: &OptTrajSolution,
@@ -37,9 +38,18 @@ impl Planner {
             let Some(leg) = self.object.legs.get(l) else {
                 return Some((t, [f64::NAN; 2]));
             };
-            let line = cones.iter().find(|c| t == 0 && c.leg == l).map(|c| c.line);
+            let line = held_line(cones, l);
             for s in sol.states.iter().skip(t).take(2) {
-                let p = grasp_pose_held(s, leg, offset, *f, line);
+                let p = match line {
+                    Some(e) => {
+                        let g = leg_world(s, leg);
+                        [g[0] + offset * e[0], g[1] + offset * e[1]]
+                    }
+                    None => {
+                        let p = grasp_pose(s, leg, offset, *f);
+                        [p[0], p[1]]
+                    }
+                };
                 if !self.robot_space.is_free([p[0], p[1]]) {
                     return Some((t, [p[0], p[1]]));
                 }
@@ -49,20 +59,30 @@ impl Planner {
     }
 
     /// The reference of the robot-clearance rows of `leg`: its own previous solution shifted by one step
-    /// when it has one, else the nominal path with the force line along the nominal motion.
-    pub(super) fn robot_ref(&self, step: &StepProblem, own: Option<&Guess>, object_state: &[f64; 6]) -> RobotRef {
+    /// when it has one, else the nominal path with the force line along the nominal motion; the held
+    /// leg's base on its current line ([`held_line`]).
+    pub(super) fn robot_ref(
+        &self,
+        step: &StepProblem,
+        leg: usize,
+        own: Option<&Guess>,
+        object_state: &[f64; 6],
+    ) -> RobotRef {
         let h = self.settings.horizon;
+        let line = held_line(&step.spec.cones, leg);
         if let Some(g) = own.filter(|g| g.states.len() == h + 1 && g.forces.len() == h) {
             let s = g.shifted(*object_state, h);
             return RobotRef {
                 states: s.states,
                 forces: s.forces,
+                line,
             };
         }
         let n = &step.nominal;
         RobotRef {
             states: n.clone(),
             forces: (0..h).map(|t| [n[t + 1][0] - n[t][0], n[t + 1][1] - n[t][1]]).collect(),
+            line,
         }
     }
 
@@ -88,13 +108,21 @@ impl Planner {
     }
 
     /// The reference and locked lines for a re-solve about `sol`: each step whose grasp pose leaves the
-    /// robot's free space gets the nearest clear force line, locked.
-    pub(super) fn relock(&self, sol: &OptTrajSolution, slot: usize, leg: usize) -> (RobotRef, Vec<ForceLine>) {
+    /// robot's free space gets the nearest clear force line, locked; the held leg's base keeps its line
+    /// in `cones` whatever the force, so it locks nothing (the re-solve is about `sol`'s states).
+    pub(super) fn relock(
+        &self,
+        sol: &OptTrajSolution,
+        slot: usize,
+        leg: usize,
+        cones: &[ForceCone],
+    ) -> (RobotRef, Vec<ForceLine>) {
         let l = &self.object.legs[leg];
         let offset = self.robot.file.gripper.offset;
         let mut forces = sol.forces.clone();
         let mut lines = Vec::new();
-        for (t, u) in forces.iter_mut().enumerate() {
+        let line = held_line(cones, leg);
+        for (t, u) in forces.iter_mut().enumerate().filter(|_| line.is_none()) {
             let (a, b) = (&sol.states[t], &sol.states[t + 1]);
             let clear = |s: &[f64; 6]| {
                 let p = grasp_pose(s, l, offset, *u);
@@ -115,7 +143,14 @@ impl Planner {
         let reference = RobotRef {
             states: sol.states.clone(),
             forces,
+            line,
         };
         (reference, lines)
     }
+}
+
+/// The held leg's base direction from the leg (unit): the reverse of its cone's line from the base to
+/// the leg, for `leg` when `cones` has its cone (the leg is held), else `None`.
+pub(super) fn held_line(cones: &[ForceCone], leg: usize) -> Option<[f64; 2]> {
+    cones.iter().find(|c| c.leg == leg).map(|c| [-c.line[0], -c.line[1]])
 }

@@ -105,6 +105,9 @@ pub struct RobotRef {
     pub states: Vec<[f64; 6]>,
     /// Reference forces per step `0..h` (only their lines matter).
     pub forces: Vec<[f64; 2]>,
+    /// The base's fixed unit direction from the leg, in place of the force lines: the held leg's base
+    /// keeps its line (`pamkit run`'s force tracking does not swing it, [`crate::sim::base`]).
+    pub line: Option<Point>,
 }
 
 /// The unit vector from the leg to the robot's base for a force `u` at `leg` in state `s`: along `u`'s
@@ -159,7 +162,9 @@ pub fn clearance_rows(
         let ra = [cs * a[0] - sn * a[1], sn * a[0] + cs * a[1]];
         // the lines of step t - 1 (the base at the end of it) and, before the horizon's end, of step t
         for step in [t - 1, t].into_iter().filter(|&k| k < h) {
-            let e = base_direction(&s, leg, reference.forces[step]);
+            let e = reference
+                .line
+                .unwrap_or_else(|| base_direction(&s, leg, reference.forces[step]));
             let k0 = [
                 ra[0] - k1[0] * s[2] + offset * e[0],
                 ra[1] - k1[1] * s[2] + offset * e[1],
@@ -227,6 +232,7 @@ mod tests {
             .collect();
         let forces = vec![[10.0, 2.0]; 3];
         let reference = RobotRef {
+            line: None,
             states: states.clone(),
             forces: forces.clone(),
         };
@@ -268,6 +274,35 @@ mod tests {
         assert!(rows
             .iter()
             .all(|r| r.coef[0] * states[r.t][0] + r.coef[1] * states[r.t][1] + r.coef[2] * states[r.t][2] >= r.lower));
+    }
+
+    #[test]
+    fn a_held_line_puts_the_base_on_it_whatever_the_forces() {
+        let y = "name: t\nroom: {min: [0.0, 0.0], max: [4.0, 4.0]}\nobstacles: []\nobject: {start: [0.5, 0.5, 0.0]}\nrobot: {start: [0.3, 3.5, 0.0]}\ngoal: {pose: [3.5, 3.5, 0.0], tolerance: {position: 0.2, heading: 0.3}}\n";
+        let space = Workspace::new(&SceneDesc::from_yaml_str(y, "t.yaml").unwrap(), 0.2);
+        let l = leg([0.178, 0.273]);
+        let states: Vec<[f64; 6]> = (0..=2)
+            .map(|k| [1.0 + 0.1 * k as f64, 1.0, 0.3, 0.0, 0.0, 0.0])
+            .collect();
+        // the base west of the leg (on its inner side for these forces), forces along +-y
+        let e = [-1.0, 0.0];
+        let with = |forces: Vec<[f64; 2]>| {
+            let reference = RobotRef {
+                states: states.clone(),
+                forces,
+                line: Some(e),
+            };
+            clearance_rows(&space, &l, 0.26, &reference, |_| 10.0, 0.0, 0)
+        };
+        let rows = with(vec![[0.0, 5.0], [0.0, -5.0]]);
+        assert_eq!(rows, with(vec![[7.0, 1.0], [-2.0, 3.0]]));
+        // the west wall's row at the reference is the distance of the leg less the offset from it
+        for r in rows.iter().filter(|r| r.coef[0] == 1.0 && r.coef[1] == 0.0) {
+            let s = states[r.t];
+            let g = leg_world(&s, &l);
+            let lhs = r.coef[0] * s[0] + r.coef[1] * s[1] + r.coef[2] * s[2];
+            assert!((lhs - r.lower - (g[0] - 0.26 - space.min[0])).abs() < 1e-12);
+        }
     }
 
     #[test]

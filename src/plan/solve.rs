@@ -179,7 +179,7 @@ impl Planner {
         };
         match off_reference {
             Some(r) if self.settings.robot_clearance && !self.rows_off => {
-                let (again, lines) = self.relock(&r, slot, leg);
+                let (again, lines) = self.relock(&r, slot, leg, &spec.cones);
                 let mut rows2 = self.clearance(step, slot, &again);
                 rows2.lines = lines;
                 let mut g = vec![Guess::of(&r)];
