@@ -91,7 +91,11 @@ pub struct PlannerSettings {
     /// The nominal headings' turn rate (rad/s, [`super::reference::HeadingRule::turn_rate`]). Default 0.5.
     pub nominal_turn_rate: f64,
     /// Keep the held leg's force at each horizon step in the cone of directions the base can swing to
-    /// by then at its wheels' speed, on its push/pull side ([`super::force_cone`]). Default true.
+    /// by then at its wheels' speed, on its push/pull side ([`super::force_cone`]). Default false: the
+    /// executor's force tracking (`Pam::force_track`) does not swing the base to the force's line but
+    /// passes the sideways force through its stiff gripper, and so does the simulator
+    /// ([`crate::sim::base`]); there the cone only holds the force near the grasp line, which measured
+    /// much worse (BENCHMARKS.md).
     pub force_cone: bool,
     /// The part of the first MPC step the base may spend swinging before its force is on the new line:
     /// the first step's half-angle is `share * dT` times the swing rate (38 degrees for PAM at `dT` 0.5
@@ -131,7 +135,7 @@ impl Default for PlannerSettings {
             brake_time: 3.0,
             align_rolling_axis: true,
             nominal_turn_rate: 0.5,
-            force_cone: true,
+            force_cone: false,
             force_cone_share: 1.0,
             force_cone_steps: 1,
         }

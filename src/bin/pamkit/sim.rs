@@ -89,8 +89,9 @@ pub struct Common {
     #[arg(long, default_value_t = true, action = clap::ArgAction::Set)]
     pub robot_clearance: bool,
     /// Keep the held leg's force in the directions the base can swing to in time
-    /// (`PlannerSettings::force_cone`). `false` lets the force turn freely between MPC steps.
-    #[arg(long, default_value_t = true, action = clap::ArgAction::Set)]
+    /// (`PlannerSettings::force_cone`). `false` (the default) lets the force turn freely between MPC
+    /// steps: the executor's stiff gripper passes a sideways force to the leg.
+    #[arg(long, default_value_t = false, action = clap::ArgAction::Set)]
     pub force_cone: bool,
 }
 
