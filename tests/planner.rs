@@ -421,7 +421,7 @@ fn robot_wall_clearance(f: &Fixture, plan: &Plan, sc: &SceneDesc, held: Option<(
 /// the horizon keeps the robot's disc out of the walls and the walker still moves toward the goal.
 /// Holding the leg next to the wall from a base 30 degrees off it, the plan keeps the base on that line
 /// (the executor's force tracking does not swing it), clear of the wall; held from a base already in
-/// the wall's margin (the scene's robot start, on the wall's line), that leg has no plan.
+/// the wall (the scene's robot start, on the wall's line), the plan takes it no deeper.
 #[test]
 fn pulling_along_a_wall_keeps_the_robot_out_of_it() {
     let f = fixture();
@@ -456,10 +456,16 @@ fn pulling_along_a_wall_keeps_the_robot_out_of_it() {
             dist(end, goal) < dist(&s0, goal) - 0.3,
             "{strategy:?}: held, predicted end {end:?}"
         );
-        let plan = planner(&f, &sc, on).plan(&s0, &sc.file.robot.start, Some(1));
-        assert!(
-            plan.status != PlanStatus::Ok || plan.leg != Some(1),
-            "{strategy:?}: {plan:?}"
-        );
+        // held from the scene's robot start, already in the wall: the base may stay, no deeper (to the
+        // rows' linearisation, 1 cm)
+        let r = sc.file.robot.start;
+        let e = [r[0] - g[0], r[1] - g[1]];
+        let e = [e[0] / e[0].hypot(e[1]), e[1] / e[0].hypot(e[1])];
+        let now = r[1].min(r[0]) - f.robot.file.base.radius;
+        let plan = planner(&f, &sc, on).plan(&s0, &r, Some(1));
+        if plan.status == PlanStatus::Ok && plan.leg == Some(1) {
+            let c = robot_wall_clearance(&f, &plan, &sc, Some((1, e)));
+            assert!(c >= now - 0.01, "{strategy:?}: the held base went from {now} to {c} m");
+        }
     }
 }

@@ -34,23 +34,33 @@ impl Planner {
         cones: &[ForceCone],
     ) -> Option<(usize, [f64; 2])> {
         let offset = self.robot.file.gripper.offset;
+        let on_line = |s: &[f64; 6], leg, e: [f64; 2]| {
+            let g = leg_world(s, leg);
+            [g[0] + offset * e[0], g[1] + offset * e[1]]
+        };
         for (t, (f, &l)) in sol.forces.iter().zip(&sol.legs).enumerate().take(steps) {
             let Some(leg) = self.object.legs.get(l) else {
                 return Some((t, [f64::NAN; 2]));
             };
             let line = held_line(cones, l);
+            // a held base already in the margin where it is now may stay there, no deeper
+            let floor = match (line, sol.states.first()) {
+                (Some(e), Some(s0)) => self.robot_space.depth(on_line(s0, leg, e)).min(0.0) - 1e-9,
+                _ => 0.0,
+            };
             for s in sol.states.iter().skip(t).take(2) {
                 let p = match line {
-                    Some(e) => {
-                        let g = leg_world(s, leg);
-                        [g[0] + offset * e[0], g[1] + offset * e[1]]
-                    }
+                    Some(e) => on_line(s, leg, e),
                     None => {
                         let p = grasp_pose(s, leg, offset, *f);
                         [p[0], p[1]]
                     }
                 };
-                if !self.robot_space.is_free([p[0], p[1]]) {
+                let free = match line {
+                    Some(_) if floor < 0.0 => self.robot_space.depth(p) >= floor,
+                    _ => self.robot_space.is_free(p),
+                };
+                if !free {
                     return Some((t, [p[0], p[1]]));
                 }
             }

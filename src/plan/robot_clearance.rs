@@ -106,7 +106,8 @@ pub struct RobotRef {
     /// Reference forces per step `0..h` (only their lines matter).
     pub forces: Vec<[f64; 2]>,
     /// The base's fixed unit direction from the leg, in place of the force lines: the held leg's base
-    /// keeps its line (`pamkit run`'s force tracking does not swing it, [`crate::sim::base`]).
+    /// keeps its line (`pamkit run`'s force tracking does not swing it, [`crate::sim::base`]). A held
+    /// base already inside a part's margin at `states[0]` is kept from going deeper rather than out.
     pub line: Option<Point>,
 }
 
@@ -154,6 +155,12 @@ pub fn clearance_rows(
     if reference.states.len() != h + 1 {
         return rows;
     }
+    // a held base stays where it is now: where that is already inside a part's margin, its rows ask
+    // only that it go no deeper
+    let now = reference.line.map(|e| {
+        let g = leg_world(&reference.states[0], leg);
+        [g[0] + offset * e[0], g[1] + offset * e[1]]
+    });
     for t in 1..=h {
         let s = reference.states[t];
         let (sn, cs) = (s[2].sin(), s[2].cos());
@@ -172,10 +179,11 @@ pub fn clearance_rows(
             let r_ref = [s[0] + k0[0] + k1[0] * s[2], s[1] + k0[1] + k1[1] * s[2]];
             let leg_ref = Some((slot, step));
             let mut push = |n: [f64; 2], b: f64| {
+                let bound = now.map_or(b + slack, |r| (b + slack).min(n[0] * r[0] + n[1] * r[1]));
                 rows.push(StateRow {
                     t,
                     coef: [n[0], n[1], n[0] * k1[0] + n[1] * k1[1]],
-                    lower: b + slack - n[0] * k0[0] - n[1] * k0[1],
+                    lower: bound - n[0] * k0[0] - n[1] * k0[1],
                     leg: leg_ref,
                 });
             };
@@ -303,6 +311,34 @@ mod tests {
             let lhs = r.coef[0] * s[0] + r.coef[1] * s[1] + r.coef[2] * s[2];
             assert!((lhs - r.lower - (g[0] - 0.26 - space.min[0])).abs() < 1e-12);
         }
+    }
+
+    #[test]
+    fn a_held_base_inside_a_margin_is_kept_from_going_deeper() {
+        let y = "name: t\nroom: {min: [0.0, 0.0], max: [4.0, 4.0]}\nobstacles: []\nobject: {start: [0.5, 0.5, 0.0]}\nrobot: {start: [0.3, 3.5, 0.0]}\ngoal: {pose: [3.5, 3.5, 0.0], tolerance: {position: 0.2, heading: 0.3}}\n";
+        let space = Workspace::new(&SceneDesc::from_yaml_str(y, "t.yaml").unwrap(), 0.2);
+        let l = leg([0.178, 0.273]);
+        // the leg at x = 0.578 + ..., the base 0.26 m west of it: 0.1 m inside the west wall's margin
+        let x = 0.2 - 0.1 + 0.26 - 0.178;
+        let states = vec![[x, 1.0, 0.0, 0.0, 0.0, 0.0]; 2];
+        let reference = RobotRef {
+            states: states.clone(),
+            forces: vec![[1.0, 0.0]],
+            line: Some([-1.0, 0.0]),
+        };
+        let rows = clearance_rows(&space, &l, 0.26, &reference, |_| 10.0, 0.0, 0);
+        let west = rows.iter().find(|r| r.coef[0] == 1.0 && r.coef[1] == 0.0).unwrap();
+        let s = states[1];
+        let lhs = west.coef[0] * s[0] + west.coef[1] * s[1] + west.coef[2] * s[2];
+        // the row holds where the base is now, with equality: it may stay, not go further west
+        assert!((lhs - west.lower).abs() < 1e-12, "{lhs} vs {}", west.lower);
+        // 1 cm further west breaks it, 1 cm east (out of the margin) keeps it
+        let at = |dx: f64| west.coef[0] * (s[0] + dx) + west.coef[1] * s[1] + west.coef[2] * s[2];
+        assert!(at(-0.01) < west.lower && at(0.01) > west.lower);
+        assert!(
+            space.min[0] - (s[0] + 0.178 - 0.26) > 0.09,
+            "the base is inside the margin"
+        );
     }
 
     #[test]
