@@ -121,6 +121,12 @@ impl Planner {
                 None => {
                     reasons.extend(seed_why);
                     reasons.push(why);
+                    // neither the seed nor the joint problem has a plan (the held leg's base, kept on
+                    // its line, may have none near an obstacle): the other legs' single-leg problems
+                    let others: Vec<usize> = (0..step.spec.legs.len()).filter(|&k| k != seed_slot).collect();
+                    if best.is_none() {
+                        self.enumerate_legs(step, &others, object_state, &mut best, stats, reasons);
+                    }
                 }
             }
         }

@@ -1,5 +1,10 @@
 //! The force cone of the held leg: the force directions the robot's base can reach in time.
 //!
+//! Off by default ([`super::PlannerSettings::force_cone`]): `pamkit run`'s force tracking does not
+//! swing the base to the force's line but passes the sideways force through its stiff gripper
+//! ([`crate::robot::force_law`]), and so does the simulator ([`crate::sim::base`]). The cone models a
+//! base that delivers only the force along its line, which neither does.
+//!
 //! The base pushes or pulls only along its line to the leg (a one-axis load cell, the base facing the
 //! leg at the gripper offset), so a new force direction needs a swing of the base about the leg, and
 //! the wheels limit the swing rate: `max_wheel_speed / (offset + wheel_base / 2)` rad/s (the base
