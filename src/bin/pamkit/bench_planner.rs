@@ -113,13 +113,27 @@ pub fn closed_loop(
             }
             continue;
         };
+        // a new grasp stands at the plan's grasp pose; a held leg's base is carried with the leg on its
+        // line (the executor's force tracking does not swing it, as the planner models it)
+        let held = grasped == Some(leg_idx);
         grasped = Some(leg_idx);
-        rpose = plan.grasp_pose.unwrap_or(rpose);
+        if !held {
+            rpose = plan.grasp_pose.unwrap_or(rpose);
+        }
         let leg = &object.legs[leg_idx];
+        let before = grasp_world(&s, leg.at);
         let n = 50;
         for _ in 0..n {
             let g = grasp_world(&s, leg.at);
             s = model.step(theta, &s, plan.force, g, dt / n as f64)?;
+        }
+        if held {
+            let after = grasp_world(&s, leg.at);
+            rpose = [
+                rpose[0] + after[0] - before[0],
+                rpose[1] + after[1] - before[1],
+                rpose[2],
+            ];
         }
         let dh = (s[2] - goal[2] + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
         if (s[0] - goal[0]).hypot(s[1] - goal[1]) <= tol.position && dh.abs() <= tol.heading {
