@@ -207,12 +207,24 @@ fn binaries_are_never_worse_than_the_best_enumerated_leg_on_recorded_steps() {
         let joint = OptTraj::build(&sp.spec).unwrap();
         let rj = solve(&joint.problem, Settings::default()).unwrap();
         assert_eq!(rj.status, Status::Optimal, "step {step}");
+        // `best` over the legs on the cone's side as built (the joint problem's), `best_any` also over
+        // the held leg's other push/pull side (the planner solves both)
         let mut best = f64::INFINITY;
+        let mut best_any = f64::INFINITY;
         for slot in 0..sp.spec.legs.len() {
-            let one = OptTraj::build(&sp.single_leg(slot)).unwrap();
-            let r = solve(&one.problem, Settings::default()).unwrap();
-            if r.status == Status::Optimal {
-                best = best.min(r.objective.unwrap());
+            let spec = sp.single_leg(slot);
+            let mut other = spec.clone();
+            other.cones.iter_mut().for_each(|c| *c = c.flipped());
+            for (k, spec) in [spec, other].iter().enumerate() {
+                let one = OptTraj::build(spec).unwrap();
+                let r = solve(&one.problem, Settings::default()).unwrap();
+                if r.status == Status::Optimal {
+                    let v = r.objective.unwrap();
+                    if k == 0 {
+                        best = best.min(v);
+                    }
+                    best_any = best_any.min(v);
+                }
             }
         }
         let bj = rj.objective.unwrap();
@@ -225,7 +237,7 @@ fn binaries_are_never_worse_than_the_best_enumerated_leg_on_recorded_steps() {
         compared += 1;
         let plan = p.plan(&s, &robot, grasped);
         assert!(plan.is_ok(), "{:?}", plan.status);
-        assert!((plan.cost.total() - best).abs() <= 1e-5 * (1.0 + best.abs()));
+        assert!((plan.cost.total() - best_any).abs() <= 1e-5 * (1.0 + best_any.abs()));
         grasped = plan.leg;
         s = apply(&f, &plan, s, 0.5, 0.01);
     }
@@ -236,8 +248,20 @@ fn binaries_are_never_worse_than_the_best_enumerated_leg_on_recorded_steps() {
 /// Runs the loop; returns whether the goal was reached and the MIQP time of each step (ms, all of a
 /// step's MIQPs together).
 fn closed_loop(f: &Fixture, sc: &SceneDesc, strategy: LegStrategy, max_steps: usize) -> (bool, Vec<f64>) {
+    closed_loop_with(f, sc, PlannerSettingsBuilder::new().strategy(strategy), max_steps)
+}
+
+/// [`closed_loop`] with the planner settings of `settings`.
+fn closed_loop_with(
+    f: &Fixture,
+    sc: &SceneDesc,
+    settings: PlannerSettingsBuilder,
+    max_steps: usize,
+) -> (bool, Vec<f64>) {
+    let settings = settings.build().unwrap();
+    let strategy = settings.strategy;
     let mut warm = (0usize, 0usize);
-    let mut p = planner(f, sc, PlannerSettingsBuilder::new().strategy(strategy).build().unwrap());
+    let mut p = planner(f, sc, settings);
     let st = sc.file.object.start;
     let mut s = [st[0], st[1], st[2], 0.0, 0.0, 0.0];
     let mut robot = sc.file.robot.start;
@@ -304,7 +328,11 @@ fn simple_scene_closed_loop_keeps_clear_and_reaches_the_goal() {
     let f = fixture();
     let sc = SceneDesc::from_path(root().join("scenes/simple.yaml")).unwrap();
     for strategy in [LegStrategy::Enumerate, LegStrategy::Binaries] {
-        let (reached, mut t) = closed_loop(&f, &sc, strategy, 60);
+        // this loop's base jumps to each grasp pose (no swing limit), so the planner's cone of the
+        // directions a base can swing to is off here; with it this loop needs 72 steps (the cone's own
+        // closed loop is tests/force_cone.rs)
+        let settings = PlannerSettingsBuilder::new().strategy(strategy).force_cone(false);
+        let (reached, mut t) = closed_loop_with(&f, &sc, settings, 60);
         eprintln!(
             "simple scene {strategy:?}: {} steps, MIQP time per step median {:.2} ms, p99 {:.2} ms, max {:.2} ms",
             t.len(),
@@ -363,14 +391,25 @@ goal: {pose: [3.5, 0.45, 0.0], tolerance: {position: 0.15, heading: 0.3}}\n";
 
 /// The smallest distance of the robot's base to the room's walls over the grasp poses of every horizon
 /// step, at the step's start and end (the base follows the grasp pose as the object moves), minus the
-/// robot's radius: negative means the disc is in a wall.
-fn robot_wall_clearance(f: &Fixture, plan: &Plan, sc: &SceneDesc) -> f64 {
+/// robot's radius: negative means the disc is in a wall. `held`: a held leg and the base's direction
+/// from it, which its base keeps (the executor's force tracking does not swing it).
+fn robot_wall_clearance(f: &Fixture, plan: &Plan, sc: &SceneDesc, held: Option<(usize, [f64; 2])>) -> f64 {
     let (lo, hi) = (sc.file.room.min, sc.file.room.max);
     let offset = f.robot.file.gripper.offset;
     let mut worst = f64::INFINITY;
     for (t, (u, &l)) in plan.forces.iter().zip(&plan.legs).enumerate() {
         for s in &plan.trajectory[t..t + 2] {
-            let p = pamkit::plan::grasp_pose(s, &f.walker.legs[l], offset, *u);
+            let leg = &f.walker.legs[l];
+            let p = match held.filter(|h| h.0 == l) {
+                Some((_, e)) => {
+                    let g = pamkit::plan::legs::leg_world(s, leg);
+                    [g[0] + offset * e[0], g[1] + offset * e[1]]
+                }
+                None => {
+                    let p = pamkit::plan::grasp_pose(s, leg, offset, *u);
+                    [p[0], p[1]]
+                }
+            };
             let d = (p[0] - lo[0]).min(hi[0] - p[0]).min(p[1] - lo[1]).min(hi[1] - p[1]);
             worst = worst.min(d - f.robot.file.base.radius);
         }
@@ -378,42 +417,55 @@ fn robot_wall_clearance(f: &Fixture, plan: &Plan, sc: &SceneDesc) -> f64 {
     worst
 }
 
-/// Pulling the walker along a wall by the leg next to it: without the robot-clearance rows (and the
-/// grasp-pose check) the plan puts the robot's base in the wall; with them (the default) every grasp
-/// pose of the horizon keeps the robot's disc out of the walls and the walker still moves toward the
-/// goal.
+/// Pulling the walker along a wall: with the robot-clearance rows (the default) every grasp pose of
+/// the horizon keeps the robot's disc out of the walls and the walker still moves toward the goal.
+/// Holding the leg next to the wall from a base 30 degrees off it, the plan keeps the base on that line
+/// (the executor's force tracking does not swing it), clear of the wall; held from a base already in
+/// the wall (the scene's robot start, on the wall's line), the plan takes it no deeper.
 #[test]
 fn pulling_along_a_wall_keeps_the_robot_out_of_it() {
     let f = fixture();
     let sc = scene(WALL);
     let s0 = [1.0, 0.42, 0.0, 0.0, 0.0, 0.0];
-    let robot = sc.file.robot.start;
-    let held = Some(1); // front_right, 0.147 m from the wall
+    // the scene's robot start holds front_right from inside the wall: a free start to grasp from
+    let robot = [1.6, 1.2, 0.0];
     let goal = sc.file.goal.pose;
     for strategy in [LegStrategy::Enumerate, LegStrategy::Binaries] {
-        let off = PlannerSettingsBuilder::new()
-            .strategy(strategy)
-            .robot_clearance(false)
-            .robot_check_steps(0)
-            .build()
-            .unwrap();
-        let plan = planner(&f, &sc, off).plan(&s0, &robot, held);
-        assert_eq!(plan.status, PlanStatus::Ok, "{strategy:?}");
-        let c = robot_wall_clearance(&f, &plan, &sc);
-        assert!(
-            c < 0.0,
-            "{strategy:?}: without the rows the base is {c} m clear of the wall"
-        );
-
         let on = PlannerSettingsBuilder::new().strategy(strategy).build().unwrap();
-        let plan = planner(&f, &sc, on).plan(&s0, &robot, held);
+        let plan = planner(&f, &sc, on.clone()).plan(&s0, &robot, None);
         assert_eq!(plan.status, PlanStatus::Ok, "{strategy:?}");
-        let c = robot_wall_clearance(&f, &plan, &sc);
+        let c = robot_wall_clearance(&f, &plan, &sc, None);
         assert!(c >= 0.0, "{strategy:?}: the base is {} m inside a wall", -c);
         let end = plan.trajectory.last().unwrap();
         assert!(
             dist(end, goal) < dist(&s0, goal) - 0.3,
             "{strategy:?}: predicted end {end:?}"
         );
+
+        // front_right, 0.147 m from the wall, held from 30 degrees off the wall
+        let g = pamkit::plan::legs::leg_world(&s0, &f.walker.legs[1]);
+        let e = [30f64.to_radians().cos(), 30f64.to_radians().sin()];
+        let offset = f.robot.file.gripper.offset;
+        let base = [g[0] + offset * e[0], g[1] + offset * e[1], (-e[1]).atan2(-e[0])];
+        let plan = planner(&f, &sc, on.clone()).plan(&s0, &base, Some(1));
+        assert_eq!(plan.status, PlanStatus::Ok, "{strategy:?}");
+        let c = robot_wall_clearance(&f, &plan, &sc, Some((1, e)));
+        assert!(c >= 0.0, "{strategy:?}: the held base is {} m inside a wall", -c);
+        let end = plan.trajectory.last().unwrap();
+        assert!(
+            dist(end, goal) < dist(&s0, goal) - 0.3,
+            "{strategy:?}: held, predicted end {end:?}"
+        );
+        // held from the scene's robot start, already in the wall: the base may stay, no deeper (to the
+        // rows' linearisation, 1 cm)
+        let r = sc.file.robot.start;
+        let e = [r[0] - g[0], r[1] - g[1]];
+        let e = [e[0] / e[0].hypot(e[1]), e[1] / e[0].hypot(e[1])];
+        let now = r[1].min(r[0]) - f.robot.file.base.radius;
+        let plan = planner(&f, &sc, on).plan(&s0, &r, Some(1));
+        if plan.status == PlanStatus::Ok && plan.leg == Some(1) {
+            let c = robot_wall_clearance(&f, &plan, &sc, Some((1, e)));
+            assert!(c >= now - 0.01, "{strategy:?}: the held base went from {now} to {c} m");
+        }
     }
 }

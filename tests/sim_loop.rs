@@ -1,9 +1,13 @@
 //! The closed-loop simulator: it detects a collision it must detect (the walker pushed into a wall),
-//! a planner run on the shipped simple scene reaches the goal without the walker touching anything, and
-//! in an open room neither the walker nor the robot touches anything.
+//! a planner run on the shipped simple scene reaches the goal without the walker touching anything, in
+//! an open room neither the walker nor the robot touches anything, and the held leg gets the executor's
+//! force (`pamkit run`'s force control through the stiff gripper) within the wheels' limits.
+
+use std::f64::consts::{PI, TAU};
 
 use pamkit::describe::SceneDesc;
 use pamkit::plan::{LegStrategy, Planner, PlannerSettingsBuilder};
+use pamkit::sim::base::WheelLimits;
 use pamkit::sim::{Action, Controller, NoObserver, SimSettings, Simulator, StopReason};
 
 mod common;
@@ -38,9 +42,10 @@ impl Controller for Constant {
 fn pushing_the_walker_into_a_wall_is_a_collision_and_resting_is_not() {
     let f = fixture();
     let sc = SceneDesc::from_yaml_str(OPEN, "open.yaml").unwrap();
-    let s = sim(&f, &sc, 12.0);
-    // 40 N along +x: the walker (6 kg, 5 N s/m along its wheels) tends to 8 m/s with a 1.2 s time
-    // constant, so it crosses the 2.8 m to the east wall (x = 5) well within 12 s
+    let s = sim(&f, &sc, 20.0);
+    // 40 N along +x: the walker (6 kg, 5 N s/m along its wheels) would tend to 8 m/s; the base pushing
+    // it drives at most at limits.max_speed (0.3 m/s), so it crosses the 2.8 m to the east wall
+    // (x = 5) within 20 s
     let run = s.run(&mut Constant([40.0, 0.0]), &mut NoObserver, 7).unwrap();
     assert!(
         run.object_collisions >= 1,
@@ -107,25 +112,186 @@ fn simple_scene_reaches_the_goal_without_the_walker_touching_anything() {
     assert!(run.min_clearance > 0.0);
 }
 
+fn wheels(f: &Fixture) -> WheelLimits {
+    WheelLimits {
+        max_wheel_speed: f.robot.file.base.max_wheel_speed,
+        wheel_base: f.robot.file.base.wheel_base,
+    }
+}
+
 #[test]
-fn a_leg_change_costs_the_robots_travel_at_its_speed_and_the_regrasp_time() {
+fn a_leg_change_costs_the_robots_turns_travel_and_approach_at_its_speed_and_the_regrasp_time() {
     let f = fixture();
     let sc = SceneDesc::from_yaml_str(OPEN, "open.yaml").unwrap();
-    let s = sim(&f, &sc, 1.0);
-    let run = s.run(&mut Constant([5.0, 0.0]), &mut NoObserver, 1).unwrap();
+    // no noise and no start jitter: the walker stays at rest at (2.0, 2.0, 0.0) until it is pulled
+    let settings = SimSettings {
+        max_time: 6.0,
+        noise_v: 0.0,
+        noise_w: 0.0,
+        start_jitter: (0.0, 0.0),
+        ..SimSettings::default()
+    };
+    let s = Simulator::new(&sc, &f.walker, &f.robot, f.model.clone(), f.theta.clone(), settings).unwrap();
+    // the path ends at the leg's grasp pose for the force: pulling +x at the front-left leg, the base
+    // 0.26 m east of the leg (2.178, 2.273) facing west
+    let end = [2.178 + 0.26, 2.273];
+    let run = s.run(&mut ConstantTo([5.0, 0.0], end), &mut NoObserver, 1).unwrap();
     let first = &run.steps[0];
-    // from the robot's start (1.3, 2.0) to the path's one point (1.5, 2.5)
-    let d = 0.2f64.hypot(0.5);
+    // from the robot's start (1.3, 2.0, heading 0): a turn in place toward the path, the drive, then
+    // the approach turns the base in place to face the leg (about 2.9 rad)
+    let (dx, dy) = (end[0] - 1.3, end[1] - 2.0);
+    let d = dx.hypot(dy);
     assert!((first.travel - d).abs() < 1e-9, "{}", first.travel);
     let speed = f.robot.file.limits.max_speed.min(f.robot.file.base.max_wheel_speed);
     let st = s.settings();
-    let want = d / speed + st.grasp_time + st.dt;
-    assert!((first.duration - want).abs() < 1e-6, "{} vs {want}", first.duration);
+    let w = wheels(&f);
+    let turns = w.swing_time(0.0, dy.atan2(dx)) + w.swing_time(0.0, std::f64::consts::PI - dy.atan2(dx));
+    let want = turns + d / speed + st.grasp_time + st.dt;
+    // the approach runs in whole fine steps
+    let slack = st.fine_dt + 1e-9;
+    assert!(
+        first.duration >= want - 1e-6 && first.duration <= want + slack,
+        "{} vs {want}",
+        first.duration
+    );
     // holding the same leg afterwards costs just the step
     assert!(run.steps[1..]
         .iter()
         .all(|r| r.travel == 0.0 && (r.duration - st.dt).abs() < 1e-9));
     assert_eq!(run.leg_changes, 0, "the first grasp is not a change");
+}
+
+/// Holds the front-left leg with a constant world force; the robot's path ends at `to`.
+struct ConstantTo([f64; 2], [f64; 2]);
+impl Controller for ConstantTo {
+    fn act(&mut self, _: &[f64; 6], _: &[f64; 3], _: Option<usize>) -> Action {
+        Action {
+            leg: Some(0),
+            force: self.0,
+            robot_path: vec![self.1],
+            ..Action::default()
+        }
+    }
+}
+
+/// Holds the front-left leg with force `0` (world frame) from a grasp pose reached along `1`; with
+/// `2`, the plan's prediction moves the walker by that velocity (m/s) over each step.
+struct HoldWith([f64; 2], [f64; 2], Option<[f64; 2]>);
+impl Controller for HoldWith {
+    fn act(&mut self, o: &[f64; 6], _: &[f64; 3], _: Option<usize>) -> Action {
+        let trajectory = self.2.map_or_else(Vec::new, |v| {
+            let dt = PlannerSettingsBuilder::new().build().unwrap().dt;
+            vec![
+                [o[0], o[1], o[2], v[0], v[1], 0.0],
+                [o[0] + v[0] * dt, o[1] + v[1] * dt, o[2], v[0], v[1], 0.0],
+            ]
+        });
+        Action {
+            leg: Some(0),
+            force: self.0,
+            robot_path: vec![self.1],
+            trajectory,
+            ..Action::default()
+        }
+    }
+}
+
+fn quiet(max_time: f64, dt: f64) -> SimSettings {
+    SimSettings {
+        max_time,
+        dt,
+        noise_v: 0.0,
+        noise_w: 0.0,
+        start_jitter: (0.0, 0.0),
+        ..SimSettings::default()
+    }
+}
+
+/// The wheel speed the base's move between two trace points needed.
+fn wheel_speed(w: &WheelLimits, a: &pamkit::sim::TracePoint, b: &pamkit::sim::TracePoint) -> f64 {
+    let d = (b.robot[0] - a.robot[0]).hypot(b.robot[1] - a.robot[1]);
+    let turn = (b.robot[2] - a.robot[2] + PI).rem_euclid(TAU) - PI;
+    w.wheel_speed(d, turn, b.t - a.t)
+}
+
+#[test]
+fn a_held_leg_gets_the_executors_force_along_the_heading_within_the_wheels_limits() {
+    let f = fixture();
+    let sc = SceneDesc::from_yaml_str(OPEN, "open.yaml").unwrap();
+    // pulling +x at the front-left leg (2.178, 2.273): the base 0.26 m east of it, facing west
+    let end = [2.178 + 0.26, 2.273];
+    let s = Simulator::new(
+        &sc,
+        &f.walker,
+        &f.robot,
+        f.model.clone(),
+        f.theta.clone(),
+        quiet(12.0, 4.0),
+    )
+    .unwrap();
+    let run = s.run(&mut HoldWith([1.0, 0.0], end, None), &mut NoObserver, 3).unwrap();
+    let first = &run.steps[0];
+    let held_from = first.t + first.duration - s.settings().dt;
+    let held: Vec<_> = run.trace.iter().filter(|p| p.t > held_from + 1e-9).collect();
+    assert!(held.len() > 500, "{}", held.len());
+    // the load cell's force (along the heading) follows the wanted 1 N once the admittance has settled
+    // (its time constant is 1 / (stiffness * ADMITTANCE) = 83 ms), and the walker moves with it
+    let settled: Vec<f64> = held
+        .iter()
+        .filter(|p| p.t > held_from + 1.0)
+        .map(|p| -(p.force[0] * p.robot[2].cos() + p.force[1] * p.robot[2].sin()))
+        .collect();
+    let mean = settled.iter().sum::<f64>() / settled.len() as f64;
+    assert!((mean - 1.0).abs() < 0.05, "mean pull {mean} N");
+    assert!(held.last().unwrap().state[0] > 2.3, "{:?}", held.last().unwrap().state);
+    // every fine step within the wheels: `limits.max_speed`, the executor's scaling of its commands
+    let w = WheelLimits {
+        max_wheel_speed: f.robot.file.limits.max_speed,
+        wheel_base: f.robot.file.base.wheel_base,
+    };
+    for q in held.windows(2) {
+        assert!(wheel_speed(&w, q[0], q[1]) <= w.max_wheel_speed + 1e-9, "at {}", q[1].t);
+    }
+}
+
+#[test]
+fn across_the_heading_the_stiff_gripper_moves_the_leg_along_the_plans_prediction() {
+    let f = fixture();
+    let sc = SceneDesc::from_yaml_str(OPEN, "open.yaml").unwrap();
+    let end = [2.178 + 0.26, 2.273];
+    // no force wanted along the heading (west), the prediction moving the walker north at 5 cm/s: only
+    // the gripper's sideways force (the executor tracking the prediction) can move it so
+    let v = [0.0, 0.05];
+    let s = Simulator::new(
+        &sc,
+        &f.walker,
+        &f.robot,
+        f.model.clone(),
+        f.theta.clone(),
+        quiet(12.0, 0.5),
+    )
+    .unwrap();
+    let run = s
+        .run(&mut HoldWith([0.0, 0.0], end, Some(v)), &mut NoObserver, 3)
+        .unwrap();
+    let first = &run.steps[0];
+    let (y0, t0) = (run.steps[1].state[1], run.steps[1].t);
+    let last = run.trace.last().unwrap();
+    let want = v[1] * (last.t - t0);
+    let moved = last.state[1] - y0;
+    assert!(first.duration > 1.0 && run.steps.len() > 6, "{}", run.steps.len());
+    // the gripper point turns about the axle (w = u_perp / offset) while the heading's admittance lets
+    // it give way along the heading, so the leg follows part of the prediction, never more than it
+    assert!(
+        moved > 0.2 * want && moved < want,
+        "moved {moved} m north, want {want} m"
+    );
+    // sideways (north) force reached the walker, though none was wanted along the heading
+    assert!(run.trace.iter().any(|p| p.force[1] > 1.0));
+    // and without the prediction (Pam::force_step) the walker stays where it is
+    let still = s.run(&mut HoldWith([0.0, 0.0], end, None), &mut NoObserver, 3).unwrap();
+    let y1 = still.trace.last().unwrap().state[1] - still.steps[1].state[1];
+    assert!(y1.abs() < 0.01, "{y1}");
 }
 
 #[test]

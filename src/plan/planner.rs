@@ -58,7 +58,7 @@
 //! [`Planner`] itself, [`Planner::plan`] and the assembly of the plan.
 
 use super::guess::Guess;
-use super::legs::{grasp_pose, push_or_pull};
+use super::legs::{grasp_pose_held, push_or_pull_held};
 use super::nominal::Workspace;
 use super::opt_traj::OptTrajSolution;
 use crate::describe::{ObjectDesc, RobotDesc, SceneDesc};
@@ -280,12 +280,14 @@ impl Planner {
         } else {
             sol.forces[0]
         };
+        let line = step.spec.cones.iter().find(|c| c.leg == leg_idx).map(|c| c.line);
+        let offset = self.robot.file.gripper.offset;
         Plan {
             status: PlanStatus::Ok,
             leg: Some(leg_idx),
-            push_or_pull: Some(push_or_pull(object_state, leg, sol.forces[0])),
+            push_or_pull: Some(push_or_pull_held(object_state, leg, sol.forces[0], line)),
             force,
-            grasp_pose: Some(grasp_pose(object_state, leg, self.robot.file.gripper.offset, force)),
+            grasp_pose: Some(grasp_pose_held(object_state, leg, offset, force, line)),
             robot_path: step.approaches[slot].path.clone(),
             cost: CostParts {
                 trajectory: sol.trajectory_cost,

@@ -105,6 +105,10 @@ pub struct RobotRef {
     pub states: Vec<[f64; 6]>,
     /// Reference forces per step `0..h` (only their lines matter).
     pub forces: Vec<[f64; 2]>,
+    /// The base's fixed unit direction from the leg, in place of the force lines: the held leg's base
+    /// keeps its line (`pamkit run`'s force tracking does not swing it, [`crate::sim::base`]). A held
+    /// base already inside a part's margin at `states[0]` is kept from going deeper rather than out.
+    pub line: Option<Point>,
 }
 
 /// The unit vector from the leg to the robot's base for a force `u` at `leg` in state `s`: along `u`'s
@@ -151,6 +155,12 @@ pub fn clearance_rows(
     if reference.states.len() != h + 1 {
         return rows;
     }
+    // a held base stays where it is now: where that is already inside a part's margin, its rows ask
+    // only that it go no deeper
+    let now = reference.line.map(|e| {
+        let g = leg_world(&reference.states[0], leg);
+        [g[0] + offset * e[0], g[1] + offset * e[1]]
+    });
     for t in 1..=h {
         let s = reference.states[t];
         let (sn, cs) = (s[2].sin(), s[2].cos());
@@ -159,7 +169,9 @@ pub fn clearance_rows(
         let ra = [cs * a[0] - sn * a[1], sn * a[0] + cs * a[1]];
         // the lines of step t - 1 (the base at the end of it) and, before the horizon's end, of step t
         for step in [t - 1, t].into_iter().filter(|&k| k < h) {
-            let e = base_direction(&s, leg, reference.forces[step]);
+            let e = reference
+                .line
+                .unwrap_or_else(|| base_direction(&s, leg, reference.forces[step]));
             let k0 = [
                 ra[0] - k1[0] * s[2] + offset * e[0],
                 ra[1] - k1[1] * s[2] + offset * e[1],
@@ -167,10 +179,11 @@ pub fn clearance_rows(
             let r_ref = [s[0] + k0[0] + k1[0] * s[2], s[1] + k0[1] + k1[1] * s[2]];
             let leg_ref = Some((slot, step));
             let mut push = |n: [f64; 2], b: f64| {
+                let bound = now.map_or(b + slack, |r| (b + slack).min(n[0] * r[0] + n[1] * r[1]));
                 rows.push(StateRow {
                     t,
                     coef: [n[0], n[1], n[0] * k1[0] + n[1] * k1[1]],
-                    lower: b + slack - n[0] * k0[0] - n[1] * k0[1],
+                    lower: bound - n[0] * k0[0] - n[1] * k0[1],
                     leg: leg_ref,
                 });
             };
@@ -227,6 +240,7 @@ mod tests {
             .collect();
         let forces = vec![[10.0, 2.0]; 3];
         let reference = RobotRef {
+            line: None,
             states: states.clone(),
             forces: forces.clone(),
         };
@@ -268,6 +282,63 @@ mod tests {
         assert!(rows
             .iter()
             .all(|r| r.coef[0] * states[r.t][0] + r.coef[1] * states[r.t][1] + r.coef[2] * states[r.t][2] >= r.lower));
+    }
+
+    #[test]
+    fn a_held_line_puts_the_base_on_it_whatever_the_forces() {
+        let y = "name: t\nroom: {min: [0.0, 0.0], max: [4.0, 4.0]}\nobstacles: []\nobject: {start: [0.5, 0.5, 0.0]}\nrobot: {start: [0.3, 3.5, 0.0]}\ngoal: {pose: [3.5, 3.5, 0.0], tolerance: {position: 0.2, heading: 0.3}}\n";
+        let space = Workspace::new(&SceneDesc::from_yaml_str(y, "t.yaml").unwrap(), 0.2);
+        let l = leg([0.178, 0.273]);
+        let states: Vec<[f64; 6]> = (0..=2)
+            .map(|k| [1.0 + 0.1 * k as f64, 1.0, 0.3, 0.0, 0.0, 0.0])
+            .collect();
+        // the base west of the leg (on its inner side for these forces), forces along +-y
+        let e = [-1.0, 0.0];
+        let with = |forces: Vec<[f64; 2]>| {
+            let reference = RobotRef {
+                states: states.clone(),
+                forces,
+                line: Some(e),
+            };
+            clearance_rows(&space, &l, 0.26, &reference, |_| 10.0, 0.0, 0)
+        };
+        let rows = with(vec![[0.0, 5.0], [0.0, -5.0]]);
+        assert_eq!(rows, with(vec![[7.0, 1.0], [-2.0, 3.0]]));
+        // the west wall's row at the reference is the distance of the leg less the offset from it
+        for r in rows.iter().filter(|r| r.coef[0] == 1.0 && r.coef[1] == 0.0) {
+            let s = states[r.t];
+            let g = leg_world(&s, &l);
+            let lhs = r.coef[0] * s[0] + r.coef[1] * s[1] + r.coef[2] * s[2];
+            assert!((lhs - r.lower - (g[0] - 0.26 - space.min[0])).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn a_held_base_inside_a_margin_is_kept_from_going_deeper() {
+        let y = "name: t\nroom: {min: [0.0, 0.0], max: [4.0, 4.0]}\nobstacles: []\nobject: {start: [0.5, 0.5, 0.0]}\nrobot: {start: [0.3, 3.5, 0.0]}\ngoal: {pose: [3.5, 3.5, 0.0], tolerance: {position: 0.2, heading: 0.3}}\n";
+        let space = Workspace::new(&SceneDesc::from_yaml_str(y, "t.yaml").unwrap(), 0.2);
+        let l = leg([0.178, 0.273]);
+        // the leg at x = 0.578 + ..., the base 0.26 m west of it: 0.1 m inside the west wall's margin
+        let x = 0.2 - 0.1 + 0.26 - 0.178;
+        let states = vec![[x, 1.0, 0.0, 0.0, 0.0, 0.0]; 2];
+        let reference = RobotRef {
+            states: states.clone(),
+            forces: vec![[1.0, 0.0]],
+            line: Some([-1.0, 0.0]),
+        };
+        let rows = clearance_rows(&space, &l, 0.26, &reference, |_| 10.0, 0.0, 0);
+        let west = rows.iter().find(|r| r.coef[0] == 1.0 && r.coef[1] == 0.0).unwrap();
+        let s = states[1];
+        let lhs = west.coef[0] * s[0] + west.coef[1] * s[1] + west.coef[2] * s[2];
+        // the row holds where the base is now, with equality: it may stay, not go further west
+        assert!((lhs - west.lower).abs() < 1e-12, "{lhs} vs {}", west.lower);
+        // 1 cm further west breaks it, 1 cm east (out of the margin) keeps it
+        let at = |dx: f64| west.coef[0] * (s[0] + dx) + west.coef[1] * s[1] + west.coef[2] * s[2];
+        assert!(at(-0.01) < west.lower && at(0.01) > west.lower);
+        assert!(
+            space.min[0] - (s[0] + 0.178 - 0.26) > 0.09,
+            "the base is inside the margin"
+        );
     }
 
     #[test]
