@@ -383,3 +383,72 @@ fn the_robot_brakes_the_object_before_changing_legs_unless_told_not_to() {
         moved[1]
     );
 }
+
+/// The open room with a box just east of the front-left leg's pulling grasp pose.
+const BOXED: &str = "name: boxed\nroom: {min: [0.0, 0.0], max: [5.0, 6.0]}\n\
+obstacles:\n  - {name: box, polygon: [[2.45, 2.1], [2.65, 2.1], [2.65, 2.45], [2.45, 2.45]]}\n\
+object: {start: [2.0, 2.0, 0.0]}\nrobot: {start: [1.3, 2.0, 0.0]}\n\
+goal: {pose: [3.0, 3.0, 0.0], tolerance: {position: 0.2, heading: 0.3}}\n";
+
+#[test]
+fn the_robot_does_not_approach_a_grasp_pose_inside_the_clearance_guard_and_does_not_grasp() {
+    let f = fixture();
+    let sc = SceneDesc::from_yaml_str(BOXED, "boxed.yaml").unwrap();
+    // pulling +x at the front-left leg (2.178, 2.273) wants the base 0.26 m east of it, where the box
+    // is; the travel ends clear of it, north-east of the leg
+    let s = Simulator::new(
+        &sc,
+        &f.walker,
+        &f.robot,
+        f.model.clone(),
+        f.theta.clone(),
+        quiet(6.0, 0.5),
+    )
+    .unwrap();
+    let run = s
+        .run(&mut ConstantTo([5.0, 0.0], [2.7, 2.9]), &mut NoObserver, 1)
+        .unwrap();
+    assert_eq!(run.robot_collisions, 0, "{:?}", run.trace.last());
+    assert!(run.blocked_approaches >= 1);
+    assert!(run.steps.iter().all(|r| r.leg.is_none()), "no step holds the leg");
+    // each blocked step still lasts the MPC step: the runs ends at the time limit after ~12 steps
+    assert!(run.steps.iter().all(|r| r.duration >= s.settings().dt - 1e-9));
+    assert_eq!(run.stop, StopReason::TimeLimit);
+    // where the base stopped it keeps the guard
+    let min = run
+        .trace
+        .iter()
+        .map(|p| s.world().robot([p.robot[0], p.robot[1]]).distance)
+        .fold(f64::INFINITY, f64::min);
+    assert!(min >= pamkit::robot::run::CLEARANCE_GUARD - 0.005, "closest {min}");
+}
+
+#[test]
+fn a_pull_that_drives_the_base_toward_a_wall_ends_at_the_clearance_guard_and_lets_go() {
+    let f = fixture();
+    let sc = SceneDesc::from_yaml_str(OPEN, "open.yaml").unwrap();
+    // pulling 20 N west at the front-left leg: the base, west of the leg, backs toward the wall at x = 0
+    // at up to limits.max_speed, about 1.7 m away; without the guard it would hit it within 20 s
+    let s = Simulator::new(
+        &sc,
+        &f.walker,
+        &f.robot,
+        f.model.clone(),
+        f.theta.clone(),
+        quiet(20.0, 0.5),
+    )
+    .unwrap();
+    let run = s
+        .run(&mut ConstantTo([-20.0, 0.0], [1.5, 2.5]), &mut NoObserver, 1)
+        .unwrap();
+    assert!(run.crowded_stops >= 1, "the guard never stopped a pull");
+    assert_eq!(run.robot_collisions, 0, "{:?}", run.trace.last());
+    // a crowded step ends early and the next step holds nothing until it grasps again
+    let k = run
+        .steps
+        .iter()
+        .position(|r| r.duration < s.settings().dt - 1e-6)
+        .unwrap();
+    assert_eq!(run.steps[k].leg, Some(0));
+    assert!(run.steps[k + 1].travel > 0.0 || run.steps[k + 1].leg.is_none());
+}

@@ -194,6 +194,12 @@ pub struct SimRun {
     pub robot_speed_violations: usize,
     /// The largest distance of the base behind its commanded pose while holding a leg (m).
     pub robot_max_lag: f64,
+    /// Approaches to a grasp that stopped without grasping because the way to a grasp pose that moved
+    /// with the object would have brought the robot's disc within the clearance guard of the scene.
+    pub blocked_approaches: usize,
+    /// Pushes or pulls ended early because the robot's disc came within the clearance guard of the
+    /// scene; the robot then let go and backed off, as `pamkit run` does.
+    pub crowded_stops: usize,
 }
 
 impl SimRun {

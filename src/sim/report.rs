@@ -165,6 +165,10 @@ pub struct SeedReport {
     pub robot_speed_violations: usize,
     /// The largest distance of the base behind its commanded pose while holding a leg (m).
     pub robot_max_lag: f64,
+    /// Approaches stopped by the clearance guard without grasping (the next step plans again).
+    pub blocked_approaches: usize,
+    /// Pushes or pulls ended early by the clearance guard (the robot let go and backed off).
+    pub crowded_stops: usize,
     /// MIQP time per MPC step (ms).
     pub solve_ms: SolveSummary,
     /// B&B nodes per MIQP solve.
@@ -207,6 +211,8 @@ impl SeedReport {
             stay_puts: run.stay_puts,
             robot_speed_violations: run.robot_speed_violations,
             robot_max_lag: run.robot_max_lag,
+            blocked_approaches: run.blocked_approaches,
+            crowded_stops: run.crowded_stops,
             solve_ms: SolveSummary::of(&ms),
             nodes_per_solve: NodeSummary::of(&nodes),
             solves: nodes.len(),
@@ -253,6 +259,10 @@ pub struct Report {
     pub robot_speed_violations: usize,
     /// The largest lag of the base behind its commanded pose of a seed (m).
     pub robot_max_lag: f64,
+    /// Approaches stopped by the clearance guard without grasping, over all seeds.
+    pub blocked_approaches: usize,
+    /// Pushes or pulls ended early by the clearance guard, over all seeds.
+    pub crowded_stops: usize,
     /// MIQP time per MPC step over all seeds (ms).
     pub solve_ms: SolveSummary,
     /// Each seed.
@@ -301,6 +311,8 @@ impl Report {
             min_clearance: per_seed.iter().map(|s| s.min_clearance).fold(f64::INFINITY, f64::min),
             robot_speed_violations: per_seed.iter().map(|s| s.robot_speed_violations).sum(),
             robot_max_lag: per_seed.iter().map(|s| s.robot_max_lag).fold(0.0, f64::max),
+            blocked_approaches: per_seed.iter().map(|s| s.blocked_approaches).sum(),
+            crowded_stops: per_seed.iter().map(|s| s.crowded_stops).sum(),
             solve_ms: SolveSummary::of(&ms),
             per_seed,
         }

@@ -4,6 +4,12 @@
 //! a leg, runs the executor's force control within its wheels' limits, the leg held through the
 //! gripper's spring ([`super::base`]); every fine step is checked for collisions in the [`World`].
 //! [`Observer`]s see each step before and after it runs.
+//!
+//! The robot keeps `pamkit run`'s clearance guard ([`CLEARANCE_GUARD`]): an approach to a grasp pose
+//! that moved with the object stops short of bringing the robot's disc that close to the scene and
+//! does not grasp; a push or pull that brings it that close ends the MPC step, and the robot lets go
+//! and backs off. Either way the next MPC step plans from there, holding nothing, so the way to the
+//! next grasp is planned around the scene (`SimRun::blocked_approaches`, `SimRun::crowded_stops`).
 
 use rand::rngs::StdRng;
 use rand::SeedableRng;
@@ -19,7 +25,7 @@ use crate::geometry::Point;
 use crate::model::{grasp_world, CompiledModel};
 use crate::plan::legs::grasp_pose;
 use crate::robot::force_law::ForceLaw;
-use crate::robot::run::predicted_leg;
+use crate::robot::run::{back_off_distance, predicted_leg, CLEARANCE_GUARD};
 
 /// The simulated world: scene, object, robot and the object's true dynamics.
 #[derive(Debug)]
@@ -62,6 +68,12 @@ struct Loop<'a> {
     step_lag: f64,
     /// Whether the last fine step that moved the base toward a leg reached its commanded pose.
     arrived: bool,
+    /// Whether the approach to a leg stopped because its next pose would have brought the robot's disc
+    /// closer than [`CLEARANCE_GUARD`] to the scene.
+    blocked: bool,
+    /// Whether the current MPC step's push or pull ended early because the robot's disc came closer
+    /// than [`CLEARANCE_GUARD`] to the scene (`pamkit run`'s crowded stop).
+    crowded: bool,
 }
 
 /// What the robot does with a leg during a fine step.
@@ -95,8 +107,16 @@ impl Loop<'_> {
                     let leg = &sim.object.legs[l];
                     let target = grasp_pose(&self.s, leg, sim.robot.file.gripper.offset, u);
                     let moved = track(&self.wheels, self.robot, target, grasp_world(&self.s, leg.at), h);
-                    self.robot = moved.pose;
-                    self.arrived = !moved.limited;
+                    // the executor's clearance guard: the base stops rather than drive its disc
+                    // closer than CLEARANCE_GUARD to the scene (it may still move away from it)
+                    let next = sim.world.robot([moved.pose[0], moved.pose[1]]).distance;
+                    let now = sim.world.robot([self.robot[0], self.robot[1]]).distance;
+                    if next < CLEARANCE_GUARD && next < now {
+                        self.blocked = true;
+                    } else {
+                        self.robot = moved.pose;
+                        self.arrived = !moved.limited;
+                    }
                 }
                 [0.0; 2]
             }
@@ -174,17 +194,73 @@ impl Loop<'_> {
     }
 
     /// From the end of its travel the base drives on to the grasp pose of `force` at `leg` (the object
-    /// may have drifted during the travel), then closes the gripper for `grasp_time`. The approach ends
-    /// early at the run's time limit (the run ends after this step) or after [`APPROACH_LIMIT`] (a leg
-    /// that outruns the wheels is grasped where the base got to).
-    fn grasp(&mut self, leg: usize, force: [f64; 2], clear: &mut (f64, f64)) -> Result<(), SimError> {
+    /// may have drifted during the travel), then closes the gripper for `grasp_time`; returns whether
+    /// it grasped. The approach ends early at the run's time limit (the run ends after this step) or
+    /// after [`APPROACH_LIMIT`] (a leg that outruns the wheels is grasped where the base got to). When
+    /// the way to a grasp pose that moved with the object would bring the robot's disc closer than
+    /// [`CLEARANCE_GUARD`] to the scene, the base stops there and does not grasp: the next MPC step
+    /// plans again from where the robot is, holding nothing, so its way is planned around the scene.
+    fn grasp(&mut self, leg: usize, force: [f64; 2], clear: &mut (f64, f64)) -> Result<bool, SimError> {
         let st = &self.sim.settings;
         self.arrived = false;
+        self.blocked = false;
         let until = (self.t + APPROACH_LIMIT).min(st.max_time);
-        while !self.arrived && self.t < until - 1e-9 {
+        while !self.arrived && !self.blocked && self.t < until - 1e-9 {
             self.fine(Grip::Approach(leg, force), st.fine_dt, clear)?;
         }
-        self.hold(Grip::Approach(leg, force), st.grasp_time.max(st.fine_dt), clear)
+        if self.blocked {
+            return Ok(false);
+        }
+        let n = (st.grasp_time.max(st.fine_dt) / st.fine_dt).round().max(1.0) as usize;
+        for _ in 0..n {
+            self.fine(
+                Grip::Approach(leg, force),
+                st.grasp_time.max(st.fine_dt) / n as f64,
+                clear,
+            )?;
+            if self.blocked {
+                return Ok(false);
+            }
+        }
+        Ok(true)
+    }
+
+    /// Pushes or pulls `leg` with `force` for `duration` in fine steps under the executor's force
+    /// tracking; ends early, with `crowded` set, once the robot's disc is closer than
+    /// [`CLEARANCE_GUARD`] to the scene (`pamkit run` then holds still and re-grasps).
+    fn push(&mut self, leg: usize, force: [f64; 2], duration: f64, clear: &mut (f64, f64)) -> Result<(), SimError> {
+        self.crowded = false;
+        let n = (duration / self.sim.settings.fine_dt).round().max(1.0) as usize;
+        for _ in 0..n {
+            self.fine(Grip::Hold(leg, force), duration / n as f64, clear)?;
+            if self.sim.world.robot([self.robot[0], self.robot[1]]).distance < CLEARANCE_GUARD {
+                self.crowded = true;
+                break;
+            }
+        }
+        Ok(())
+    }
+
+    /// Having let go of a leg, the base backs straight off along its heading by
+    /// [`back_off_distance`] ([`STANDOFF`](crate::robot::collect::STANDOFF), less where that would bring it near the scene) at its speed,
+    /// as `pamkit run` does, while the object coasts.
+    fn back_off(&mut self, clear: &mut (f64, f64)) -> Result<(), SimError> {
+        let sim = self.sim;
+        let d = back_off_distance(&sim.scene, sim.robot.file.base.radius, self.robot);
+        let speed = sim.robot.file.limits.max_speed.min(sim.robot.file.base.max_wheel_speed);
+        let h = sim.settings.fine_dt;
+        if d <= 0.0 || speed <= 0.0 {
+            return Ok(());
+        }
+        let (c, s) = (self.robot[2].cos(), self.robot[2].sin());
+        let start = self.robot;
+        let n = (d / (speed * h)).ceil().max(1.0) as usize;
+        for i in 1..=n {
+            let e = d * i as f64 / n as f64;
+            self.robot = [start[0] - e * c, start[1] - e * s, start[2]];
+            self.fine(Grip::Free, d / n as f64 / speed, clear)?;
+        }
+        Ok(())
     }
 
     /// Does `grip` for `duration` in fine steps.
@@ -347,6 +423,8 @@ impl Simulator {
             },
             step_lag: 0.0,
             arrived: false,
+            blocked: false,
+            crowded: false,
             run: SimRun {
                 seed,
                 stop: StopReason::TimeLimit,
@@ -363,6 +441,8 @@ impl Simulator {
                 stay_puts: 0,
                 robot_speed_violations: 0,
                 robot_max_lag: 0.0,
+                blocked_approaches: 0,
+                crowded_stops: 0,
             },
         };
         lp.run.trace.push(TracePoint {
@@ -395,6 +475,8 @@ impl Simulator {
             let mut travel = 0.0;
             let mut brake = 0.0;
             lp.step_lag = 0.0;
+            // the leg held during the step's push or pull (a crowded stop lets go at its end)
+            let mut step_leg = grasped;
             match act.leg {
                 Some(l) if act.stay_put.is_none() && l < self.object.legs.len() => {
                     stay_run = 0;
@@ -410,11 +492,28 @@ impl Simulator {
                         // the gripper lets go
                         lp.held = None;
                         travel = lp.travel(&act.robot_path, &mut clear)?;
-                        lp.grasp(l, act.force, &mut clear)?;
-                        grasped = Some(l);
+                        grasped = lp.grasp(l, act.force, &mut clear)?.then_some(l);
+                        if grasped.is_none() {
+                            // the base waits out the rest of the MPC step where it stopped
+                            lp.run.blocked_approaches += 1;
+                            let rest = t0 + st.dt - lp.t;
+                            if rest > 1e-9 {
+                                lp.hold(Grip::Free, rest, &mut clear)?;
+                            }
+                        }
                     }
-                    lp.predicted = (lp.t, act.trajectory.clone());
-                    lp.hold(Grip::Hold(l, act.force), st.dt, &mut clear)?;
+                    step_leg = grasped;
+                    if grasped == Some(l) {
+                        lp.predicted = (lp.t, act.trajectory.clone());
+                        lp.push(l, act.force, st.dt, &mut clear)?;
+                        if lp.crowded {
+                            // as `pamkit run`: let go, back off, and plan the next step holding nothing
+                            lp.run.crowded_stops += 1;
+                            lp.held = None;
+                            grasped = None;
+                            lp.back_off(&mut clear)?;
+                        }
+                    }
                 }
                 _ => {
                     stay_run += 1;
@@ -430,7 +529,7 @@ impl Simulator {
                 k,
                 t: t0,
                 state: state0,
-                leg: grasped,
+                leg: step_leg,
                 force: if act.stay_put.is_none() { act.force } else { [0.0; 2] },
                 stay_put: act.stay_put.clone(),
                 solve_ms: act.solves.iter().map(|s| s.ms).sum(),

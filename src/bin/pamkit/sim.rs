@@ -289,7 +289,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         &(serde_json::to_string_pretty(&report)? + "\n"),
     )?;
     crate::out::println(&format!(
-        "{} / {} / {} / h={}: success {:.0}% ({} of {}), {} collisions ({} object, {} robot), steps (1 s) median {:.1} max {:.1}, path ratio max {}, min clearance {:.3} m, base beyond its wheels {} fine steps (max lag {:.3} m), MIQP per step p50 {:.2} ms p99 {:.2} ms max {:.2} ms; wrote {}",
+        "{} / {} / {} / h={}: success {:.0}% ({} of {}), {} collisions ({} object, {} robot), steps (1 s) median {:.1} max {:.1}, path ratio max {}, min clearance {:.3} m, base beyond its wheels {} fine steps (max lag {:.3} m), {} approaches and {} pushes stopped by the clearance guard, MIQP per step p50 {:.2} ms p99 {:.2} ms max {:.2} ms; wrote {}",
         report.scene,
         report.model,
         report.strategy,
@@ -306,6 +306,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         report.min_clearance,
         report.robot_speed_violations,
         report.robot_max_lag,
+        report.blocked_approaches,
+        report.crowded_stops,
         report.solve_ms.p50,
         report.solve_ms.p99,
         report.solve_ms.max,
