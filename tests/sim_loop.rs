@@ -207,6 +207,19 @@ fn quiet(max_time: f64, dt: f64) -> SimSettings {
     }
 }
 
+/// A simulator of the walker in `sc` without noise or start jitter ([`quiet`]).
+fn quiet_sim(f: &Fixture, sc: &SceneDesc, max_time: f64, dt: f64) -> Simulator {
+    Simulator::new(
+        sc,
+        &f.walker,
+        &f.robot,
+        f.model.clone(),
+        f.theta.clone(),
+        quiet(max_time, dt),
+    )
+    .unwrap()
+}
+
 /// The wheel speed the base's move between two trace points needed.
 fn wheel_speed(w: &WheelLimits, a: &pamkit::sim::TracePoint, b: &pamkit::sim::TracePoint) -> f64 {
     let d = (b.robot[0] - a.robot[0]).hypot(b.robot[1] - a.robot[1]);
@@ -220,15 +233,7 @@ fn a_held_leg_gets_the_executors_force_along_the_heading_within_the_wheels_limit
     let sc = SceneDesc::from_yaml_str(OPEN, "open.yaml").unwrap();
     // pulling +x at the front-left leg (2.178, 2.273): the base 0.26 m east of it, facing west
     let end = [2.178 + 0.26, 2.273];
-    let s = Simulator::new(
-        &sc,
-        &f.walker,
-        &f.robot,
-        f.model.clone(),
-        f.theta.clone(),
-        quiet(12.0, 4.0),
-    )
-    .unwrap();
+    let s = quiet_sim(&f, &sc, 12.0, 4.0);
     let run = s.run(&mut HoldWith([1.0, 0.0], end, None), &mut NoObserver, 3).unwrap();
     let first = &run.steps[0];
     let held_from = first.t + first.duration - s.settings().dt;
@@ -262,15 +267,7 @@ fn across_the_heading_the_stiff_gripper_moves_the_leg_along_the_plans_prediction
     // no force wanted along the heading (west), the prediction moving the walker north at 5 cm/s: only
     // the gripper's sideways force (the executor tracking the prediction) can move it so
     let v = [0.0, 0.05];
-    let s = Simulator::new(
-        &sc,
-        &f.walker,
-        &f.robot,
-        f.model.clone(),
-        f.theta.clone(),
-        quiet(12.0, 0.5),
-    )
-    .unwrap();
+    let s = quiet_sim(&f, &sc, 12.0, 0.5);
     let run = s
         .run(&mut HoldWith([0.0, 0.0], end, Some(v)), &mut NoObserver, 3)
         .unwrap();
@@ -396,15 +393,7 @@ fn the_robot_does_not_approach_a_grasp_pose_inside_the_clearance_guard_and_does_
     let sc = SceneDesc::from_yaml_str(BOXED, "boxed.yaml").unwrap();
     // pulling +x at the front-left leg (2.178, 2.273) wants the base 0.26 m east of it, where the box
     // is; the travel ends clear of it, north-east of the leg
-    let s = Simulator::new(
-        &sc,
-        &f.walker,
-        &f.robot,
-        f.model.clone(),
-        f.theta.clone(),
-        quiet(6.0, 0.5),
-    )
-    .unwrap();
+    let s = quiet_sim(&f, &sc, 6.0, 0.5);
     let run = s
         .run(&mut ConstantTo([5.0, 0.0], [2.7, 2.9]), &mut NoObserver, 1)
         .unwrap();
@@ -429,15 +418,7 @@ fn a_pull_that_drives_the_base_toward_a_wall_ends_at_the_clearance_guard_and_let
     let sc = SceneDesc::from_yaml_str(OPEN, "open.yaml").unwrap();
     // pulling 20 N west at the front-left leg: the base, west of the leg, backs toward the wall at x = 0
     // at up to limits.max_speed, about 1.7 m away; without the guard it would hit it within 20 s
-    let s = Simulator::new(
-        &sc,
-        &f.walker,
-        &f.robot,
-        f.model.clone(),
-        f.theta.clone(),
-        quiet(20.0, 0.5),
-    )
-    .unwrap();
+    let s = quiet_sim(&f, &sc, 20.0, 0.5);
     let run = s
         .run(&mut ConstantTo([-20.0, 0.0], [1.5, 2.5]), &mut NoObserver, 1)
         .unwrap();
