@@ -11,6 +11,7 @@
 //! gripper point follow the plan's predicted leg motion (the cell cannot measure that component).
 
 use super::create2::odometry::wrap_angle;
+use crate::describe::RobotFile;
 use crate::geometry::Point;
 use crate::model::grasp_world;
 
@@ -67,6 +68,15 @@ fn dot(a: [f64; 2], b: [f64; 2]) -> f64 {
 }
 
 impl ForceLaw {
+    /// The laws' data from a robot file (`limits.max_force`, `limits.max_speed`, `gripper.offset`).
+    pub fn of(file: &RobotFile) -> Self {
+        Self {
+            max_force: file.limits.max_force,
+            max_speed: file.limits.max_speed,
+            offset: file.gripper.offset,
+        }
+    }
+
     /// The heading component of the gripper point's velocity: the leg's speed along the heading plus
     /// the admittance on the force error (`measured`: the force on the object along the heading, N).
     fn along(&self, leg: &HeldLeg, wanted: [f64; 2], measured: f64) -> f64 {

@@ -278,12 +278,7 @@ impl<D: BaseDriver> Pam<D> {
     }
 
     fn law(&self) -> ForceLaw {
-        let f = &self.robot.file;
-        ForceLaw {
-            max_force: f.limits.max_force,
-            max_speed: f.limits.max_speed,
-            offset: f.gripper.offset,
-        }
+        ForceLaw::of(&self.robot.file)
     }
 
     /// One control step of force control at the held `leg`: `wanted` is the force on the object

@@ -71,9 +71,6 @@ struct Loop<'a> {
     /// Whether the approach to a leg stopped because its next pose would have brought the robot's disc
     /// closer than [`CLEARANCE_GUARD`] to the scene.
     blocked: bool,
-    /// Whether the current MPC step's push or pull ended early because the robot's disc came closer
-    /// than [`CLEARANCE_GUARD`] to the scene (`pamkit run`'s crowded stop).
-    crowded: bool,
 }
 
 /// What the robot does with a leg during a fine step.
@@ -93,8 +90,9 @@ enum Grip {
 }
 
 impl Loop<'_> {
-    /// One fine step of the object with the robot doing `grip`.
-    fn fine(&mut self, grip: Grip, h: f64, clear: &mut (f64, f64)) -> Result<(), SimError> {
+    /// One fine step of the object with the robot doing `grip`; returns the robot disc's clearance to
+    /// the scene after it (m).
+    fn fine(&mut self, grip: Grip, h: f64, clear: &mut (f64, f64)) -> Result<f64, SimError> {
         let sim = self.sim;
         let before = self.s;
         let f = match grip {
@@ -149,7 +147,7 @@ impl Loop<'_> {
             robot: self.robot,
             force: f,
         });
-        Ok(())
+        Ok(rc.distance)
     }
 
     /// One fine step of `h` of the base holding leg `l` under the executor's force control for `grip`
@@ -161,11 +159,7 @@ impl Loop<'_> {
         let mut base = match self.held.take() {
             Some(b) => b,
             None => {
-                let law = ForceLaw {
-                    max_force: file.limits.max_force,
-                    max_speed: file.limits.max_speed,
-                    offset: file.gripper.offset,
-                };
+                let law = ForceLaw::of(file);
                 let g = grasp_world(&self.s, leg.at);
                 let cap = file.force_sensor.capacity;
                 HeldBase::grasp(law, self.wheels, file.limits.max_speed, cap, self.robot, g)
@@ -211,34 +205,17 @@ impl Loop<'_> {
         if self.blocked {
             return Ok(false);
         }
-        let n = (st.grasp_time.max(st.fine_dt) / st.fine_dt).round().max(1.0) as usize;
-        for _ in 0..n {
-            self.fine(
-                Grip::Approach(leg, force),
-                st.grasp_time.max(st.fine_dt) / n as f64,
-                clear,
-            )?;
-            if self.blocked {
-                return Ok(false);
-            }
-        }
-        Ok(true)
+        let closing = st.grasp_time.max(st.fine_dt);
+        Ok(!self.hold_until(Grip::Approach(leg, force), closing, clear, |lp, _| lp.blocked)?)
     }
 
     /// Pushes or pulls `leg` with `force` for `duration` in fine steps under the executor's force
-    /// tracking; ends early, with `crowded` set, once the robot's disc is closer than
+    /// tracking; returns whether it ended early, crowded: the robot's disc closer than
     /// [`CLEARANCE_GUARD`] to the scene (`pamkit run` then holds still and re-grasps).
-    fn push(&mut self, leg: usize, force: [f64; 2], duration: f64, clear: &mut (f64, f64)) -> Result<(), SimError> {
-        self.crowded = false;
-        let n = (duration / self.sim.settings.fine_dt).round().max(1.0) as usize;
-        for _ in 0..n {
-            self.fine(Grip::Hold(leg, force), duration / n as f64, clear)?;
-            if self.sim.world.robot([self.robot[0], self.robot[1]]).distance < CLEARANCE_GUARD {
-                self.crowded = true;
-                break;
-            }
-        }
-        Ok(())
+    fn push(&mut self, leg: usize, force: [f64; 2], duration: f64, clear: &mut (f64, f64)) -> Result<bool, SimError> {
+        self.hold_until(Grip::Hold(leg, force), duration, clear, |_, robot_clearance| {
+            robot_clearance < CLEARANCE_GUARD
+        })
     }
 
     /// Having let go of a leg, the base backs straight off along its heading by
@@ -247,29 +224,54 @@ impl Loop<'_> {
     fn back_off(&mut self, clear: &mut (f64, f64)) -> Result<(), SimError> {
         let sim = self.sim;
         let d = back_off_distance(&sim.scene, sim.robot.file.base.radius, self.robot);
-        let speed = sim.robot.file.limits.max_speed.min(sim.robot.file.base.max_wheel_speed);
-        let h = sim.settings.fine_dt;
-        if d <= 0.0 || speed <= 0.0 {
+        if d <= 0.0 {
             return Ok(());
         }
-        let (c, s) = (self.robot[2].cos(), self.robot[2].sin());
-        let start = self.robot;
-        let n = (d / (speed * h)).ceil().max(1.0) as usize;
+        let [x, y, heading] = self.robot;
+        let to = [x - d * heading.cos(), y - d * heading.sin()];
+        self.drive_line([x, y], to, heading, clear)
+    }
+
+    /// Drives the base in a straight line from `a` to `b` with its heading at `heading`, at its speed,
+    /// while the object coasts.
+    fn drive_line(&mut self, a: Point, b: Point, heading: f64, clear: &mut (f64, f64)) -> Result<(), SimError> {
+        let sim = self.sim;
+        let speed = sim.robot.file.limits.max_speed.min(sim.robot.file.base.max_wheel_speed);
+        let len = (b[0] - a[0]).hypot(b[1] - a[1]);
+        if len < 1e-9 || speed <= 0.0 {
+            return Ok(());
+        }
+        let n = (len / (speed * sim.settings.fine_dt)).ceil().max(1.0) as usize;
         for i in 1..=n {
-            let e = d * i as f64 / n as f64;
-            self.robot = [start[0] - e * c, start[1] - e * s, start[2]];
-            self.fine(Grip::Free, d / n as f64 / speed, clear)?;
+            let f = i as f64 / n as f64;
+            self.robot = [a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1]), heading];
+            self.fine(Grip::Free, len / n as f64 / speed, clear)?;
         }
         Ok(())
     }
 
     /// Does `grip` for `duration` in fine steps.
     fn hold(&mut self, grip: Grip, duration: f64, clear: &mut (f64, f64)) -> Result<(), SimError> {
+        self.hold_until(grip, duration, clear, |_, _| false).map(|_| ())
+    }
+
+    /// Does `grip` for `duration` in fine steps, or until `stop(self, robot clearance)` holds after
+    /// one; returns whether it stopped early.
+    fn hold_until(
+        &mut self,
+        grip: Grip,
+        duration: f64,
+        clear: &mut (f64, f64),
+        stop: impl Fn(&Self, f64) -> bool,
+    ) -> Result<bool, SimError> {
         let n = (duration / self.sim.settings.fine_dt).round().max(1.0) as usize;
         for _ in 0..n {
-            self.fine(grip, duration / n as f64, clear)?;
+            let c = self.fine(grip, duration / n as f64, clear)?;
+            if stop(self, c) {
+                return Ok(true);
+            }
         }
-        Ok(())
+        Ok(false)
     }
 
     /// Still holding `leg`, damps the leg's velocity with up to the robot's force limit (its component
@@ -309,9 +311,7 @@ impl Loop<'_> {
     /// Drives the robot along `path` at its speed while the object coasts, turning in place toward each
     /// segment first; returns the distance.
     fn travel(&mut self, path: &[Point], clear: &mut (f64, f64)) -> Result<f64, SimError> {
-        let sim = self.sim;
-        let speed = sim.robot.file.limits.max_speed.min(sim.robot.file.base.max_wheel_speed);
-        let h = sim.settings.fine_dt;
+        let h = self.sim.settings.fine_dt;
         let mut dist = 0.0;
         let start = [self.robot[0], self.robot[1]];
         let pts: Vec<Point> = std::iter::once(start).chain(path.iter().copied()).collect();
@@ -332,12 +332,7 @@ impl Loop<'_> {
                     self.fine(Grip::Free, tt / n as f64, clear)?;
                 }
             }
-            let n = (len / (speed * h)).ceil().max(1.0) as usize;
-            for i in 1..=n {
-                let f = i as f64 / n as f64;
-                self.robot = [a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1]), heading];
-                self.fine(Grip::Free, len / n as f64 / speed, clear)?;
-            }
+            self.drive_line(a, b, heading, clear)?;
             dist += len;
         }
         Ok(dist)
@@ -424,7 +419,6 @@ impl Simulator {
             step_lag: 0.0,
             arrived: false,
             blocked: false,
-            crowded: false,
             run: SimRun {
                 seed,
                 stop: StopReason::TimeLimit,
@@ -505,8 +499,7 @@ impl Simulator {
                     step_leg = grasped;
                     if grasped == Some(l) {
                         lp.predicted = (lp.t, act.trajectory.clone());
-                        lp.push(l, act.force, st.dt, &mut clear)?;
-                        if lp.crowded {
+                        if lp.push(l, act.force, st.dt, &mut clear)? {
                             // as `pamkit run`: let go, back off, and plan the next step holding nothing
                             lp.run.crowded_stops += 1;
                             lp.held = None;
