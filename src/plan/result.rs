@@ -38,6 +38,15 @@ pub struct MiqpStats {
     pub warm_start_accepted: bool,
 }
 
+impl MiqpStats {
+    /// Adds the nodes and wall-clock time of `other`, a solve done for the same decision (the other
+    /// push/pull side, or the re-solve about a solution), to this one's.
+    pub(super) fn add_work(&mut self, other: &MiqpStats) {
+        self.time_s += other.time_s;
+        self.nodes += other.nodes;
+    }
+}
+
 /// The cost parts of a plan.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct CostParts {

@@ -176,18 +176,14 @@ impl Planner {
             (Some(s), c) => Some(c.map_or(s.sol.total(), |c| c.min(s.sol.total()))),
             (None, c) => c,
         };
-        let mut b = self.solve_leg_spec(step, slot, &f, guesses, cut, reference);
-        b.1.time_s += a.1.time_s;
-        b.1.nodes += a.1.nodes;
-        match (&a.0, &b.0) {
-            (_, Some(y)) if a.0.as_ref().is_none_or(|x| y.sol.total() < x.sol.total()) => b,
-            _ => {
-                let mut a = a;
-                a.1.time_s = b.1.time_s;
-                a.1.nodes = b.1.nodes;
-                a
-            }
-        }
+        let b = self.solve_leg_spec(step, slot, &f, guesses, cut, reference);
+        let b_better = match (&a.0, &b.0) {
+            (_, Some(y)) => a.0.as_ref().is_none_or(|x| y.sol.total() < x.sol.total()),
+            _ => false,
+        };
+        let (mut kept, other) = if b_better { (b, a) } else { (a, b) };
+        kept.1.add_work(&other.1);
+        kept
     }
 
     #[allow(clippy::too_many_arguments)]
@@ -217,8 +213,7 @@ impl Planner {
                 let mut g = vec![Guess::of(&r)];
                 g.extend_from_slice(guesses);
                 let (sol2, st, why2, _) = self.solve_one(&spec, Some(leg), &g, Vec::new(), cutoff, &rows2);
-                stats.time_s += st.time_s;
-                stats.nodes += st.nodes;
+                stats.add_work(&st);
                 if sol2.is_some() || sol.is_none() {
                     stats.status = st.status;
                     stats.objective = st.objective;
