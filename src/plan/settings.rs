@@ -397,6 +397,16 @@ mod tests {
             );
         }
         assert!(PlannerSettingsBuilder::new().lazy_reach(f64::INFINITY).build().is_ok());
+        for bad in [0.0, -0.5, 1.5, f64::NAN] {
+            let err = PlannerSettingsBuilder::new().force_cone_share(bad).build().unwrap_err();
+            assert!(
+                err.contains("force_cone_share") && err.contains("(0, 1]"),
+                "{bad}: {err}"
+            );
+        }
+        assert!(PlannerSettingsBuilder::new().force_cone_share(1.0).build().is_ok());
+        let err = PlannerSettingsBuilder::new().force_cone_steps(0).build().unwrap_err();
+        assert!(err.contains("force_cone_steps") && err.contains(">= 1"), "{err}");
         let err = PlannerSettingsBuilder::new().dt(0.0).build().unwrap_err();
         assert!(err.contains("dt") && err.contains("> 0"), "{err}");
         assert!(PlannerSettingsBuilder::new().horizon(0).build().is_err());
