@@ -39,8 +39,10 @@
 //!    about the leg's previous solution or the nominal path; a solution whose true grasp poses leave the
 //!    free space is solved once more about itself with the offending steps' force lines locked to clear
 //!    ones. Should the held leg fail with the rows, it is solved once more without them and kept when
-//!    no dearer than the change ([`PlannerSettings::prefer_held_leg`]); should no leg be feasible with
-//!    the rows, the step is planned without them.
+//!    no dearer than the change ([`PlannerSettings::prefer_held_leg`]); should the held leg's plan
+//!    defer its force to later steps while the object is slow, it is solved once more without them and
+//!    kept when cheaper ([`PlannerSettings::unstick_share`]); should no leg be feasible with the rows,
+//!    the step is planned without them.
 //! 6. **Warm start**: the previous call's chosen solution (per leg for `Enumerate`) shifted by one step
 //!    gives the binaries of the first incumbent; should it not be feasible (or a leg have none of its
 //!    own), the previous plan's path and then the nominal path are tried.
@@ -223,6 +225,27 @@ impl Planner {
                 self.enumerate_legs(step, &[slot], object_state, &mut kept, stats, reasons);
                 self.rows_off = false;
                 if let Some(k) = kept.filter(|(k, _)| best.as_ref().is_none_or(|(b, _)| k.total() <= b.total())) {
+                    best = Some(k);
+                }
+            }
+        }
+        // the held leg's plan defers its force while the object is slow: the rows, linear about a
+        // reference, may be what holds the first step's force down (beside a doorway's wall), step after
+        // step; solve it once more without them and keep the cheaper ([`PlannerSettings::unstick_share`])
+        if let (Some(slot), Some((b, _))) = (held, best.as_ref()) {
+            let g = step.spec.legs[slot].leg;
+            let share = self.settings.unstick_share;
+            let norm = |f: &[f64; 2]| f[0].hypot(f[1]);
+            let peak = b.forces.iter().map(norm).fold(0.0, f64::max);
+            let defers = b.legs[0] == g && b.forces.first().is_some_and(|f| norm(f) < share * peak);
+            let slow = object_state[3].hypot(object_state[4]) < self.settings.unstick_speed;
+            if self.settings.robot_clearance && defers && slow {
+                let total = b.total();
+                self.rows_off = true;
+                let mut kept = None;
+                self.enumerate_legs(step, &[slot], object_state, &mut kept, stats, reasons);
+                self.rows_off = false;
+                if let Some(k) = kept.filter(|(k, _)| k.total() < total) {
                     best = Some(k);
                 }
             }

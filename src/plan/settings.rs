@@ -87,6 +87,18 @@ pub struct PlannerSettings {
     /// exactly, [`PlannerSettings::robot_check_steps`]) and keep it if it costs no more than the change:
     /// a change costs the robot's travel and the re-grasp while the object coasts unheld. Default true.
     pub prefer_held_leg: bool,
+    /// When the held leg's plan with the robot-clearance rows defers its force (the first step's force
+    /// below this share of the plan's largest) while the object is slower than
+    /// [`PlannerSettings::unstick_speed`], solve the held leg once more without the rows (the executed
+    /// step's grasp poses are still checked exactly) and keep that plan when it costs less. The rows are
+    /// linear about a reference: beside a doorway's wall they can leave the first step almost no force,
+    /// so each MPC step plans to push on the next one and the object stalls (`scenes/cluttered.yaml`,
+    /// seed 6: about 25 s, path 1.51 times the shortest; BENCHMARKS.md). In `[0, 1]`, 0 turns it off.
+    /// Default 0.25.
+    pub unstick_share: f64,
+    /// The object's speed (m/s) below which a deferring plan is solved again
+    /// ([`PlannerSettings::unstick_share`]). At least 0. Default 0.05.
+    pub unstick_speed: f64,
     /// Extra clearance (m, beyond the robot's radius and [`PlannerSettings::robot_margin`]) the
     /// pre-grasp pose of a leg change must keep from the scene along the object's predicted coast
     /// ([`PlannerSettings::check_change_drift`]): the object also drifts and turns while the robot brakes,
@@ -146,6 +158,8 @@ impl Default for PlannerSettings {
             regrasp_time: 1.0,
             hold_on_grasp: true,
             prefer_held_leg: true,
+            unstick_share: 0.25,
+            unstick_speed: 0.05,
             change_margin: 0.12,
             brake_time: 3.0,
             align_rolling_axis: true,
@@ -258,6 +272,16 @@ impl PlannerSettingsBuilder {
         self.s.prefer_held_leg = v;
         self
     }
+    /// Sets [`PlannerSettings::unstick_share`].
+    pub fn unstick_share(mut self, v: f64) -> Self {
+        self.s.unstick_share = v;
+        self
+    }
+    /// Sets [`PlannerSettings::unstick_speed`].
+    pub fn unstick_speed(mut self, v: f64) -> Self {
+        self.s.unstick_speed = v;
+        self
+    }
     /// Sets [`PlannerSettings::change_margin`].
     pub fn change_margin(mut self, v: f64) -> Self {
         self.s.change_margin = v;
@@ -338,6 +362,7 @@ impl PlannerSettings {
             ("regrasp_time", s.regrasp_time),
             ("change_margin", s.change_margin),
             ("brake_time", s.brake_time),
+            ("unstick_speed", s.unstick_speed),
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(format!("{name} = {v} must be finite and >= 0"));
@@ -351,6 +376,12 @@ impl PlannerSettings {
         }
         if !(s.force_cone_share > 0.0 && s.force_cone_share <= 1.0) {
             return Err(format!("force_cone_share = {} must be in (0, 1]", s.force_cone_share));
+        }
+        if !(0.0..=1.0).contains(&s.unstick_share) {
+            return Err(format!(
+                "unstick_share = {} must be in [0, 1] (0 turns it off)",
+                s.unstick_share
+            ));
         }
         if s.force_cone_steps == 0 {
             return Err("force_cone_steps must be >= 1 (turn the cone off with force_cone)".into());
@@ -375,12 +406,13 @@ mod tests {
     #[test]
     fn each_bad_value_is_rejected_naming_its_key() {
         type Set = fn(PlannerSettingsBuilder, f64) -> PlannerSettingsBuilder;
-        let non_negative: [(&str, Set); 5] = [
+        let non_negative: [(&str, Set); 6] = [
             ("margin", PlannerSettingsBuilder::margin),
             ("robot_margin", PlannerSettingsBuilder::robot_margin),
             ("regrasp_time", PlannerSettingsBuilder::regrasp_time),
             ("change_margin", PlannerSettingsBuilder::change_margin),
             ("brake_time", PlannerSettingsBuilder::brake_time),
+            ("unstick_speed", PlannerSettingsBuilder::unstick_speed),
         ];
         for (key, set) in non_negative {
             assert!(set(PlannerSettingsBuilder::new(), 0.0).build().is_ok(), "{key} = 0");
@@ -405,6 +437,13 @@ mod tests {
             );
         }
         assert!(PlannerSettingsBuilder::new().force_cone_share(1.0).build().is_ok());
+        for bad in [-0.1, 1.5, f64::NAN] {
+            let err = PlannerSettingsBuilder::new().unstick_share(bad).build().unwrap_err();
+            assert!(err.contains("unstick_share") && err.contains("[0, 1]"), "{bad}: {err}");
+        }
+        for ok in [0.0, 1.0] {
+            assert!(PlannerSettingsBuilder::new().unstick_share(ok).build().is_ok(), "{ok}");
+        }
         let err = PlannerSettingsBuilder::new().force_cone_steps(0).build().unwrap_err();
         assert!(err.contains("force_cone_steps") && err.contains(">= 1"), "{err}");
         let err = PlannerSettingsBuilder::new().dt(0.0).build().unwrap_err();
