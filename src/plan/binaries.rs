@@ -10,7 +10,7 @@ use super::result::MiqpStats;
 use super::robot_clearance::Corridor;
 use super::solve::Solved;
 use super::step_problem::StepProblem;
-use crate::miqp::WarmStart;
+use crate::miqp::{Status, WarmStart};
 
 /// All legs' corridors together (the joint problem's).
 fn joint(parts: &[Corridor]) -> Corridor {
@@ -111,7 +111,13 @@ impl Planner {
                 Vec::new()
             };
             let rows = joint(&joint_rows);
+            self.joint_search = true;
             let (sol, st, why, _) = self.solve_one(&joint_spec, None, &guesses, seeds, None, &rows);
+            self.joint_search = false;
+            let cut_short = matches!(
+                st.status,
+                Status::LimitWithIncumbent { .. } | Status::LimitNoIncumbent { .. }
+            );
             stats.push(st);
             match sol {
                 Some(Solved { sol, .. }) => {
@@ -121,13 +127,15 @@ impl Planner {
                 None => {
                     reasons.extend(seed_why);
                     reasons.push(why);
-                    // neither the seed nor the joint problem has a plan (the held leg's base, kept on
-                    // its line, may have none near an obstacle): the other legs' single-leg problems
-                    let others: Vec<usize> = (0..step.spec.legs.len()).filter(|&k| k != seed_slot).collect();
-                    if best.is_none() {
-                        self.enumerate_legs(step, &others, object_state, &mut best, stats, reasons);
-                    }
                 }
+            }
+            // the joint search ended at its limit without proving its incumbent (or the seed) best, or
+            // neither the seed nor the joint problem has a plan (the held leg's base, kept on its line,
+            // may have none near an obstacle): the other legs' single-leg problems, cut off by the best
+            // total so far, so the plan is never worse than `Enumerate`'s
+            if cut_short || best.is_none() {
+                let others: Vec<usize> = (0..step.spec.legs.len()).filter(|&k| k != seed_slot).collect();
+                self.enumerate_legs(step, &others, object_state, &mut best, stats, reasons);
             }
         }
         best

@@ -26,7 +26,9 @@
 //!    solution, embedded in the joint problem, is its first incumbent; when one switch costs at least that
 //!    seed's total no switching point can beat it, so the joint optimum holds one leg and is found
 //!    exactly as the other legs' single-leg problems with cutoff (the same objective), without the
-//!    joint MIQP.
+//!    joint MIQP. The joint MIQP has its own time limit ([`PlannerSettings::joint_time_limit`]); ended
+//!    there (or without any plan), the other legs' single-leg problems are solved as well, with the
+//!    best total so far as cutoff, so `Binaries` is never worse than `Enumerate`.
 //!    A leg change is not instantaneous: the robot brakes the object, releases it, and the object
 //!    coasts unheld while the robot travels and re-grasps, so a change whose predicted brake and coast
 //!    leave the free space, or whose new pre-grasp pose comes within
@@ -122,6 +124,9 @@ pub struct Planner {
     /// part (the object may leave its free space, the robot's pre-grasp pose may not leave the robot's,
     /// though without [`PlannerSettings::change_margin`]).
     pub(super) drift_off: bool,
+    /// Set while the `Binaries` strategy's joint MIQP is solved: its time limit is
+    /// [`PlannerSettings::joint_time_limit`].
+    pub(super) joint_search: bool,
 }
 
 impl Planner {
@@ -152,6 +157,7 @@ impl Planner {
             prev_joint: None,
             rows_off: false,
             drift_off: false,
+            joint_search: false,
         }
     }
 

@@ -29,6 +29,12 @@ pub struct PlannerSettings {
     pub strategy: LegStrategy,
     /// Wall-clock limit of each MIQP. Default 0.5 s (the paper's).
     pub time_limit: Duration,
+    /// `Binaries` only: wall-clock limit of the joint MIQP (at most [`PlannerSettings::time_limit`]).
+    /// When it ends at the limit, the other legs' single-leg problems are solved too, with the best
+    /// total so far as cutoff, so the plan is never worse than `Enumerate`'s. Default 50 ms: on the
+    /// cluttered scene about one joint problem in a hundred otherwise runs into the 0.5 s limit
+    /// (BENCHMARKS.md, issue 6).
+    pub joint_time_limit: Duration,
     /// Extra growth of the obstacles beyond the object's footprint radius (m). Default 0.05.
     pub margin: f64,
     /// Turn-rate limit of the object (rad/s). Default 1.0.
@@ -143,6 +149,7 @@ impl Default for PlannerSettings {
             weights: Weights::default(),
             strategy: LegStrategy::Binaries,
             time_limit: Duration::from_millis(500),
+            joint_time_limit: Duration::from_millis(50),
             margin: 0.05,
             omega_max: 1.0,
             force_limit: ForceLimit::Round,
@@ -210,6 +217,11 @@ impl PlannerSettingsBuilder {
     /// Sets [`PlannerSettings::time_limit`].
     pub fn time_limit(mut self, v: Duration) -> Self {
         self.s.time_limit = v;
+        self
+    }
+    /// Sets [`PlannerSettings::joint_time_limit`].
+    pub fn joint_time_limit(mut self, v: Duration) -> Self {
+        self.s.joint_time_limit = v;
         self
     }
     /// Sets [`PlannerSettings::margin`].
@@ -377,6 +389,9 @@ impl PlannerSettings {
         if !(s.force_cone_share > 0.0 && s.force_cone_share <= 1.0) {
             return Err(format!("force_cone_share = {} must be in (0, 1]", s.force_cone_share));
         }
+        if s.joint_time_limit.is_zero() {
+            return Err("joint_time_limit must be > 0 (it is capped at time_limit)".into());
+        }
         if !(0.0..=1.0).contains(&s.unstick_share) {
             return Err(format!(
                 "unstick_share = {} must be in [0, 1] (0 turns it off)",
@@ -446,6 +461,11 @@ mod tests {
         }
         let err = PlannerSettingsBuilder::new().force_cone_steps(0).build().unwrap_err();
         assert!(err.contains("force_cone_steps") && err.contains(">= 1"), "{err}");
+        let err = PlannerSettingsBuilder::new()
+            .joint_time_limit(Duration::ZERO)
+            .build()
+            .unwrap_err();
+        assert!(err.contains("joint_time_limit") && err.contains("> 0"), "{err}");
         let err = PlannerSettingsBuilder::new().dt(0.0).build().unwrap_err();
         assert!(err.contains("dt") && err.contains("> 0"), "{err}");
         assert!(PlannerSettingsBuilder::new().horizon(0).build().is_err());

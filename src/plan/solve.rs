@@ -123,8 +123,13 @@ impl Planner {
             }
         }
         let kept = near_steps(spec, &paths, self.settings.lazy_reach);
+        let limit = if self.joint_search {
+            self.settings.joint_time_limit.min(self.settings.time_limit)
+        } else {
+            self.settings.time_limit
+        };
         let settings = Settings {
-            time_limit: Some(self.settings.time_limit),
+            time_limit: Some(limit),
             strong_branching: self.settings.strong_branching,
             cutoff,
             cover_branching: self.settings.cover_branching,

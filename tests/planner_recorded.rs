@@ -1,0 +1,123 @@
+//! The planner on states recorded from `pamkit sim` on `scenes/cluttered.yaml` with the walker
+//! posterior, planned here with the true parameters (`objects/walker.truth_process.yaml`) by a fresh
+//! planner: a held leg beside a doorway's wall; and the scene's start with cheap re-grasps, where the
+//! joint `Binaries` MIQP is hard.
+
+use std::time::Duration;
+
+use pamkit::describe::SceneDesc;
+use pamkit::miqp::Status;
+use pamkit::model::Truth;
+use pamkit::plan::{grasp_pose, LegStrategy, Plan, PlanStatus, Planner, PlannerSettings, PlannerSettingsBuilder};
+
+mod common;
+use common::{fixture, root, Fixture};
+
+/// Plans one step from a fresh planner with the true parameters on the cluttered scene.
+fn plan_once(object: &[f64; 6], robot: &[f64; 3], held: usize, settings: PlannerSettings) -> Plan {
+    plan_with(&fixture(), object, robot, held, settings)
+}
+
+/// [`plan_once`] with the walker and robot of `f`.
+fn plan_with(f: &Fixture, object: &[f64; 6], robot: &[f64; 3], held: usize, settings: PlannerSettings) -> Plan {
+    let path = root().join("objects/walker.truth_process.yaml");
+    let theta = Truth::from_path(&path).unwrap().theta(&f.model, &path).unwrap();
+    let sc = SceneDesc::from_path(root().join("scenes/cluttered.yaml")).unwrap();
+    let mut p = Planner::new(f.model.clone(), theta, &f.robot, &f.walker, &sc, settings);
+    p.plan(object, robot, Some(held))
+}
+
+/// The object state, robot pose and held leg 40 MPC steps into seed 6 of `pamkit sim` on the cluttered
+/// scene with the walker posterior: the base stands in the doorway next to the partition's wall.
+const OBJECT: [f64; 6] = [2.631245, 3.486326, 0.215521, -0.023032, 0.018422, -0.044445];
+const ROBOT: [f64; 3] = [2.737121, 3.044802, 2.588081];
+const HELD: usize = 3;
+
+fn first_share(plan: &Plan) -> f64 {
+    let n = |f: &[f64; 2]| f[0].hypot(f[1]);
+    let peak = plan.forces.iter().map(n).fold(0.0, f64::max);
+    n(&plan.forces[0]) / peak
+}
+
+/// A held leg beside a doorway's wall (the state where seed 6 stalled): with the robot-clearance rows
+/// alone the plan defers its force to the next step at every MPC step; the re-solve without the rows
+/// ([`PlannerSettings::unstick_share`]) pushes now, and costs less.
+#[test]
+fn a_held_leg_beside_a_doorway_pushes_now_instead_of_deferring() {
+    let plan = |s: PlannerSettings| plan_once(&OBJECT, &ROBOT, HELD, s);
+    for strategy in [LegStrategy::Enumerate, LegStrategy::Binaries] {
+        let on = PlannerSettingsBuilder::new().strategy(strategy).build().unwrap();
+        let share = on.unstick_share;
+        let off = PlannerSettingsBuilder::new()
+            .strategy(strategy)
+            .unstick_share(0.0)
+            .build()
+            .unwrap();
+        let (with, without) = (plan(on), plan(off));
+        for p in [&with, &without] {
+            assert_eq!(p.status, PlanStatus::Ok, "{strategy:?}");
+            assert_eq!(p.leg, Some(HELD), "{strategy:?}");
+        }
+        // the state this test stands for: the rows hold the first step's force down
+        assert!(
+            first_share(&without) < share,
+            "{strategy:?}: without the re-solve the plan no longer defers: {:?}",
+            without.forces
+        );
+        assert!(
+            first_share(&with) >= share,
+            "{strategy:?}: the plan still defers: {:?}",
+            with.forces
+        );
+        assert!(
+            with.cost.total() < without.cost.total(),
+            "{strategy:?}: {:?} against {:?}",
+            with.cost,
+            without.cost
+        );
+    }
+}
+
+/// The walker at rest where the cluttered scene starts, its leg 2 held, re-grasps made cheap (no
+/// re-grasp cost, travel weight 1): a change to another leg is the best plan, and the joint MIQP of
+/// `Binaries` does not prove it within a microsecond (nor within its default 50 ms here). Cut short at
+/// the seed (the held leg), the other legs' single-leg problems are solved with the best total so far
+/// as cutoff, so the plan is the change and costs no more than `Enumerate`'s.
+#[test]
+fn a_joint_search_cut_short_is_never_worse_than_enumerate() {
+    let object = [1.21426, 1.21717, -0.12181, 0.0, 0.0, 0.0];
+    let held = 2;
+    let mut f = fixture();
+    f.robot.file.planning.regrasp_cost = 0.0;
+    f.robot.file.planning.travel_weight = 1.0;
+    let robot = grasp_pose(&object, &f.walker.legs[held], f.robot.file.gripper.offset, [0.0, 0.0]);
+    let limit = Duration::from_secs(20);
+    let run = |s: PlannerSettingsBuilder| plan_with(&f, &object, &robot, held, s.time_limit(limit).build().unwrap());
+    let pe = run(PlannerSettingsBuilder::new().strategy(LegStrategy::Enumerate));
+    assert!(pe.is_ok(), "{:?}", pe.status);
+    // the state this test stands for: a change beats the held leg
+    assert_ne!(pe.leg, Some(held), "enumerate keeps the held leg: {:?}", pe.cost);
+    for joint in [Duration::from_micros(1), Duration::from_millis(50)] {
+        let pb = run(PlannerSettingsBuilder::new()
+            .strategy(LegStrategy::Binaries)
+            .joint_time_limit(joint));
+        assert!(pb.is_ok(), "{joint:?}: {:?}", pb.status);
+        let (te, tb) = (pe.cost.total(), pb.cost.total());
+        assert!(
+            tb <= te + 1e-6 * (1.0 + te),
+            "{joint:?}: binaries {tb} (leg {:?}) > enumerate {te} (leg {:?})",
+            pb.leg,
+            pe.leg
+        );
+        let statuses: Vec<Status> = pb.stats.iter().filter(|s| s.leg.is_none()).map(|s| s.status).collect();
+        assert!(!statuses.is_empty(), "{joint:?}: no joint MIQP was solved");
+        if joint < Duration::from_millis(1) {
+            assert!(
+                statuses
+                    .iter()
+                    .all(|s| matches!(s, Status::LimitWithIncumbent { .. } | Status::LimitNoIncumbent { .. })),
+                "{joint:?}: a joint MIQP ended {statuses:?}"
+            );
+        }
+    }
+}
