@@ -4,8 +4,9 @@
 //! Headings. An object that rolls easily along one body axis (the walker's fixed wheels: `mu_x` 5
 //! against `mu_y` 30) moves cheaply only along that axis, so the nominal heading puts that axis
 //! ([`rolling_axis`], found from the model itself) along the path's tangent, forwards or backwards:
-//! whichever has the smaller score of total turn (start heading to the first segment, the corners, the
-//! last segment to the goal heading) plus, while the robot holds a leg ([`RobotSide`]), 2 rad per metre
+//! whichever has the smaller score of total turn (from where the object's spin would stop, braked at
+//! the nominal turn rate per second, `theta + omega |omega| / (2 rate)`, to the first segment; the
+//! corners; the last segment to the goal heading) plus, while the robot holds a leg ([`RobotSide`]), 2 rad per metre
 //! of path along which its base, beyond the leg on the ray from the object's centre, would be outside
 //! its free space (the walker's rear-right leg rolled forwards up the gap beside the bed on
 //! `scenes/simple.yaml`). Over the last stretch of the path, as long as the remaining turn needs at the
@@ -170,7 +171,7 @@ pub fn reference(
     };
     let headings = match rule.axis {
         Some(axis) if length > 1e-9 => {
-            let aligned = aligned_headings(path, length, s0[2], goal_heading, axis, rule, side, spacing, dt, h);
+            let aligned = aligned_headings(path, length, s0, goal_heading, axis, rule, side, spacing, dt, h);
             let lin = linear(s0[2]);
             // where the robot's base has less room along the aligned nominal than along the linear one
             // within the horizon (a doorway), the linear headings
@@ -216,7 +217,7 @@ pub fn reference(
 fn aligned_headings(
     path: &[Point],
     length: f64,
-    th0: f64,
+    s0: &[f64; 6],
     goal_heading: f64,
     axis: f64,
     rule: &HeadingRule,
@@ -225,6 +226,9 @@ fn aligned_headings(
     dt: f64,
     h: usize,
 ) -> Vec<f64> {
+    let th0 = s0[2];
+    // where the spin would stop, braked at the nominal turn rate per second
+    let stop = th0 + s0[5] * s0[5].abs() / (2.0 * rule.turn_rate.max(1e-3));
     // tangent angle and arc-length end of each segment that has a length
     let mut segs: Vec<(f64, f64)> = Vec::new();
     let mut s = 0.0;
@@ -249,7 +253,7 @@ fn aligned_headings(
     // forwards or backwards: the smaller total turn, plus a penalty for each metre of the path along
     // which the robot, holding its leg, would not fit beside the object
     let score = |hs: &[f64]| {
-        let turn = (hs[0] - th0).abs() + wrap(goal_heading - hs[hs.len() - 1]).abs();
+        let turn = (hs[0] - stop).abs() + wrap(goal_heading - hs[hs.len() - 1]).abs();
         turn + side.map_or(0.0, |r| BLOCKED_WEIGHT * blocked_length(path, &segs, hs, r))
     };
     let (fwd, bwd) = (along(0.0), along(PI));
@@ -331,6 +335,22 @@ mod tests {
         // beyond reach: the target is the horizon's state moving along the path at v_max
         assert!((r.target[0] - 1.5).abs() < 1e-9 && (r.target[3] - 0.3).abs() < 1e-9);
         assert!((r.target[2] - PI).abs() < 1e-9);
+    }
+
+    #[test]
+    fn a_spin_towards_the_backward_axis_rolls_backwards() {
+        // along +x with the goal heading a quarter turn up: from just under pi/2 the forward axis is
+        // nearer; spinning at 0.5 rad/s towards pi, the object stops (braked at 0.5 rad/s^2) a quarter
+        // radian on, past pi/2, and the backward axis is nearer
+        let path = [[0.0, 0.0], [5.0, 0.0]];
+        let th0 = PI / 2.0 - 0.1;
+        let first = |omega: f64| {
+            let s0 = [0.0, 0.0, th0, 0.0, 0.0, omega];
+            reference(&path, &s0, PI / 2.0, &RULE, None, hz(10)).states[1][2]
+        };
+        assert!(first(0.0) < th0, "at rest: forwards");
+        assert!(first(-0.5) < th0, "spinning towards 0: forwards");
+        assert!(first(0.5) > th0, "spinning towards pi: backwards");
     }
 
     #[test]
