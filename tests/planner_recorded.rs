@@ -121,3 +121,30 @@ fn a_joint_search_cut_short_is_never_worse_than_enumerate() {
         }
     }
 }
+
+/// Seed 2, MPC step 34: the rear leg 3 held beside the partition; its single-leg MIQP ends optimal but
+/// the robot's disc at the plan's grasp pose would touch the partition, so the `Binaries` seed has no
+/// plan. A joint search from no incumbent ran into its time limit here; instead the other legs'
+/// single-leg problems decide, and the plan is `Enumerate`'s: a change to leg 2.
+#[test]
+fn a_seed_leg_without_a_plan_decides_like_enumerate_without_a_joint_search() {
+    let object = [3.049502, 3.690220, 0.357276, 0.060189, -0.016280, 0.030501];
+    let robot = [2.816450, 3.168376, 0.898496];
+    let plan = |st: LegStrategy| {
+        plan_once(
+            &object,
+            &robot,
+            3,
+            PlannerSettingsBuilder::new().strategy(st).build().unwrap(),
+        )
+    };
+    let (pe, pb) = (plan(LegStrategy::Enumerate), plan(LegStrategy::Binaries));
+    assert!(pe.is_ok() && pb.is_ok(), "{:?} {:?}", pe.status, pb.status);
+    // the state this test stands for: the held leg is not the plan
+    assert_eq!(pe.leg, Some(2), "{:?}", pe.cost);
+    assert_eq!(pb.leg, pe.leg);
+    let (te, tb) = (pe.cost.total(), pb.cost.total());
+    assert!((tb - te).abs() <= 1e-6 * (1.0 + te), "binaries {tb}, enumerate {te}");
+    let joint: Vec<Status> = pb.stats.iter().filter(|s| s.leg.is_none()).map(|s| s.status).collect();
+    assert!(joint.is_empty(), "joint MIQPs solved: {joint:?}");
+}

@@ -1,6 +1,6 @@
 //! The `Binaries` leg strategy: one MIQP with one-hot leg binaries per step, seeded by the single-leg
 //! problem of the held leg (holding none, the leg cheapest to reach), with every leg's robot-clearance
-//! rows tied to its binaries.
+//! rows tied to its binaries; without a seed plan the other legs' single-leg problems decide.
 
 use super::force_cone::on_side_of;
 use super::guess::Guess;
@@ -91,6 +91,16 @@ impl Planner {
                     seed_why = Some(format!("seed leg {leg}: {why}"));
                 }
             }
+        }
+        if self.settings.seed_binaries && seed_total.is_none() {
+            // the seed leg has no plan: a joint search would start without an incumbent, and none of
+            // 31 such searches on 20 cluttered seeds found a plan (23 infeasible, 8 at the time limit;
+            // BENCHMARKS.md, issue 6); the other legs' single-leg problems decide, as for `Enumerate`,
+            // and the next step's joint search is seeded by the leg chosen here
+            reasons.extend(seed_why);
+            let others: Vec<usize> = (0..legs.len()).filter(|&k| k != seed_slot).collect();
+            self.enumerate_legs(step, &others, object_state, &mut best, stats, reasons);
+            return best;
         }
         // the cost of action every joint point pays for its first step's leg
         let min_action = legs.iter().map(|l| l.action_cost).fold(f64::INFINITY, f64::min);

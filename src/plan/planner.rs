@@ -26,7 +26,9 @@
 //!    solution, embedded in the joint problem, is its first incumbent; when one switch costs at least that
 //!    seed's total no switching point can beat it, so the joint optimum holds one leg and is found
 //!    exactly as the other legs' single-leg problems with cutoff (the same objective), without the
-//!    joint MIQP. The joint MIQP has its own time limit ([`PlannerSettings::joint_time_limit`]); ended
+//!    joint MIQP; should the seed have no plan, the other legs' single-leg problems decide, as for
+//!    `Enumerate` (on 20 cluttered seeds none of 31 joint searches without an incumbent found a
+//!    plan). The joint MIQP has its own time limit ([`PlannerSettings::joint_time_limit`]); ended
 //!    there (or without any plan), the other legs' single-leg problems are solved as well, with the
 //!    best total so far as cutoff, so `Binaries` is never worse than `Enumerate`.
 //!    A leg change is not instantaneous: the robot brakes the object, releases it, and the object
