@@ -51,9 +51,13 @@ pub struct PlannerSettings {
     /// obstacle part at a horizon step only when the part's outer distance from that step's segment
     /// of some warm-start path is below this (m), and adds the others when its solution fails them; the
     /// optimum is the full problem's either way. Infinity keeps every disjunction from the start.
-    /// Default 0: only the parts a warm-start path touches (on the cluttered scene the p99 MIQP time
-    /// per step falls from about 110 to 29 ms, with [`PlannerSettings::cover_branching`] to 20 ms;
-    /// BENCHMARKS.md, issue 6).
+    /// Default 0.06: the parts a warm-start path touches (against keeping them all, the cluttered
+    /// scene's p99 MIQP time per step fell from about 110 to 29 ms, with
+    /// [`PlannerSettings::cover_branching`] to 20 ms), and also those a feasible one runs along: its
+    /// states lie outside every grown part, so with 0 the disjunctions it is held by were left out and
+    /// came back one lazy round later. 0.06 m against 0: clarabel iterations over 20 closed-loop seeds
+    /// 9% fewer on the cluttered scene (p99 per step 434 -> 385), 8% on the simple one, 5% on the
+    /// bedside one, the same paths (BENCHMARKS.md, issue 6).
     pub lazy_reach: f64,
     /// Branch on the obstacle disjunctions' cover rows, one child per face
     /// ([`crate::miqp::Settings::cover_branching`]). Default true: with lazy disjunctions the few left
@@ -155,7 +159,7 @@ impl Default for PlannerSettings {
             force_limit: ForceLimit::Round,
             warm_start: true,
             strong_branching: 0,
-            lazy_reach: 0.0,
+            lazy_reach: 0.06,
             cover_branching: true,
             seed_binaries: true,
             robot_check_steps: 1,
