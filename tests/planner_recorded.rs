@@ -148,3 +148,34 @@ fn a_seed_leg_without_a_plan_decides_like_enumerate_without_a_joint_search() {
     let joint: Vec<Status> = pb.stats.iter().filter(|s| s.leg.is_none()).map(|s| s.status).collect();
     assert!(joint.is_empty(), "joint MIQPs solved: {joint:?}");
 }
+
+/// The same state: the held leg's problem with the robot-clearance rows has a solution, which the
+/// exact check of the executed step's grasp pose rejects. The rows did not fail it, so it is not solved
+/// once more without them (that re-solve returns the same solution, rejected by the same check): the
+/// held leg is solved once (its re-solve about its own solution included) and the plan changes legs.
+#[test]
+fn a_held_leg_rejected_by_the_grasp_pose_check_is_not_re_solved_without_the_rows() {
+    let object = [3.049502, 3.690220, 0.357276, 0.060189, -0.016280, 0.030501];
+    let robot = [2.816450, 3.168376, 0.898496];
+    for st in [LegStrategy::Enumerate, LegStrategy::Binaries] {
+        let plan = plan_once(
+            &object,
+            &robot,
+            3,
+            PlannerSettingsBuilder::new().strategy(st).build().unwrap(),
+        );
+        assert_eq!(plan.leg, Some(2), "{st:?}: {:?}", plan.status);
+        let held: Vec<Status> = plan
+            .stats
+            .iter()
+            .filter(|s| s.leg == Some(3))
+            .map(|s| s.status)
+            .collect();
+        assert_eq!(held.len(), 1, "{st:?}: the held leg's MIQPs {held:?}");
+        assert!(
+            matches!(held[0], Status::Optimal | Status::LimitWithIncumbent { .. }),
+            "{st:?}: the held leg's MIQP ended {}",
+            held[0]
+        );
+    }
+}

@@ -42,11 +42,12 @@
 //!    grasp pose in the free space ([`super::robot_clearance`], [`PlannerSettings::robot_clearance`]),
 //!    about the leg's previous solution or the nominal path; a solution whose true grasp poses leave the
 //!    free space is solved once more about itself with the offending steps' force lines locked to clear
-//!    ones. Should the held leg fail with the rows, it is solved once more without them and kept when
-//!    no dearer than the change ([`PlannerSettings::prefer_held_leg`]); should the held leg's plan
-//!    defer its force to later steps while the object is slow, it is solved once more without them and
-//!    kept when cheaper ([`PlannerSettings::unstick_share`]); should no leg be feasible with the rows,
-//!    the step is planned without them.
+//!    ones. Should the held leg fail with the rows (its problem infeasible with them, not a solution
+//!    the safety checks rejected), it is solved once more without them and kept when no dearer than
+//!    the change ([`PlannerSettings::prefer_held_leg`]); should the held leg's plan defer its force to
+//!    later steps while the object is slow, it is solved once more without them and kept when cheaper
+//!    ([`PlannerSettings::unstick_share`]); should no leg be feasible with the rows, the step is
+//!    planned without them.
 //! 6. **Warm start**: the previous call's chosen solution (per leg for `Enumerate`) shifted by one step
 //!    gives the binaries of the first incumbent; should it not be feasible (or a leg have none of its
 //!    own), the previous plan's path and then the nominal path are tried.
@@ -68,6 +69,7 @@ use super::legs::{grasp_pose_held, push_or_pull_held};
 use super::nominal::Workspace;
 use super::opt_traj::OptTrajSolution;
 use crate::describe::{ObjectDesc, RobotDesc, SceneDesc};
+use crate::miqp::Status;
 use crate::model::CompiledModel;
 
 pub use super::result::{CostParts, MiqpStats, Plan, PlanStatus};
@@ -219,15 +221,22 @@ impl Planner {
         stats: &mut Vec<MiqpStats>,
         reasons: &mut Vec<String>,
     ) -> Option<(OptTrajSolution, usize)> {
+        let first = stats.len();
         let mut best = self.solve_strategy(step, object_state, grasped_leg, stats, reasons);
         // the held leg failed with the rows (its memory is cleared then; it was solved first, its cost of
         // action being zero): a change costs the robot's travel, the re-grasp and the object's unheld
         // coast, so try the held leg without the rows (the executed step's grasp poses are still checked
-        // exactly) and keep it when it is no dearer than the change
+        // exactly) and keep it when it is no dearer than the change. Not when its problem with the rows
+        // had a solution that a safety check rejected (a usable status without a plan): the rows did
+        // not fail it, and without them the same solution comes back (on 20 cluttered seeds all 7 such
+        // re-solves were rejected by the same check of the executed step's grasp pose)
         let held = grasped_leg.and_then(|g| step.spec.legs.iter().position(|l| l.leg == g));
         if let (Some(slot), true) = (held, self.settings.robot_clearance && self.settings.prefer_held_leg) {
             let g = step.spec.legs[slot].leg;
-            if best.as_ref().is_none_or(|(b, _)| b.legs[0] != g) && self.prev_leg[g].is_none() {
+            let rejected = stats[first..]
+                .iter()
+                .any(|s| s.leg == Some(g) && matches!(s.status, Status::Optimal | Status::LimitWithIncumbent { .. }));
+            if best.as_ref().is_none_or(|(b, _)| b.legs[0] != g) && self.prev_leg[g].is_none() && !rejected {
                 self.rows_off = true;
                 let mut kept = None;
                 self.enumerate_legs(step, &[slot], object_state, &mut kept, stats, reasons);
