@@ -141,6 +141,7 @@ mod tests {
     use crate::plan::geometry::HalfPlanes;
     use crate::plan::opt_traj::tests::spec;
     use crate::plan::opt_traj::ObstaclePart;
+    use crate::plan::PlannerSettings;
 
     fn part(id: usize, center: [f64; 2], size: [f64; 2], yaw: f64) -> ObstaclePart {
         ObstaclePart {
@@ -251,6 +252,7 @@ mod tests {
             let want = solve_full(&full.problem, Settings::default()).unwrap();
             for kept in [
                 near_steps(&s, &[line(&s)], 0.0),
+                near_steps(&s, &[line(&s)], PlannerSettings::default().lazy_reach),
                 vec![vec![false; h + 1]; s.obstacles.len()],
             ] {
                 let sub = OptTraj::build_masked(&s, &Corridor::default(), Some(&kept)).unwrap();
