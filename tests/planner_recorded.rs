@@ -122,18 +122,21 @@ fn a_joint_search_cut_short_is_never_worse_than_enumerate() {
     }
 }
 
+/// The object state and robot pose at seed 2, MPC step 34 of `pamkit sim` on the cluttered scene with
+/// the walker posterior, the rear leg 3 held beside the partition.
+const SEED2_OBJECT: [f64; 6] = [3.049502, 3.690220, 0.357276, 0.060189, -0.016280, 0.030501];
+const SEED2_ROBOT: [f64; 3] = [2.816450, 3.168376, 0.898496];
+
 /// Seed 2, MPC step 34: the rear leg 3 held beside the partition; its single-leg MIQP ends optimal but
 /// the robot's disc at the plan's grasp pose would touch the partition, so the `Binaries` seed has no
 /// plan. A joint search from no incumbent ran into its time limit here; instead the other legs'
 /// single-leg problems decide, and the plan is `Enumerate`'s: a change to leg 2.
 #[test]
 fn a_seed_leg_without_a_plan_decides_like_enumerate_without_a_joint_search() {
-    let object = [3.049502, 3.690220, 0.357276, 0.060189, -0.016280, 0.030501];
-    let robot = [2.816450, 3.168376, 0.898496];
     let plan = |st: LegStrategy| {
         plan_once(
-            &object,
-            &robot,
+            &SEED2_OBJECT,
+            &SEED2_ROBOT,
             3,
             PlannerSettingsBuilder::new().strategy(st).build().unwrap(),
         )
@@ -155,12 +158,10 @@ fn a_seed_leg_without_a_plan_decides_like_enumerate_without_a_joint_search() {
 /// held leg is solved once (its re-solve about its own solution included) and the plan changes legs.
 #[test]
 fn a_held_leg_rejected_by_the_grasp_pose_check_is_not_re_solved_without_the_rows() {
-    let object = [3.049502, 3.690220, 0.357276, 0.060189, -0.016280, 0.030501];
-    let robot = [2.816450, 3.168376, 0.898496];
     for st in [LegStrategy::Enumerate, LegStrategy::Binaries] {
         let plan = plan_once(
-            &object,
-            &robot,
+            &SEED2_OBJECT,
+            &SEED2_ROBOT,
             3,
             PlannerSettingsBuilder::new().strategy(st).build().unwrap(),
         );

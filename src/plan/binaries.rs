@@ -92,13 +92,14 @@ impl Planner {
                 }
             }
         }
+        // the legs other than the seed's, for their single-leg problems
+        let others: Vec<usize> = (0..legs.len()).filter(|&k| k != seed_slot).collect();
         if self.settings.seed_binaries && seed_total.is_none() {
             // the seed leg has no plan: a joint search would start without an incumbent, and none of
             // 31 such searches on 20 cluttered seeds found a plan (23 infeasible, 8 at the time limit;
             // BENCHMARKS.md, issue 6); the other legs' single-leg problems decide, as for `Enumerate`,
             // and the next step's joint search is seeded by the leg chosen here
             reasons.extend(seed_why);
-            let others: Vec<usize> = (0..legs.len()).filter(|&k| k != seed_slot).collect();
             self.enumerate_legs(step, &others, object_state, &mut best, stats, reasons);
             return best;
         }
@@ -110,7 +111,6 @@ impl Planner {
             // optimum holds one leg over the horizon, and the joint problem restricted to one leg is
             // that leg's single-leg problem with the same objective. It is solved exactly as the
             // other legs' single-leg problems with the best total so far as cutoff.
-            let others: Vec<usize> = (0..step.spec.legs.len()).filter(|&k| k != seed_slot).collect();
             self.enumerate_legs(step, &others, object_state, &mut best, stats, reasons);
         } else {
             // the joint search starts from the seed; should it end without a solution the
@@ -144,7 +144,6 @@ impl Planner {
             // may have none near an obstacle): the other legs' single-leg problems, cut off by the best
             // total so far, so the plan is never worse than `Enumerate`'s
             if cut_short || best.is_none() {
-                let others: Vec<usize> = (0..step.spec.legs.len()).filter(|&k| k != seed_slot).collect();
                 self.enumerate_legs(step, &others, object_state, &mut best, stats, reasons);
             }
         }

@@ -237,10 +237,7 @@ impl Planner {
                 .iter()
                 .any(|s| s.leg == Some(g) && matches!(s.status, Status::Optimal | Status::LimitWithIncumbent { .. }));
             if best.as_ref().is_none_or(|(b, _)| b.legs[0] != g) && self.prev_leg[g].is_none() && !rejected {
-                self.rows_off = true;
-                let mut kept = None;
-                self.enumerate_legs(step, &[slot], object_state, &mut kept, stats, reasons);
-                self.rows_off = false;
+                let kept = self.held_without_rows(step, slot, object_state, stats, reasons);
                 if let Some(k) = kept.filter(|(k, _)| best.as_ref().is_none_or(|(b, _)| k.total() <= b.total())) {
                     best = Some(k);
                 }
@@ -258,10 +255,7 @@ impl Planner {
             let slow = object_state[3].hypot(object_state[4]) < self.settings.unstick_speed;
             if self.settings.robot_clearance && defers && slow {
                 let total = b.total();
-                self.rows_off = true;
-                let mut kept = None;
-                self.enumerate_legs(step, &[slot], object_state, &mut kept, stats, reasons);
-                self.rows_off = false;
+                let kept = self.held_without_rows(step, slot, object_state, stats, reasons);
                 if let Some(k) = kept.filter(|(k, _)| k.total() < total) {
                     best = Some(k);
                 }
@@ -275,6 +269,22 @@ impl Planner {
             self.rows_off = false;
         }
         best
+    }
+
+    /// The held leg's single-leg problem (`slot`) solved once more without the robot-clearance rows.
+    fn held_without_rows(
+        &mut self,
+        step: &StepProblem,
+        slot: usize,
+        object_state: &[f64; 6],
+        stats: &mut Vec<MiqpStats>,
+        reasons: &mut Vec<String>,
+    ) -> Option<(OptTrajSolution, usize)> {
+        self.rows_off = true;
+        let mut kept = None;
+        self.enumerate_legs(step, &[slot], object_state, &mut kept, stats, reasons);
+        self.rows_off = false;
+        kept
     }
 
     /// Solves the step's problem with the configured leg strategy: the best solution and its slot.
