@@ -277,18 +277,27 @@ fn across_the_heading_the_stiff_gripper_moves_the_leg_along_the_plans_prediction
     let want = v[1] * (last.t - t0);
     let moved = last.state[1] - y0;
     assert!(first.duration > 1.0 && run.steps.len() > 6, "{}", run.steps.len());
-    // the gripper point turns about the axle (w = u_perp / offset) while the heading's admittance lets
-    // it give way along the heading, so the leg follows part of the prediction, never more than it
-    assert!(
-        moved > 0.2 * want && moved < want,
-        "moved {moved} m north, want {want} m"
-    );
-    // sideways (north) force reached the walker, though none was wanted along the heading
-    assert!(run.trace.iter().any(|p| p.force[1] > 1.0));
-    // and without the prediction (Pam::force_step) the walker stays where it is
+    // without the prediction (Pam::force_step) the walker stays where it is
     let still = s.run(&mut HoldWith([0.0, 0.0], end, None), &mut NoObserver, 3).unwrap();
     let y1 = still.trace.last().unwrap().state[1] - still.steps[1].state[1];
     assert!(y1.abs() < 0.01, "{y1}");
+    // the gripper point turns about the axle (w = u_perp / offset) while the heading's admittance lets
+    // it give way along the heading, so the leg follows part of the prediction, never more than it.
+    // The grasp step tracks nothing (its prediction is as old as the travel), so the walker starts
+    // from rest at step 1, its wheels across the prediction: in the 5.5 s left it moves 0.049 m of
+    // the 0.275 m predicted, the most of it in the last 1.5 s as it turns (a grasp step that tracked
+    // the stale prediction had set it moving before step 1: 0.085 m). Moved clearly beyond the
+    // untracked run's 0.01 m, and less than the prediction:
+    assert!(
+        moved > 3.0 * 0.01 && moved < want,
+        "moved {moved} m north, want {want} m"
+    );
+    // sideways (north) force reached the walker, though none was wanted along the heading, and none
+    // on the grasp step
+    assert!(run.trace.iter().any(|p| p.force[1] > 1.0));
+    let grasp_step = run.trace.iter().filter(|p| p.t < t0).map(|p| p.force[1].abs());
+    let most = grasp_step.fold(0.0, f64::max);
+    assert!(most < 0.1, "{most} N north on the grasp step");
 }
 
 #[test]

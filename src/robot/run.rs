@@ -206,7 +206,8 @@ pub fn deliver<D: BaseDriver>(
         let r = pam.robot_pose()?;
         let turned = held.is_some() && wrap_angle(r[2] - gp[2]).abs() > REGRASP_HEADING;
         let (mut plan, mut leg, mut gp) = (plan, leg, gp);
-        if held != Some(leg) || turned || (held.is_some() && crowded) {
+        let regrasp = held != Some(leg) || turned || (held.is_some() && crowded);
+        if regrasp {
             if held.is_some() {
                 pam.release()?;
                 let back = back_off_distance(scene, radius, r);
@@ -248,7 +249,13 @@ pub fn deliver<D: BaseDriver>(
                 break;
             }
             let tau = (pam.clock().now().duration_since(start).as_secs_f64() / dt).min(1.0);
-            let target = predicted_leg(&plan.trajectory, &object.legs[leg], tau);
+            // after a grasp the object has moved on from the state the plan predicted from (the
+            // travel took seconds): push by the measured force alone until the next plan
+            let target = if regrasp {
+                None
+            } else {
+                predicted_leg(&plan.trajectory, &object.legs[leg], tau)
+            };
             match target {
                 Some(t) => pam.force_track(&object.legs[leg], plan.force, t)?,
                 None => pam.force_step(&object.legs[leg], plan.force)?,

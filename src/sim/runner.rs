@@ -474,7 +474,9 @@ impl Simulator {
             match act.leg {
                 Some(l) if act.stay_put.is_none() && l < self.object.legs.len() => {
                     stay_run = 0;
-                    if grasped != Some(l) {
+                    // a grasp made this step: the plan's predicted leg motion is as old as the travel
+                    let regrasp = grasped != Some(l);
+                    if regrasp {
                         if let Some(old) = grasped {
                             lp.run.leg_changes += 1;
                             if st.brake_time > 0.0 {
@@ -498,7 +500,10 @@ impl Simulator {
                     }
                     step_leg = grasped;
                     if grasped == Some(l) {
-                        lp.predicted = (lp.t, act.trajectory.clone());
+                        // after a grasp the object has moved on from the state the plan predicted
+                        // from, so the push tracks no prediction (as `pamkit run`)
+                        let traj = if regrasp { Vec::new() } else { act.trajectory.clone() };
+                        lp.predicted = (lp.t, traj);
                         if lp.push(l, act.force, st.dt, &mut clear)? {
                             // as `pamkit run`: let go, back off, and plan the next step holding nothing
                             lp.run.crowded_stops += 1;
