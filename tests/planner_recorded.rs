@@ -180,3 +180,51 @@ fn a_held_leg_rejected_by_the_grasp_pose_check_is_not_re_solved_without_the_rows
         );
     }
 }
+
+/// The object state and robot pose at seed 9, MPC step 23 of `pamkit sim` on the cluttered scene with
+/// the walker posterior (the executor tracking no stale prediction on a grasp step): the walker in the
+/// doorway, its centre 0.026 m inside the obstacles grown by its footprint radius plus the margin (it
+/// coasted there while the robot stayed put holding leg 3), 0.024 m outside those grown by the radius.
+const SEED9_OBJECT: [f64; 6] = [2.615370, 3.202302, 1.055002, 0.050972, 0.023861, -0.170867];
+const SEED9_ROBOT: [f64; 3] = [2.717959, 2.656596, 1.387302];
+
+/// Seed 9, MPC step 23: inside the margin's band no leg has a feasible plan, and the robot stayed put
+/// there until the run ended stuck. With the fallback margin ([`PlannerSettings::fallback_margin`]) the
+/// step is planned once more in the free space of the footprint radius alone: a plan, every predicted
+/// position of it outside the obstacles grown by the radius.
+#[test]
+fn inside_the_margin_band_the_fallback_margin_plans_clear_of_the_radius_grown_obstacles() {
+    let f = fixture();
+    for st in [LegStrategy::Enumerate, LegStrategy::Binaries] {
+        let margin = PlannerSettings::default().margin;
+        let off = PlannerSettingsBuilder::new()
+            .strategy(st)
+            .fallback_margin(margin)
+            .build()
+            .unwrap();
+        let stuck = plan_with(&f, &SEED9_OBJECT, &SEED9_ROBOT, 3, off);
+        // the state this test stands for: nothing feasible with the margin
+        assert!(
+            matches!(&stuck.status, PlanStatus::StayPut { reason } if reason.contains("infeasible")),
+            "{st:?}: {:?}",
+            stuck.status
+        );
+        let plan = plan_with(
+            &f,
+            &SEED9_OBJECT,
+            &SEED9_ROBOT,
+            3,
+            PlannerSettingsBuilder::new().strategy(st).build().unwrap(),
+        );
+        assert!(plan.is_ok(), "{st:?}: {:?}", plan.status);
+        let sc = SceneDesc::from_path(root().join("scenes/cluttered.yaml")).unwrap();
+        let radius = f.walker.footprint.radius_about_origin();
+        let tight = pamkit::plan::nominal::Workspace::new(&sc, radius);
+        let loose = pamkit::plan::nominal::Workspace::new(&sc, radius + margin);
+        assert!(loose.depth([SEED9_OBJECT[0], SEED9_OBJECT[1]]) < 0.0);
+        for s in &plan.trajectory[1..] {
+            let d = tight.depth([s[0], s[1]]);
+            assert!(d >= -1e-4, "{st:?}: a predicted position {:?} is {d} m inside", &s[..2]);
+        }
+    }
+}

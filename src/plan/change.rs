@@ -45,7 +45,7 @@ impl Planner {
                 f = [f[0] * umax / fnorm, f[1] * umax / fnorm];
             }
             s = self.model.step(&self.theta, &s, f, g, BRAKE_DT).ok()?;
-            if s.iter().any(|v| !v.is_finite()) || self.workspace.depth([s[0], s[1]]) < allowed {
+            if s.iter().any(|v| !v.is_finite()) || self.object_space().depth([s[0], s[1]]) < allowed {
                 return None;
             }
         }
@@ -64,7 +64,7 @@ impl Planner {
                 Ok(next) if next.iter().all(|v| v.is_finite()) => s = next,
                 _ => return false,
             }
-            if self.workspace.depth([s[0], s[1]]) < allowed || !ok(&s) {
+            if self.object_space().depth([s[0], s[1]]) < allowed || !ok(&s) {
                 return false;
             }
         }
@@ -92,7 +92,7 @@ impl Planner {
         let allowed = if self.drift_off {
             f64::NEG_INFINITY
         } else {
-            self.workspace.depth([s0[0], s0[1]]).min(0.0) - 1e-9
+            self.object_space().depth([s0[0], s0[1]]).min(0.0) - 1e-9
         };
         let released = match held {
             Some(h) if st.brake_time > 0.0 => match self.predict_brake(s0, robot, h, allowed) {

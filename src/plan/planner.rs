@@ -116,6 +116,9 @@ pub struct Planner {
     pub(super) scene: SceneDesc,
     pub(super) settings: PlannerSettings,
     pub(super) workspace: Workspace,
+    /// The object's free space of the last resort (obstacles grown by the footprint radius plus
+    /// [`PlannerSettings::fallback_margin`]).
+    pub(super) fallback_space: Workspace,
     pub(super) robot_space: Workspace,
     /// The robot's free space shrunk by [`PlannerSettings::change_margin`] more: pre-grasp poses of
     /// leg changes.
@@ -131,6 +134,8 @@ pub struct Planner {
     /// Set while the `Binaries` strategy's joint MIQP is solved: its time limit is
     /// [`PlannerSettings::joint_time_limit`].
     pub(super) joint_search: bool,
+    /// Set while a step is planned in [`Planner::fallback_space`].
+    pub(super) margin_off: bool,
 }
 
 impl Planner {
@@ -143,9 +148,10 @@ impl Planner {
         scene: &SceneDesc,
         settings: PlannerSettings,
     ) -> Self {
-        let radius = object.footprint.radius_about_origin() + settings.margin;
+        let radius = object.footprint.radius_about_origin();
         Self {
-            workspace: Workspace::new(scene, radius),
+            workspace: Workspace::new(scene, radius + settings.margin),
+            fallback_space: Workspace::new(scene, radius + settings.fallback_margin.min(settings.margin)),
             robot_space: Workspace::new(scene, robot.file.base.radius + settings.robot_margin),
             change_space: Workspace::new(
                 scene,
@@ -162,6 +168,7 @@ impl Planner {
             rows_off: false,
             drift_off: false,
             joint_search: false,
+            margin_off: false,
         }
     }
 
@@ -173,6 +180,16 @@ impl Planner {
     /// The object's free space (obstacles grown by the footprint radius plus the margin).
     pub fn workspace(&self) -> &Workspace {
         &self.workspace
+    }
+
+    /// The object's free space the current solve plans in: [`Planner::workspace`], or the fallback
+    /// margin's while the step is planned once more with it.
+    pub(super) fn object_space(&self) -> &Workspace {
+        if self.margin_off {
+            &self.fallback_space
+        } else {
+            &self.workspace
+        }
     }
 
     /// The robot's free space (obstacles grown and the room shrunk by the robot's radius plus
@@ -190,13 +207,51 @@ impl Planner {
     /// Plans one MPC step from the object's state `(x, y, theta, xdot, ydot, thetadot)`, the robot's pose
     /// `(x, y, heading)` and the leg it holds, if any.
     pub fn plan(&mut self, object_state: &[f64; 6], robot_state: &[f64; 3], grasped_leg: Option<usize>) -> Plan {
-        let step = match self.step_problem(object_state, robot_state, grasped_leg) {
-            Ok(s) => s,
-            Err(reason) => return Plan::stay(reason, Vec::new()),
-        };
         let mut stats = Vec::new();
         let mut reasons = Vec::new();
-        let best = self.solve_with_fallback(&step, object_state, grasped_leg, &mut stats, &mut reasons);
+        let first = self.plan_in_space(object_state, robot_state, grasped_leg, &mut stats, &mut reasons);
+        let first = match first {
+            Ok((step, Some(best))) => {
+                return self.finish(&step, object_state, grasped_leg, Some(best), stats, reasons);
+            }
+            other => other,
+        };
+        if self.settings.fallback_margin < self.settings.margin {
+            // nothing feasible with the margin: the object's momentum may carry it into the margin's band
+            // within a step whatever the force, or it is in the band already; plan once more with the
+            // obstacles grown by the footprint radius plus the fallback margin
+            self.margin_off = true;
+            let mut why = Vec::new();
+            let last = self.plan_in_space(object_state, robot_state, grasped_leg, &mut stats, &mut why);
+            self.margin_off = false;
+            match last {
+                Ok((step, Some(best))) => {
+                    return self.finish(&step, object_state, grasped_leg, Some(best), stats, reasons);
+                }
+                Ok(_) if !why.is_empty() => reasons.push(format!("with the fallback margin: {}", why.join("; "))),
+                Err(e) => reasons.push(format!("with the fallback margin: {e}")),
+                Ok(_) => {}
+            }
+        }
+        match first {
+            Ok((step, _)) => self.finish(&step, object_state, grasped_leg, None, stats, reasons),
+            Err(reason) => Plan::stay(reason, stats),
+        }
+    }
+
+    /// One planning attempt in [`Planner::object_space`]: the step problem, solved with the
+    /// robot-clearance fallbacks, and should nothing be feasible while a leg is held, once more with
+    /// the legs whose change drift is not predicted safe.
+    fn plan_in_space(
+        &mut self,
+        object_state: &[f64; 6],
+        robot_state: &[f64; 3],
+        grasped_leg: Option<usize>,
+        stats: &mut Vec<MiqpStats>,
+        reasons: &mut Vec<String>,
+    ) -> Result<(StepProblem, Option<(OptTrajSolution, usize)>), String> {
+        let step = self.step_problem(object_state, robot_state, grasped_leg)?;
+        let best = self.solve_with_fallback(&step, object_state, grasped_leg, stats, reasons);
         if best.is_none() && self.settings.check_change_drift && grasped_leg.is_some() {
             // nothing feasible with the legs whose change is predicted to be safe: try those whose object
             // drift is not, a drift is no worse than staying put (the object coasts then as well); a
@@ -205,11 +260,11 @@ impl Planner {
             let all = self.step_problem(object_state, robot_state, grasped_leg);
             self.drift_off = false;
             if let Some(all) = all.ok().filter(|a| a.spec.legs.len() > step.spec.legs.len()) {
-                let best = self.solve_with_fallback(&all, object_state, grasped_leg, &mut stats, &mut reasons);
-                return self.finish(&all, object_state, grasped_leg, best, stats, reasons);
+                let best = self.solve_with_fallback(&all, object_state, grasped_leg, stats, reasons);
+                return Ok((all, best));
             }
         }
-        self.finish(&step, object_state, grasped_leg, best, stats, reasons)
+        Ok((step, best))
     }
 
     /// [`Planner::solve_strategy`] with the robot-clearance rows, and should nothing be feasible, without.

@@ -37,6 +37,12 @@ pub struct PlannerSettings {
     pub joint_time_limit: Duration,
     /// Extra growth of the obstacles beyond the object's footprint radius (m). Default 0.05.
     pub margin: f64,
+    /// The margin of the last resort (m, at most [`PlannerSettings::margin`]): should no leg have a
+    /// feasible plan with `margin` (the object's momentum carries it into the margin's band, or it is
+    /// already there), the step is planned once more with the obstacles grown by the footprint radius
+    /// plus this; every predicted position is still checked against that free space, so the disc about
+    /// the footprint keeps out of the scene. Equal to `margin` turns it off. Default 0.0.
+    pub fallback_margin: f64,
     /// Turn-rate limit of the object (rad/s). Default 1.0.
     pub omega_max: f64,
     /// Force-limit shape. Default [`ForceLimit::Round`].
@@ -155,6 +161,7 @@ impl Default for PlannerSettings {
             time_limit: Duration::from_millis(500),
             joint_time_limit: Duration::from_millis(50),
             margin: 0.05,
+            fallback_margin: 0.0,
             omega_max: 1.0,
             force_limit: ForceLimit::Round,
             warm_start: true,
@@ -231,6 +238,11 @@ impl PlannerSettingsBuilder {
     /// Sets [`PlannerSettings::margin`].
     pub fn margin(mut self, v: f64) -> Self {
         self.s.margin = v;
+        self
+    }
+    /// Sets [`PlannerSettings::fallback_margin`].
+    pub fn fallback_margin(mut self, v: f64) -> Self {
+        self.s.fallback_margin = v;
         self
     }
     /// Sets [`PlannerSettings::omega_max`].
@@ -374,6 +386,7 @@ impl PlannerSettings {
         }
         for (name, v) in [
             ("margin", s.margin),
+            ("fallback_margin", s.fallback_margin),
             ("robot_margin", s.robot_margin),
             ("regrasp_time", s.regrasp_time),
             ("change_margin", s.change_margin),
@@ -383,6 +396,12 @@ impl PlannerSettings {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(format!("{name} = {v} must be finite and >= 0"));
             }
+        }
+        if s.fallback_margin > s.margin {
+            return Err(format!(
+                "fallback_margin = {} must be at most margin = {} (equal turns the fallback off)",
+                s.fallback_margin, s.margin
+            ));
         }
         if s.lazy_reach.is_nan() || s.lazy_reach < 0.0 {
             return Err(format!(
@@ -425,8 +444,9 @@ mod tests {
     #[test]
     fn each_bad_value_is_rejected_naming_its_key() {
         type Set = fn(PlannerSettingsBuilder, f64) -> PlannerSettingsBuilder;
-        let non_negative: [(&str, Set); 6] = [
+        let non_negative: [(&str, Set); 7] = [
             ("margin", PlannerSettingsBuilder::margin),
+            ("fallback_margin", PlannerSettingsBuilder::fallback_margin),
             ("robot_margin", PlannerSettingsBuilder::robot_margin),
             ("regrasp_time", PlannerSettingsBuilder::regrasp_time),
             ("change_margin", PlannerSettingsBuilder::change_margin),
@@ -470,6 +490,20 @@ mod tests {
             .build()
             .unwrap_err();
         assert!(err.contains("joint_time_limit") && err.contains("> 0"), "{err}");
+        let err = PlannerSettingsBuilder::new()
+            .margin(0.03)
+            .fallback_margin(0.04)
+            .build()
+            .unwrap_err();
+        assert!(
+            err.contains("fallback_margin") && err.contains("at most margin"),
+            "{err}"
+        );
+        assert!(PlannerSettingsBuilder::new()
+            .margin(0.03)
+            .fallback_margin(0.03)
+            .build()
+            .is_ok());
         let err = PlannerSettingsBuilder::new().dt(0.0).build().unwrap_err();
         assert!(err.contains("dt") && err.contains("> 0"), "{err}");
         assert!(PlannerSettingsBuilder::new().horizon(0).build().is_err());

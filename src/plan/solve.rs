@@ -67,7 +67,7 @@ impl Planner {
                     .iter()
                     .skip(1)
                     .flat_map(|s| {
-                        self.workspace
+                        self.object_space()
                             .parts
                             .iter()
                             .map(move |(_, hp, _)| hp.signed_distance([s[0], s[1]]))

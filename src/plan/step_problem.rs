@@ -54,10 +54,10 @@ impl Planner {
         let p0 = [s0[0], s0[1]];
         // model error can carry the object a little beyond the room shrunk by its radius: the reference
         // path starts from the nearest point inside it (the MIQP's box is widened to hold the start)
-        let ws = &self.workspace;
+        let ws = self.object_space();
         let inside = [p0[0].max(ws.min[0]).min(ws.max[0]), p0[1].max(ws.min[1]).min(ws.max[1])];
         let path = self
-            .workspace
+            .object_space()
             .shortest_path(inside, [goal[0], goal[1]])
             .ok_or_else(|| {
                 "no collision-free path for the object to the goal (the goal is inside a grown obstacle, outside \
@@ -173,7 +173,7 @@ impl Planner {
         let v0 = s0[3].hypot(s0[4]);
         let reach = std::f64::consts::SQRT_2 * (1..=h).map(|t| step_limit(vmax, v0, t, h) * dt).sum::<f64>() + 1e-6;
         let obstacles = self
-            .workspace
+            .object_space()
             .parts
             .iter()
             .enumerate()
@@ -198,7 +198,7 @@ impl Planner {
                 action_cost: ap.cost,
             })
             .collect();
-        let room = &self.workspace;
+        let room = self.object_space();
         let cones = self
             .force_cone(&s0, robot_state, grasped_leg, &nominal)
             .into_iter()
