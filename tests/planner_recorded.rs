@@ -228,3 +228,46 @@ fn inside_the_margin_band_the_fallback_margin_plans_clear_of_the_radius_grown_ob
         }
     }
 }
+
+/// The object state and robot pose at seed 12, MPC step 32 of `pamkit sim` on the cluttered scene with
+/// the walker posterior: leg 3 held from the doorway, the walker set moving north-east by the step
+/// before.
+const SEED12_OBJECT: [f64; 6] = [2.583664, 3.493933, 0.292626, 0.293080, 0.211440, 0.091041];
+const SEED12_ROBOT: [f64; 3] = [2.680903, 3.003392, 2.380837];
+
+/// Seed 12, MPC step 32: the held leg's plan with the robot-clearance rows brakes the walker it set
+/// moving (its first force against the motion) only to push along it from the next step on: the
+/// push-and-brake cycle in which seed 12 stalled for 50 s beside the partition. Such a plan is solved
+/// once more without the rows ([`PlannerSettings::unstick_share`]); here that plan is not cheaper, so
+/// the braking plan stands, but the held leg's solution the next step's rows are laid about is now the
+/// one without them. With the rule off (`unstick_share` 0) the held leg is solved once.
+#[test]
+fn a_held_leg_plan_that_brakes_to_push_again_is_solved_once_more_without_the_rows() {
+    let speed = SEED12_OBJECT[3].hypot(SEED12_OBJECT[4]);
+    for st in [LegStrategy::Enumerate, LegStrategy::Binaries] {
+        let plan = |share: f64| {
+            let s = PlannerSettingsBuilder::new()
+                .strategy(st)
+                .unstick_share(share)
+                .build()
+                .unwrap();
+            plan_once(&SEED12_OBJECT, &SEED12_ROBOT, 3, s)
+        };
+        let (on, off) = (plan(PlannerSettings::default().unstick_share), plan(0.0));
+        assert!(speed >= PlannerSettings::default().unstick_speed, "{speed}");
+        for p in [&on, &off] {
+            assert_eq!(p.leg, Some(3), "{st:?}: {:?}", p.status);
+        }
+        // the state this test stands for: the plan brakes, then pushes along the motion
+        let along = |f: &[f64; 2]| (f[0] * SEED12_OBJECT[3] + f[1] * SEED12_OBJECT[4]) / (f[0].hypot(f[1]) * speed);
+        assert!(
+            along(&off.forces[0]) < -0.5 && along(&off.forces[1]) > 0.5,
+            "{st:?}: {:?}",
+            &off.forces[..2]
+        );
+        let held = |p: &Plan| p.stats.iter().filter(|s| s.leg == Some(3)).count();
+        assert_eq!(held(&off), 1, "{st:?}");
+        assert_eq!(held(&on), 2, "{st:?}");
+        assert!(on.cost.total() <= off.cost.total() + 1e-9, "{st:?}");
+    }
+}

@@ -46,8 +46,10 @@
 //!    the safety checks rejected), it is solved once more without them and kept when no dearer than
 //!    the change ([`PlannerSettings::prefer_held_leg`]); should the held leg's plan defer its force to
 //!    later steps while the object is slow, it is solved once more without them and kept when cheaper
-//!    ([`PlannerSettings::unstick_share`]); should no leg be feasible with the rows, the step is
-//!    planned without them.
+//!    ([`PlannerSettings::unstick_share`]), and so is a plan that brakes the object it set moving only
+//!    to push again; should no leg be feasible with the rows, the step is planned without them; should
+//!    none be feasible at all, the step is planned once more with the obstacles grown by the footprint
+//!    radius plus [`PlannerSettings::fallback_margin`] instead of the margin.
 //! 6. **Warm start**: the previous call's chosen solution (per leg for `Enumerate`) shifted by one step
 //!    gives the binaries of the first incumbent; should it not be feasible (or a leg have none of its
 //!    own), the previous plan's path and then the nominal path are tried.
@@ -300,15 +302,28 @@ impl Planner {
         }
         // the held leg's plan defers its force while the object is slow: the rows, linear about a
         // reference, may be what holds the first step's force down (beside a doorway's wall), step after
-        // step; solve it once more without them and keep the cheaper ([`PlannerSettings::unstick_share`])
+        // step; solve it once more without them and keep the cheaper ([`PlannerSettings::unstick_share`]).
+        // So too when it brakes the object it set moving only to push along again: the re-solve, kept or
+        // not, is the held leg's solution the next step's rows are laid about
         if let (Some(slot), Some((b, _))) = (held, best.as_ref()) {
             let g = step.spec.legs[slot].leg;
             let share = self.settings.unstick_share;
             let norm = |f: &[f64; 2]| f[0].hypot(f[1]);
             let peak = b.forces.iter().map(norm).fold(0.0, f64::max);
             let defers = b.legs[0] == g && b.forces.first().is_some_and(|f| norm(f) < share * peak);
-            let slow = object_state[3].hypot(object_state[4]) < self.settings.unstick_speed;
-            if self.settings.robot_clearance && defers && slow {
+            let v = [object_state[3], object_state[4]];
+            let speed = v[0].hypot(v[1]);
+            let slow = speed < self.settings.unstick_speed;
+            let brakes = b.legs[0] == g
+                && share > 0.0
+                && !slow
+                && b.forces
+                    .first()
+                    .is_some_and(|f| f[0] * v[0] + f[1] * v[1] < -0.5 * norm(f) * speed)
+                && b.forces
+                    .get(1)
+                    .is_some_and(|f| f[0] * v[0] + f[1] * v[1] > 0.5 * norm(f) * speed);
+            if self.settings.robot_clearance && ((defers && slow) || brakes) {
                 let total = b.total();
                 let kept = self.held_without_rows(step, slot, object_state, stats, reasons);
                 if let Some(k) = kept.filter(|(k, _)| k.total() < total) {

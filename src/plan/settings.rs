@@ -109,8 +109,12 @@ pub struct PlannerSettings {
     /// step's grasp poses are still checked exactly) and keep that plan when it costs less. The rows are
     /// linear about a reference: beside a doorway's wall they can leave the first step almost no force,
     /// so each MPC step plans to push on the next one and the object stalls (`scenes/cluttered.yaml`,
-    /// seed 6: about 25 s, path 1.51 times the shortest; BENCHMARKS.md). In `[0, 1]`, 0 turns it off.
-    /// Default 0.25.
+    /// seed 6: about 25 s, path 1.51 times the shortest; BENCHMARKS.md). The same re-solve follows a
+    /// plan that brakes the object it set moving (at least `unstick_speed`; the first force within 60
+    /// degrees of against the motion) only to push along it from the next step: kept when cheaper, and
+    /// either way the held leg's solution the next step's rows are laid about, so the rows of the
+    /// braking plan do not come back (seed 12: a 50 s push-and-brake cycle beside the partition, path
+    /// 1.67 times the shortest, then 1.27). In `[0, 1]`, 0 turns both off. Default 0.25.
     pub unstick_share: f64,
     /// The object's speed (m/s) below which a deferring plan is solved again
     /// ([`PlannerSettings::unstick_share`]). At least 0. Default 0.05.

@@ -5,7 +5,8 @@
 //!
 //! The force is applied in both components (see [`Pam::force_track`]): along the base's heading (the
 //! load cell's axis) by admittance on the measured force, across it by making the gripper point follow
-//! the plan's predicted leg motion ([`predicted_leg`]). The base re-grasps when the plan changes legs
+//! the plan's predicted leg motion ([`predicted_leg`]), except on the step of a grasp, whose plan was
+//! made before the travel: then by the measured force alone. The base re-grasps when the plan changes legs
 //! (or the heading is more than [`REGRASP_HEADING`] off the plan's grasp heading). On
 //! `scenes/bedside.yaml` (`pamkit run --emulate`) it delivers the walker with no collision, with the
 //! true parameters and with a learned posterior (BENCHMARKS.md, "Manipulation runs on the emulators").
