@@ -195,8 +195,13 @@ const SEED9_ROBOT: [f64; 3] = [2.717959, 2.656596, 1.387302];
 #[test]
 fn inside_the_margin_band_the_fallback_margin_plans_clear_of_the_radius_grown_obstacles() {
     let f = fixture();
+    let margin = PlannerSettings::default().margin;
+    let sc = SceneDesc::from_path(root().join("scenes/cluttered.yaml")).unwrap();
+    let radius = f.walker.footprint.radius_about_origin();
+    let tight = pamkit::plan::nominal::Workspace::new(&sc, radius);
+    let loose = pamkit::plan::nominal::Workspace::new(&sc, radius + margin);
+    assert!(loose.depth([SEED9_OBJECT[0], SEED9_OBJECT[1]]) < 0.0);
     for st in [LegStrategy::Enumerate, LegStrategy::Binaries] {
-        let margin = PlannerSettings::default().margin;
         let off = PlannerSettingsBuilder::new()
             .strategy(st)
             .fallback_margin(margin)
@@ -217,11 +222,6 @@ fn inside_the_margin_band_the_fallback_margin_plans_clear_of_the_radius_grown_ob
             PlannerSettingsBuilder::new().strategy(st).build().unwrap(),
         );
         assert!(plan.is_ok(), "{st:?}: {:?}", plan.status);
-        let sc = SceneDesc::from_path(root().join("scenes/cluttered.yaml")).unwrap();
-        let radius = f.walker.footprint.radius_about_origin();
-        let tight = pamkit::plan::nominal::Workspace::new(&sc, radius);
-        let loose = pamkit::plan::nominal::Workspace::new(&sc, radius + margin);
-        assert!(loose.depth([SEED9_OBJECT[0], SEED9_OBJECT[1]]) < 0.0);
         for s in &plan.trajectory[1..] {
             let d = tight.depth([s[0], s[1]]);
             assert!(d >= -1e-4, "{st:?}: a predicted position {:?} is {d} m inside", &s[..2]);

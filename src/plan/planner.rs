@@ -230,9 +230,11 @@ impl Planner {
                 Ok((step, Some(best))) => {
                     return self.finish(&step, object_state, grasped_leg, Some(best), stats, reasons);
                 }
-                Ok(_) if !why.is_empty() => reasons.push(format!("with the fallback margin: {}", why.join("; "))),
-                Err(e) => reasons.push(format!("with the fallback margin: {e}")),
                 Ok(_) => {}
+                Err(e) => why.push(e),
+            }
+            if !why.is_empty() {
+                reasons.push(format!("with the fallback margin: {}", why.join("; ")));
             }
         }
         match first {
@@ -314,15 +316,12 @@ impl Planner {
             let v = [object_state[3], object_state[4]];
             let speed = v[0].hypot(v[1]);
             let slow = speed < self.settings.unstick_speed;
+            let along = |f: &[f64; 2]| f[0] * v[0] + f[1] * v[1];
             let brakes = b.legs[0] == g
                 && share > 0.0
                 && !slow
-                && b.forces
-                    .first()
-                    .is_some_and(|f| f[0] * v[0] + f[1] * v[1] < -0.5 * norm(f) * speed)
-                && b.forces
-                    .get(1)
-                    .is_some_and(|f| f[0] * v[0] + f[1] * v[1] > 0.5 * norm(f) * speed);
+                && b.forces.first().is_some_and(|f| along(f) < -0.5 * norm(f) * speed)
+                && b.forces.get(1).is_some_and(|f| along(f) > 0.5 * norm(f) * speed);
             if self.settings.robot_clearance && ((defers && slow) || brakes) {
                 let total = b.total();
                 let kept = self.held_without_rows(step, slot, object_state, stats, reasons);
