@@ -125,7 +125,14 @@ goal: {pose: [3.5, 3.5, 0.0], tolerance: {position: 0.15, heading: 0.3}}
         let mut p = planner(&f, &sc, PlannerSettings::default());
         let plan = p.plan(&[1.0, 1.0, 0.0, 0.0, 0.0, 0.0], &[0.5, 0.5, 0.0], None);
         match &plan.status {
-            PlanStatus::StayPut { reason } => assert!(reason.contains("no collision-free path"), "{reason}"),
+            PlanStatus::StayPut { reason } => {
+                assert!(reason.contains("no collision-free path"), "{reason}");
+                // the attempt with the fallback margin (default 0, below the margin) says why too
+                assert!(
+                    reason.contains("with the fallback margin: no collision-free path"),
+                    "{reason}"
+                );
+            }
             s => panic!("{}: expected stay put, got {s:?}", sc.file.name),
         }
         assert_eq!(plan.force, [0.0, 0.0]);

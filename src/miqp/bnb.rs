@@ -127,6 +127,7 @@ impl<'a> MiqpSolver<'a> {
             gap: f64::INFINITY,
             nodes: 0,
             relaxations: 0,
+            iterations: 0,
             propagated: 0,
             time_s: 0.0,
             warm_start: warm_start::not_examined(&self.warm_start),
@@ -377,6 +378,7 @@ impl<'a> MiqpSolver<'a> {
 
         let inc = cand.best;
         result.relaxations = relax.solves;
+        result.iterations = relax.iterations;
         result.time_s = start.elapsed().as_secs_f64();
         if unbounded {
             result.status = Status::Unbounded;

@@ -20,6 +20,12 @@
 //! `b` entry is finite; all-zero linear rows are never emitted (an all-zero row that cannot hold makes
 //! the relaxation trivially infeasible).
 //!
+//! Every continuous column is measured from a centre, the minimiser of its own diagonal cost term
+//! clamped into its bounds ([`centre`]): the planner's costs track a reference in world coordinates,
+//! and about that reference the objective clarabel sees is about the MIQP's own instead of hundreds of
+//! times it, so clarabel's relative gap tolerance is relative to the MIQP's objective. The bound and
+//! point reported are in the problem's own variables.
+//!
 //! The first attempt at every relaxation skips clarabel's iterative refinement unless
 //! [`Settings::iterative_refinement`](super::Settings::iterative_refinement) asks for it (it is about half of
 //! clarabel's time on the planner's problems); the retries always refine.
@@ -68,15 +74,36 @@ pub(crate) struct Relaxation {
     /// The value of each eliminated variable.
     value: Vec<Option<f64>>,
     constant: f64,
+    /// The point the relaxation's columns are measured from (see [`centre`]).
+    shift: Vec<f64>,
     ub_row: Vec<usize>,
     lb_row: Vec<usize>,
     trivially_infeasible: bool,
     /// Number of clarabel solves run so far (retries included).
     pub solves: u64,
+    /// Interior-point iterations of those solves.
+    pub iterations: u64,
 }
 
 fn finite_bound(v: f64) -> bool {
     v.is_finite() && v.abs() < INFINITE_BOUND
+}
+
+/// The value a continuous column is measured from: the minimiser of its own diagonal term
+/// `1/2 p z^2 + q z` (0 without one), clamped into its bounds.
+///
+/// The planner's costs track a reference in world coordinates, so clarabel's objective without the
+/// problem's constant is hundreds of times the MIQP objective, and its relative gap tolerance then
+/// means hundreds of times less accuracy in the bound. Measured from the reference, the objective
+/// clarabel sees is about the MIQP's own.
+fn centre(q: f64, p: f64, lower: f64, upper: f64) -> f64 {
+    let c = if p > 0.0 { -q / p } else { 0.0 };
+    let c = if finite_bound(upper) { c.min(upper) } else { c };
+    if finite_bound(lower) {
+        c.max(lower)
+    } else {
+        c
+    }
 }
 
 impl Relaxation {
@@ -272,7 +299,6 @@ impl Relaxation {
         }
         let trivially_infeasible = infeasible.get();
         let m = b.len();
-        let a = CscMatrix::new_from_triplets(m, ntot, ai, aj, av);
         // the objective with the eliminated variables substituted
         let mut constant = problem.constant();
         let mut q = vec![0.0; ntot];
@@ -295,6 +321,40 @@ impl Relaxation {
                 (Some(xi), None) => q[col_of[j]] += v * xi,
             }
         }
+        // The relaxation is solved for `z = x - centre`: see [`centre`]. Binary columns (whose rows
+        // each node rewrites) and auxiliary columns stay at 0.
+        let mut shift = vec![0.0; ntot];
+        let mut diag = vec![0.0; ntot];
+        for k in 0..pi.len() {
+            if pi[k] == pj[k] {
+                diag[pi[k]] += pv[k];
+            }
+        }
+        for j in 0..n {
+            let c = col_of[j];
+            if c != usize::MAX && !problem.is_binary(j) {
+                shift[c] = centre(q[c], diag[c], lower[j], upper[j]);
+            }
+        }
+        if shift.iter().any(|&v| v != 0.0) {
+            // f(centre + z) = f(centre) + (q + P centre)'z + 1/2 z'Pz;  A(centre + z) + s = b
+            let mut pc = vec![0.0; ntot];
+            for k in 0..pi.len() {
+                let (i, j, v) = (pi[k], pj[k], pv[k]);
+                pc[i] += v * shift[j];
+                if i != j {
+                    pc[j] += v * shift[i];
+                }
+            }
+            for c in 0..ntot {
+                constant += q[c] * shift[c] + 0.5 * pc[c] * shift[c];
+                q[c] += pc[c];
+            }
+            for k in 0..ai.len() {
+                b[ai[k]] -= av[k] * shift[aj[k]];
+            }
+        }
+        let a = CscMatrix::new_from_triplets(m, ntot, ai, aj, av);
         let p = CscMatrix::new_from_triplets(ntot, ntot, pi, pj, pv);
 
         let settings = DefaultSettings {
@@ -324,10 +384,12 @@ impl Relaxation {
             col_of,
             value,
             constant,
+            shift,
             ub_row,
             lb_row,
             trivially_infeasible,
             solves: 0,
+            iterations: 0,
         })
     }
 
@@ -348,6 +410,7 @@ impl Relaxation {
         let first = match self.solver.update_b(&self.b) {
             Ok(()) => {
                 self.solver.solve();
+                self.iterations += u64::from(self.solver.info.iterations);
                 self.solver.solution.status
             }
             // cannot happen with presolve disabled and zeros kept; fall through to a fresh solver
@@ -373,6 +436,7 @@ impl Relaxation {
             };
             self.solves += 1;
             fresh.solve();
+            self.iterations += u64::from(fresh.info.iterations);
             let st = fresh.solution.status;
             let confirmed_almost = matches!(
                 (last, st),
@@ -413,7 +477,12 @@ impl Relaxation {
     fn solved(&self, reduced_accuracy: bool) -> RelaxOutcome {
         let sol = &self.solver.solution;
         let x: Vec<f64> = (0..self.n)
-            .map(|j| self.value[j].unwrap_or_else(|| sol.x[self.col_of[j]]))
+            .map(|j| {
+                self.value[j].unwrap_or_else(|| {
+                    let c = self.col_of[j];
+                    self.shift[c] + sol.x[c]
+                })
+            })
             .collect();
         let mut bound = sol.obj_val.min(sol.obj_val_dual) + self.constant;
         if reduced_accuracy {
@@ -496,8 +565,12 @@ mod tests {
             };
             assert!((bf - be).abs() < 1e-7, "{bf} vs {be}");
             assert_eq!(xe[2], 1.0);
+            // The two solves start from different centres (z's terms move into x's linear one), so
+            // their interior-point paths differ. In the first case the optimum x = y = 0 is degenerate:
+            // the objective is flat along x = y there, so a gap of 1e-9 leaves the point known only to
+            // about its square root.
             for j in 0..3 {
-                assert!((xf[j] - xe[j]).abs() < 1e-6, "{xf:?} vs {xe:?}");
+                assert!((xf[j] - xe[j]).abs() < 2.0 * 1e-9f64.sqrt(), "{xf:?} vs {xe:?}");
             }
         }
         // an eliminated value that breaks a row left without a variable (z <= 2 with z = 3) makes the
@@ -507,6 +580,27 @@ mod tests {
         let mut r = Relaxation::new(&p, p.rows(), &bins, &bad, 1e-9, false, 1e-6, false).unwrap();
         assert!(matches!(r.solve(&[0.0, 1.0], &[1.0, 1.0]), RelaxOutcome::Infeasible));
         assert_eq!(r.solves, 0);
+    }
+
+    #[test]
+    fn a_far_reference_leaves_the_bound_accurate() {
+        // min (x - 1000)^2 + (y - 2000)^2  s.t.  x + y <= 2999: optimum 0.5 at x = 999.5, y = 1999.5.
+        // clarabel would see -5e6 without the centre, and its relative gap 1e-9 would then allow an
+        // error of about 5e-3 in the bound.
+        let mut b = ProblemBuilder::new(2);
+        b.quadratic(0, 0, 2.0)
+            .linear(0, -2000.0)
+            .quadratic(1, 1, 2.0)
+            .linear(1, -4000.0);
+        b.constant(5e6).le(&[(0, 1.0), (1, 1.0)], 2999.0);
+        let p = b.build().unwrap();
+        let mut r = relax(&p);
+        let RelaxOutcome::Solved { x, bound } = r.solve(&[], &[]) else {
+            panic!()
+        };
+        assert!((bound - 0.5).abs() < 1e-8, "{bound}");
+        assert!((x[0] - 999.5).abs() < 1e-6 && (x[1] - 1999.5).abs() < 1e-6, "{x:?}");
+        assert!((p.objective(&x) - 0.5).abs() < 1e-8);
     }
 
     #[test]

@@ -93,6 +93,8 @@ pub struct MiqpResult {
     pub nodes: u64,
     /// Convex solves, heuristics and retries included.
     pub relaxations: u64,
+    /// Interior-point iterations of those convex solves.
+    pub iterations: u64,
     /// Nodes (counted in `nodes`) pruned as infeasible by bound propagation, without a convex solve.
     pub propagated: u64,
     /// Wall-clock time of the solve in seconds.

@@ -92,7 +92,7 @@ pub fn solve(
     warm: &dyn Fn(&OptTraj) -> Vec<WarmStart>,
 ) -> Result<(OptTraj, MiqpResult)> {
     let started = Instant::now();
-    let (mut nodes, mut relaxations) = (0, 0);
+    let (mut nodes, mut relaxations, mut iterations) = (0, 0, 0);
     loop {
         let all = kept.iter().all(|k| k.iter().skip(1).all(|&b| b));
         let ot = if all {
@@ -109,9 +109,11 @@ pub fn solve(
         let mut r = solver.solve()?;
         nodes += r.nodes;
         relaxations += r.relaxations;
+        iterations += r.iterations;
         let done = |mut r: MiqpResult| {
             r.nodes = nodes;
             r.relaxations = relaxations;
+            r.iterations = iterations;
             r.time_s = started.elapsed().as_secs_f64();
             r
         };

@@ -239,7 +239,8 @@ impl Planner {
         }
         match first {
             Ok((step, _)) => self.finish(&step, object_state, grasped_leg, None, stats, reasons),
-            Err(reason) => Plan::stay(reason, stats),
+            Err(reason) if reasons.is_empty() => Plan::stay(reason, stats),
+            Err(reason) => Plan::stay(format!("{reason}; {}", reasons.join("; ")), stats),
         }
     }
 

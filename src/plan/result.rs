@@ -30,6 +30,8 @@ pub struct MiqpStats {
     pub nodes: u64,
     /// Convex solves (relaxations, warm-start and heuristic solves, retries included).
     pub relaxations: u64,
+    /// Interior-point iterations of those solves.
+    pub iterations: u64,
     /// Wall-clock time (s).
     pub time_s: f64,
     /// Variables and binaries.

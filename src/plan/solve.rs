@@ -38,6 +38,7 @@ impl Planner {
             objective: None,
             nodes: 0,
             relaxations: 0,
+            iterations: 0,
             time_s: 0.0,
             size: (0, 0),
             warm_start_accepted: false,
@@ -55,6 +56,7 @@ impl Planner {
         stats.objective = r.objective;
         stats.nodes = r.nodes;
         stats.relaxations = r.relaxations;
+        stats.iterations = r.iterations;
         stats.time_s = r.time_s;
         stats.warm_start_accepted = matches!(r.warm_start, crate::miqp::WarmStartOutcome::Accepted(_));
         let usable = matches!(r.status, Status::Optimal | Status::LimitWithIncumbent { .. });

@@ -15,6 +15,8 @@ pub struct SolveStat {
     pub ms: f64,
     /// Branch-and-bound nodes.
     pub nodes: u64,
+    /// Interior-point iterations of its convex solves: the MIQP's work, independent of the machine.
+    pub iterations: u64,
 }
 
 /// What the controller decided for one MPC step.
@@ -50,6 +52,7 @@ impl Controller for Planner {
             .map(|s| SolveStat {
                 ms: s.time_s * 1e3,
                 nodes: s.nodes,
+                iterations: s.iterations,
             })
             .collect();
         match plan.status {

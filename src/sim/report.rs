@@ -175,6 +175,8 @@ pub struct SeedReport {
     pub nodes_per_solve: NodeSummary,
     /// MIQPs solved.
     pub solves: usize,
+    /// Interior-point iterations of all of them (the MIQP work, independent of the machine).
+    pub ipm_iterations: u64,
 }
 
 impl SeedReport {
@@ -216,6 +218,11 @@ impl SeedReport {
             solve_ms: SolveSummary::of(&ms),
             nodes_per_solve: NodeSummary::of(&nodes),
             solves: nodes.len(),
+            ipm_iterations: run
+                .steps
+                .iter()
+                .flat_map(|s| s.solves.iter().map(|x| x.iterations))
+                .sum(),
         }
     }
 }
@@ -265,6 +272,8 @@ pub struct Report {
     pub crowded_stops: usize,
     /// MIQP time per MPC step over all seeds (ms).
     pub solve_ms: SolveSummary,
+    /// Interior-point iterations of every MIQP over all seeds.
+    pub ipm_iterations: u64,
     /// Each seed.
     pub per_seed: Vec<SeedReport>,
 }
@@ -314,6 +323,7 @@ impl Report {
             blocked_approaches: per_seed.iter().map(|s| s.blocked_approaches).sum(),
             crowded_stops: per_seed.iter().map(|s| s.crowded_stops).sum(),
             solve_ms: SolveSummary::of(&ms),
+            ipm_iterations: per_seed.iter().map(|s| s.ipm_iterations).sum(),
             per_seed,
         }
     }
