@@ -121,9 +121,7 @@ impl Planner {
                 Vec::new()
             };
             let rows = joint(&joint_rows);
-            self.joint_search = true;
             let (sol, st, why, _) = self.solve_one(&joint_spec, None, &guesses, seeds, None, &rows);
-            self.joint_search = false;
             let cut_short = matches!(
                 st.status,
                 Status::LimitWithIncumbent { .. } | Status::LimitNoIncumbent { .. }

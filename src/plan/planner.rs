@@ -133,9 +133,6 @@ pub struct Planner {
     /// part (the object may leave its free space, the robot's pre-grasp pose may not leave the robot's,
     /// though without [`PlannerSettings::change_margin`]).
     pub(super) drift_off: bool,
-    /// Set while the `Binaries` strategy's joint MIQP is solved: its time limit is
-    /// [`PlannerSettings::joint_time_limit`].
-    pub(super) joint_search: bool,
     /// Set while a step is planned in [`Planner::fallback_space`].
     pub(super) margin_off: bool,
 }
@@ -169,7 +166,6 @@ impl Planner {
             prev_joint: None,
             rows_off: false,
             drift_off: false,
-            joint_search: false,
             margin_off: false,
         }
     }

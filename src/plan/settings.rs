@@ -70,6 +70,12 @@ pub struct PlannerSettings {
     /// are the ones that bind, and one child per face closes them in fewer nodes than single binaries
     /// (cluttered scene: at most 17 nodes per step against 28).
     pub cover_branching: bool,
+    /// Clarabel's tolerances for every relaxation ([`crate::miqp::Settings::relaxation_tol`]), in
+    /// `(0, 1e-6]`. Default 1e-8: the relaxations are measured from their costs' reference, so this is
+    /// relative to the MIQP objective, and the bounds stay ten times inside the 1e-6 gaps. Against the
+    /// engine's 1e-9: 5% fewer interior-point iterations over 20 closed-loop seeds of the simple and the
+    /// cluttered scenes, the same nodes and paths (BENCHMARKS.md, issue 6).
+    pub relaxation_tol: f64,
     /// `Binaries` only: first solve the single-leg problem of the held leg (or, holding none, of the
     /// leg cheapest to reach) and give its solution to the joint search as a starting incumbent, so the
     /// joint problem always has one when that leg's problem is feasible. Default true.
@@ -172,6 +178,7 @@ impl Default for PlannerSettings {
             strong_branching: 0,
             lazy_reach: 0.06,
             cover_branching: true,
+            relaxation_tol: 1e-8,
             seed_binaries: true,
             robot_check_steps: 1,
             robot_clearance: true,
@@ -339,6 +346,11 @@ impl PlannerSettingsBuilder {
         self.s.lazy_reach = v;
         self
     }
+    /// Sets [`PlannerSettings::relaxation_tol`].
+    pub fn relaxation_tol(mut self, v: f64) -> Self {
+        self.s.relaxation_tol = v;
+        self
+    }
     /// Sets [`PlannerSettings::cover_branching`].
     pub fn cover_branching(mut self, v: bool) -> Self {
         self.s.cover_branching = v;
@@ -413,6 +425,12 @@ impl PlannerSettings {
                 s.lazy_reach
             ));
         }
+        if !(s.relaxation_tol > 0.0 && s.relaxation_tol <= 1e-6) {
+            return Err(format!(
+                "relaxation_tol = {} must be in (0, 1e-6]: the MIQP gaps are 1e-6",
+                s.relaxation_tol
+            ));
+        }
         if !(s.force_cone_share > 0.0 && s.force_cone_share <= 1.0) {
             return Err(format!("force_cone_share = {} must be in (0, 1]", s.force_cone_share));
         }
@@ -472,6 +490,14 @@ mod tests {
             );
         }
         assert!(PlannerSettingsBuilder::new().lazy_reach(f64::INFINITY).build().is_ok());
+        for bad in [0.0, -1e-8, 1e-5, f64::NAN, f64::INFINITY] {
+            let err = PlannerSettingsBuilder::new().relaxation_tol(bad).build().unwrap_err();
+            assert!(
+                err.contains("relaxation_tol") && err.contains("(0, 1e-6]"),
+                "{bad}: {err}"
+            );
+        }
+        assert!(PlannerSettingsBuilder::new().relaxation_tol(1e-9).build().is_ok());
         for bad in [0.0, -0.5, 1.5, f64::NAN] {
             let err = PlannerSettingsBuilder::new().force_cone_share(bad).build().unwrap_err();
             assert!(

@@ -19,10 +19,13 @@ pub(super) struct Solved {
 }
 
 impl Planner {
-    /// Builds and solves one OptTraj with the extra state `rows`; `seeds` are extra starting incumbents
-    /// and `cutoff` a known better total (then `Infeasible` means "nothing cheaper"). Returns the
-    /// solution with the problem and its point (for seeding), the statistics, without a solution why,
-    /// and the solution itself when only the robot's grasp-pose check rejected it.
+    /// Builds and solves one OptTraj with the extra state `rows` for `leg` (`None`: the joint problem of
+    /// the `Binaries` strategy, within
+    /// [`PlannerSettings::joint_time_limit`](super::PlannerSettings::joint_time_limit)); `seeds` are
+    /// extra starting incumbents and `cutoff` a known better total (then `Infeasible` means "nothing
+    /// cheaper"). Returns the solution with the problem and its point (for seeding), the statistics,
+    /// without a solution why, and the solution itself when only the robot's grasp-pose check rejected
+    /// it.
     pub(super) fn solve_one(
         &self,
         spec: &OptTrajSpec,
@@ -48,7 +51,12 @@ impl Planner {
             Err(e) => return (None, stats, format!("building the MIQP failed: {e}"), None),
         };
         stats.size = (full.problem.num_vars(), full.problem.binaries().len());
-        let (ot, r) = match self.solve_lazy(&full, rows, guesses, &seeds, cutoff) {
+        // the joint problem (no single leg) has its own, shorter, time limit
+        let limit = match leg {
+            None => self.settings.joint_time_limit.min(self.settings.time_limit),
+            Some(_) => self.settings.time_limit,
+        };
+        let (ot, r) = match self.solve_lazy(&full, rows, guesses, &seeds, cutoff, limit) {
             Ok(v) => v,
             Err(e) => return (None, stats, e, None),
         };
@@ -103,7 +111,8 @@ impl Planner {
     /// Solves `full` with lazy obstacle disjunctions ([`super::lazy`]): it starts with those whose part
     /// a warm-start path (guesses and seed points) comes near at that step
     /// ([`PlannerSettings::lazy_reach`](super::PlannerSettings::lazy_reach)). Returns the problem the
-    /// result's point belongs to and the result (nodes, solves and time of all the solves together).
+    /// result's point belongs to and the result (nodes, solves and time of all the solves together, at
+    /// most `limit`).
     fn solve_lazy(
         &self,
         full: &OptTraj,
@@ -111,6 +120,7 @@ impl Planner {
         guesses: &[Guess],
         seeds: &[WarmStart],
         cutoff: Option<f64>,
+        limit: std::time::Duration,
     ) -> Result<(OptTraj, MiqpResult), String> {
         let spec = full.spec();
         let h = spec.a.len();
@@ -125,16 +135,12 @@ impl Planner {
             }
         }
         let kept = near_steps(spec, &paths, self.settings.lazy_reach);
-        let limit = if self.joint_search {
-            self.settings.joint_time_limit.min(self.settings.time_limit)
-        } else {
-            self.settings.time_limit
-        };
         let settings = Settings {
             time_limit: Some(limit),
             strong_branching: self.settings.strong_branching,
             cutoff,
             cover_branching: self.settings.cover_branching,
+            relaxation_tol: self.settings.relaxation_tol,
             ..Settings::default()
         };
         let warm = |ot: &OptTraj| {
