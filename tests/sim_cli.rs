@@ -58,6 +58,7 @@ fn report_json_has_every_field_and_consistent_totals() {
         "strategy",
         "model",
         "solve_ms",
+        "ipm_iterations",
         "per_seed",
     ] {
         assert!(r.get(k).is_some(), "report.json lacks `{k}`");
@@ -66,6 +67,8 @@ fn report_json_has_every_field_and_consistent_totals() {
     assert_eq!(r["horizon"], 6);
     let per = r["per_seed"].as_array().unwrap();
     assert_eq!(per.len(), 2);
+    let total: u64 = per.iter().map(|s| s["ipm_iterations"].as_u64().unwrap()).sum();
+    assert_eq!(r["ipm_iterations"].as_u64(), Some(total));
     let mut reached = 0;
     let mut collisions = 0;
     let (mut violations, mut lag) = (0, 0.0f64);
@@ -91,6 +94,11 @@ fn report_json_has_every_field_and_consistent_totals() {
             assert!(s["solve_ms"][q].as_f64().unwrap() > 0.0, "{s}");
         }
         assert!(s["solve_ms"]["p50"].as_f64() <= s["solve_ms"]["max"].as_f64());
+        // the MIQPs of a run ran interior-point iterations
+        assert!(
+            s["ipm_iterations"].as_u64().unwrap() > 0 && s["solves"].as_u64().unwrap() > 0,
+            "{s}"
+        );
         assert!(s["path_ratio"].as_f64().unwrap() >= 1.0 - 1e-9 || !s["reached"].as_bool().unwrap());
         reached += usize::from(s["reached"].as_bool().unwrap());
         collisions += s["collisions"].as_u64().unwrap();
