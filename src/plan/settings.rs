@@ -73,8 +73,8 @@ pub struct PlannerSettings {
     /// Clarabel's tolerances for every relaxation ([`crate::miqp::Settings::relaxation_tol`]), in
     /// `(0, 1e-6]`. Default 1e-8: the relaxations are measured from their costs' reference, so this is
     /// relative to the MIQP objective, and the bounds stay ten times inside the 1e-6 gaps. Against the
-    /// engine's 1e-9: 5% fewer interior-point iterations over 20 closed-loop seeds of the simple and the
-    /// cluttered scenes, the same nodes and paths (BENCHMARKS.md, issue 6).
+    /// engine's 1e-9 (both centred): 5.0% fewer interior-point iterations over 20 closed-loop seeds of
+    /// the simple scene and 3.7% of the cluttered one, the same nodes and paths (BENCHMARKS.md, issue 6).
     pub relaxation_tol: f64,
     /// `Binaries` only: first solve the single-leg problem of the held leg (or, holding none, of the
     /// leg cheapest to reach) and give its solution to the joint search as a starting incumbent, so the
