@@ -476,3 +476,52 @@ fn pulling_along_a_wall_keeps_the_robot_out_of_it() {
         }
     }
 }
+
+/// `PlannerSettings::rounding_frequency` reaches the B&B: with the rounding heuristic on every node
+/// the same steps get the same plans (up to the gaps) from more convex solves; with the default (0)
+/// no solve is spent on it.
+#[test]
+fn the_rounding_heuristic_setting_reaches_the_search() {
+    let f = fixture();
+    let sc = SceneDesc::from_path(root().join("scenes/simple.yaml")).unwrap();
+    let make = |rf: u64| {
+        let s = PlannerSettingsBuilder::new()
+            .strategy(LegStrategy::Enumerate)
+            .rounding_frequency(rf)
+            .time_limit(Duration::from_secs(20))
+            .build()
+            .unwrap();
+        assert_eq!(s.rounding_frequency, rf);
+        planner(&f, &sc, s)
+    };
+    assert_eq!(PlannerSettings::default().rounding_frequency, 0);
+    let (mut off, mut on) = (make(0), make(1));
+    let st = sc.file.object.start;
+    let mut s = [st[0], st[1], st[2], 0.0, 0.0, 0.0];
+    let mut grasped: Option<usize> = None;
+    let (mut solves_off, mut solves_on, mut branched) = (0, 0, 0);
+    for step in 0..10 {
+        let robot = [s[0] - 0.5, s[1] - 0.3, 0.0];
+        let a = off.plan(&s, &robot, grasped);
+        let b = on.plan(&s, &robot, grasped);
+        assert!(a.is_ok() && b.is_ok(), "step {step}: {:?} {:?}", a.status, b.status);
+        let (ca, cb) = (a.cost.total(), b.cost.total());
+        assert!(
+            (ca - cb).abs() <= 1e-5 * (1.0 + ca.abs()),
+            "step {step}: {ca} against {cb}"
+        );
+        solves_off += a.stats.iter().map(|x| x.relaxations).sum::<u64>();
+        solves_on += b.stats.iter().map(|x| x.relaxations).sum::<u64>();
+        branched += usize::from(a.stats.iter().any(|x| x.nodes > 1));
+        grasped = a.leg;
+        s = apply(&f, &a, s, 0.5, 0.01);
+    }
+    println!(
+        "steps with a branched MIQP {branched}, convex solves {solves_off} (off) against {solves_on} (every node)"
+    );
+    assert!(branched > 0, "no step branched: the comparison says nothing");
+    assert!(
+        solves_on > solves_off,
+        "{solves_on} solves with the heuristic, {solves_off} without"
+    );
+}

@@ -76,6 +76,12 @@ pub struct PlannerSettings {
     /// engine's 1e-9 (both centred): 5.0% fewer interior-point iterations over 20 closed-loop seeds of
     /// the simple scene and 3.7% of the cluttered one, the same nodes and paths (BENCHMARKS.md, issue 6).
     pub relaxation_tol: f64,
+    /// Every how many B&B nodes the rounding heuristic solves the relaxation's rounded binaries
+    /// ([`crate::miqp::Settings::rounding_frequency`], 0 never). Default 0: the warm starts (the
+    /// previous plan's binaries and the nominal path's) give the first incumbent, and over 20
+    /// closed-loop seeds per scene the heuristic's convex solves (12-14% of the interior-point
+    /// iterations) closed no node: the node counts were the same without them (BENCHMARKS.md, issue 6).
+    pub rounding_frequency: u64,
     /// `Binaries` only: first solve the single-leg problem of the held leg (or, holding none, of the
     /// leg cheapest to reach) and give its solution to the joint search as a starting incumbent, so the
     /// joint problem always has one when that leg's problem is feasible. Default true.
@@ -179,6 +185,7 @@ impl Default for PlannerSettings {
             lazy_reach: 0.06,
             cover_branching: true,
             relaxation_tol: 1e-8,
+            rounding_frequency: 0,
             seed_binaries: true,
             robot_check_steps: 1,
             robot_clearance: true,
@@ -344,6 +351,11 @@ impl PlannerSettingsBuilder {
     /// Sets [`PlannerSettings::lazy_reach`].
     pub fn lazy_reach(mut self, v: f64) -> Self {
         self.s.lazy_reach = v;
+        self
+    }
+    /// Sets [`PlannerSettings::rounding_frequency`].
+    pub fn rounding_frequency(mut self, v: u64) -> Self {
+        self.s.rounding_frequency = v;
         self
     }
     /// Sets [`PlannerSettings::relaxation_tol`].

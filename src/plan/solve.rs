@@ -141,6 +141,7 @@ impl Planner {
             cutoff,
             cover_branching: self.settings.cover_branching,
             relaxation_tol: self.settings.relaxation_tol,
+            rounding_frequency: self.settings.rounding_frequency,
             ..Settings::default()
         };
         let warm = |ot: &OptTraj| {

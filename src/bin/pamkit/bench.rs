@@ -79,6 +79,10 @@ pub struct Args {
     /// `planner`: override whether the MIQPs branch on cover rows
     #[arg(long)]
     cover_branching: Option<bool>,
+
+    /// `planner`: override every how many nodes the rounding heuristic runs (0 never)
+    #[arg(long)]
+    rounding_frequency: Option<u64>,
 }
 
 /// Run the command.
@@ -162,6 +166,7 @@ fn run_planner(args: &Args) -> anyhow::Result<ExitCode> {
             seed_binaries: args.seed_binaries,
             lazy_reach: args.lazy_reach,
             cover_branching: args.cover_branching,
+            rounding_frequency: args.rounding_frequency,
         },
     )?;
     Ok(ExitCode::SUCCESS)

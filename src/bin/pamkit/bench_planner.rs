@@ -20,6 +20,8 @@ pub struct Tune {
     pub lazy_reach: Option<f64>,
     /// [`pamkit::plan::PlannerSettings::cover_branching`].
     pub cover_branching: Option<bool>,
+    /// [`pamkit::plan::PlannerSettings::rounding_frequency`].
+    pub rounding_frequency: Option<u64>,
 }
 
 /// One closed-loop run's record.
@@ -77,6 +79,9 @@ pub fn closed_loop(
     }
     if let Some(v) = tune.cover_branching {
         b = b.cover_branching(v);
+    }
+    if let Some(v) = tune.rounding_frequency {
+        b = b.rounding_frequency(v);
     }
     let settings = b.build().map_err(anyhow::Error::msg)?;
     let dt = settings.dt;
