@@ -712,3 +712,36 @@ fn refinement_and_warm_starts_do_not_change_mpc_optima() {
         }
     }
 }
+
+#[test]
+fn early_termination_keeps_mpc_optima_with_fewer_iterations() {
+    // nodes closed by a certified bound before their relaxation converges: the same verdicts and
+    // optima, and the stops save interior-point iterations
+    let (mut it_on, mut it_off, mut stops) = (0, 0, 0);
+    for (h, seed) in [
+        (10, 1009),
+        (7, 2),
+        (7, 23),
+        (5, 300),
+        (5, 301),
+        (5, 302),
+        (7, 5),
+        (10, 6),
+    ] {
+        let p = pamkit::miqp::generate::mpc_instance(h, seed);
+        let on = solve(&p, Settings::default()).unwrap();
+        let off = solve(&p, SettingsBuilder::new().early_termination(false).build().unwrap()).unwrap();
+        assert_eq!(on.status, off.status, "h{h} s{seed}");
+        assert_eq!(off.early_stops, 0);
+        if let (Some(a), Some(b)) = (on.objective, off.objective) {
+            assert!((a - b).abs() <= 1e-6 * b.abs().max(1.0), "h{h} s{seed}: {a} vs {b}");
+        }
+        assert!(on.bound <= off.objective.unwrap_or(f64::INFINITY) + 1e-6);
+        it_on += on.iterations;
+        it_off += off.iterations;
+        stops += on.early_stops;
+    }
+    println!("early stops {stops}, iterations {it_on} against {it_off} without");
+    assert!(stops > 0, "no node stopped early");
+    assert!(it_on < it_off, "{it_on} iterations with early stops, {it_off} without");
+}

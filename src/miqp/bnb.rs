@@ -30,6 +30,9 @@
 //! * **Pruning**: a node whose bound is `>= incumbent - max(abs_gap, rel_gap |incumbent|)` is
 //!   discarded (with `Settings::cutoff`, the smaller of the incumbent and the cutoff; candidates not
 //!   below the cutoff are not accepted), and its bound is remembered so the reported bound stays valid.
+//!   With [`Settings::early_termination`] a node's interior-point solve stops as soon as an iterate
+//!   certifies a bound at that threshold ([`dual_bound`](super::dual_bound)): the node is closed with
+//!   the certified bound, before its relaxation has converged.
 //! * **Failures**: a node whose relaxation cannot be solved (after the retries of `relax`) is branched on
 //!   with its parent's bound if it still has free binaries; a leaf that fails is lost, and the search then
 //!   ends with [`Status::NumericalFailure`] instead of claiming optimality or infeasibility.
@@ -128,6 +131,7 @@ impl<'a> MiqpSolver<'a> {
             nodes: 0,
             relaxations: 0,
             iterations: 0,
+            early_stops: 0,
             propagated: 0,
             time_s: 0.0,
             warm_start: warm_start::not_examined(&self.warm_start),
@@ -256,7 +260,7 @@ impl<'a> MiqpSolver<'a> {
                     result.propagated += 1;
                     RelaxOutcome::Infeasible
                 }
-                _ => relax.solve(&node.lo, &node.hi),
+                _ => relax.solve_below(&node.lo, &node.hi, cand.prune_at().filter(|_| s.early_termination)),
             };
             if s.verbosity >= 2 {
                 eprintln!(
@@ -269,6 +273,7 @@ impl<'a> MiqpSolver<'a> {
                         RelaxOutcome::Infeasible => "infeasible".into(),
                         RelaxOutcome::Unbounded => "unbounded".into(),
                         RelaxOutcome::Failed(st) => format!("failed ({st:?})"),
+                        RelaxOutcome::AboveCutoff { bound } => format!("stopped early, bound at least {bound:.8e}"),
                     }
                 );
             }
@@ -287,6 +292,15 @@ impl<'a> MiqpSolver<'a> {
                             closed_bound = closed_bound.min(node.bound);
                         }
                     }
+                    continue;
+                }
+                RelaxOutcome::AboveCutoff { bound } => {
+                    // closed by its certified bound; the pseudocost sees at least that much gain
+                    let bound = bound.max(node.bound);
+                    if let Some((k, up, dist)) = node.branched.filter(|_| node.bound.is_finite()) {
+                        pseudo.record(k, up, dist, bound - node.bound);
+                    }
+                    closed_bound = closed_bound.min(bound);
                     continue;
                 }
                 RelaxOutcome::Solved { x, bound, .. } => (x, bound.max(node.bound)),
@@ -379,6 +393,7 @@ impl<'a> MiqpSolver<'a> {
         let inc = cand.best;
         result.relaxations = relax.solves;
         result.iterations = relax.iterations;
+        result.early_stops = relax.early_stops;
         result.time_s = start.elapsed().as_secs_f64();
         if unbounded {
             result.status = Status::Unbounded;

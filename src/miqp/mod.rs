@@ -28,6 +28,7 @@ mod bnb;
 mod branching;
 mod candidate;
 mod cover;
+mod dual_bound;
 mod error;
 pub mod generate;
 mod heuristic;

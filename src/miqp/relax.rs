@@ -36,8 +36,13 @@
 //! more iterations and stronger regularisation). Only a confirmed verdict prunes; a node that still
 //! fails is reported as [`RelaxOutcome::Failed`] and is never treated as infeasible.
 
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::Arc;
+
 use clarabel::algebra::CscMatrix;
-use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
+use clarabel::solver::{DefaultInfo, DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
+
+use super::dual_bound::{lagrangian_bound, ConicData};
 
 use super::error::{MiqpError, Result};
 use super::problem::{ConeHead, LinearRow, MiqpProblem};
@@ -55,6 +60,9 @@ pub(crate) enum RelaxOutcome {
     Infeasible,
     /// Unbounded below.
     Unbounded,
+    /// Stopped early ([`Relaxation::solve_below`]): the relaxation's optimum is certified at least
+    /// `bound`, which is at least the cutoff asked for.
+    AboveCutoff { bound: f64 },
     /// No verdict even after retries.
     Failed(SolverStatus),
 }
@@ -79,11 +87,43 @@ pub(crate) struct Relaxation {
     ub_row: Vec<usize>,
     lb_row: Vec<usize>,
     trivially_infeasible: bool,
+    /// The cutoff of the solve under way in clarabel's objective (bits of an `f64`, `inf` for none),
+    /// read by the solver's termination callback ([`stop_for_cutoff`]).
+    cut: Arc<AtomicU64>,
+    /// The box every feasible point of the relaxation lies in, per column in clarabel's variables
+    /// (binary columns take the node's bounds), for the certified bound of an early stop.
+    col_lo: Vec<f64>,
+    col_hi: Vec<f64>,
+    /// The column of each binary slot (`usize::MAX` when eliminated).
+    bin_col: Vec<usize>,
+    work: (Vec<f64>, Vec<f64>),
     /// Number of clarabel solves run so far (retries included).
     pub solves: u64,
     /// Interior-point iterations of those solves.
     pub iterations: u64,
+    /// Solves stopped early with the node proven above its cutoff.
+    pub early_stops: u64,
+    /// Early stops whose certified bound fell short of the cutoff, so the relaxation was solved again.
+    pub early_misses: u64,
 }
+
+/// Whether the solve of a node with cutoff `cut` (clarabel's objective) should stop at this iterate to
+/// have its certified bound checked: both costs above the cutoff by the solver's own gap and the
+/// residuals small, so the Lagrangian bound ([`lagrangian_bound`]) is close to the dual cost.
+fn stop_for_cutoff(info: &DefaultInfo<f64>, cut: f64) -> bool {
+    let margin = info.gap_abs.abs() + 1e-9 * (1.0 + cut.abs());
+    info.iterations > 0
+        && info.cost_dual >= cut + margin
+        && info.cost_primal >= cut + margin
+        && info.res_dual <= EARLY_RESIDUAL
+        && info.res_primal <= EARLY_RESIDUAL
+}
+
+/// Relative residuals below which an iterate above the cutoff is checked ([`stop_for_cutoff`]).
+/// 1e-6: on 20 closed-loop steps of the simple scene and 20 of the cluttered one every early stop at
+/// 1e-6 was certified on the simple scene and 95% on the cluttered one; at 1e-4 and 1e-3 the misses
+/// (each solved again from the start) cost more than the stops saved (BENCHMARKS.md, issue 6).
+const EARLY_RESIDUAL: f64 = 1e-6;
 
 fn finite_bound(v: f64) -> bool {
     v.is_finite() && v.abs() < INFINITE_BOUND
@@ -370,8 +410,38 @@ impl Relaxation {
             iterative_refinement_enable: refine,
             ..settings.clone()
         };
-        let solver = DefaultSolver::new(&p, &q, &a, &b, &cones, first_settings)
+        let mut solver = DefaultSolver::new(&p, &q, &a, &b, &cones, first_settings)
             .map_err(|e| MiqpError::Relaxation(e.to_string()))?;
+        let cut = Arc::new(AtomicU64::new(f64::INFINITY.to_bits()));
+        let seen = Arc::clone(&cut);
+        solver.set_termination_callback(move |info: &DefaultInfo<f64>| {
+            let c = f64::from_bits(seen.load(Ordering::Relaxed));
+            c.is_finite() && stop_for_cutoff(info, c)
+        });
+        // the box of every feasible point, in clarabel's variables: continuous columns within their
+        // bounds less the centre, binaries within the node's bounds (set per solve), auxiliary columns
+        // at their constant heads, the spare column at 0
+        let mut col_lo = vec![0.0; ntot];
+        let mut col_hi = vec![0.0; ntot];
+        for j in 0..n {
+            let c = col_of[j];
+            if c == usize::MAX || c >= ntot || problem.is_binary(j) {
+                continue;
+            }
+            let inf = |v: f64, s: f64| if finite_bound(v) { v - shift[c] } else { s };
+            col_lo[c] = inf(lower[j], f64::NEG_INFINITY);
+            col_hi[c] = inf(upper[j], f64::INFINITY);
+        }
+        for (k, &r) in aux_const.iter().enumerate() {
+            let c = col_of[n + k];
+            if c < ntot {
+                (col_lo[c], col_hi[c]) = (r, r);
+            }
+        }
+        let bin_col: Vec<usize> = binaries
+            .iter()
+            .map(|&j| if value[j].is_some() { usize::MAX } else { col_of[j] })
+            .collect();
         Ok(Relaxation {
             solver,
             p,
@@ -388,13 +458,28 @@ impl Relaxation {
             ub_row,
             lb_row,
             trivially_infeasible,
+            cut,
+            col_lo,
+            col_hi,
+            bin_col,
+            work: (Vec::new(), Vec::new()),
             solves: 0,
             iterations: 0,
+            early_stops: 0,
+            early_misses: 0,
         })
     }
 
     /// Solves the relaxation with binary slot `k` bounded to `[lo[k], hi[k]]`.
     pub(crate) fn solve(&mut self, lo: &[f64], hi: &[f64]) -> RelaxOutcome {
+        self.solve_below(lo, hi, None)
+    }
+
+    /// As [`Relaxation::solve`], for a node that is closed when its bound reaches `cutoff`: the
+    /// interior-point solve stops as soon as an iterate certifies that (module [`super::dual_bound`]),
+    /// with [`RelaxOutcome::AboveCutoff`]. An iterate whose certificate falls short is not trusted: the
+    /// relaxation is then solved to the end.
+    pub(crate) fn solve_below(&mut self, lo: &[f64], hi: &[f64], cutoff: Option<f64>) -> RelaxOutcome {
         if self.trivially_infeasible {
             return RelaxOutcome::Infeasible;
         }
@@ -407,7 +492,9 @@ impl Relaxation {
             }
         }
         self.solves += 1;
-        let first = match self.solver.update_b(&self.b) {
+        let cut = cutoff.map_or(f64::INFINITY, |c| c - self.constant);
+        self.cut.store(cut.to_bits(), Ordering::Relaxed);
+        let mut first = match self.solver.update_b(&self.b) {
             Ok(()) => {
                 self.solver.solve();
                 self.iterations += u64::from(self.solver.info.iterations);
@@ -416,6 +503,20 @@ impl Relaxation {
             // cannot happen with presolve disabled and zeros kept; fall through to a fresh solver
             Err(_) => SolverStatus::Unsolved,
         };
+        self.cut.store(f64::INFINITY.to_bits(), Ordering::Relaxed);
+        if first == SolverStatus::CallbackTerminated {
+            if let Some(bound) = self.certified(lo, hi).filter(|&v| v >= cut) {
+                self.early_stops += 1;
+                return RelaxOutcome::AboveCutoff {
+                    bound: bound + self.constant,
+                };
+            }
+            self.early_misses += 1;
+            self.solves += 1;
+            self.solver.solve();
+            self.iterations += u64::from(self.solver.info.iterations);
+            first = self.solver.solution.status;
+        }
         match first {
             SolverStatus::Solved => return self.solved(false),
             SolverStatus::PrimalInfeasible => return RelaxOutcome::Infeasible,
@@ -472,6 +573,26 @@ impl Relaxation {
             last = st;
         }
         RelaxOutcome::Failed(last)
+    }
+
+    /// The certified lower bound (clarabel's objective) at the solver's last iterate, the binary
+    /// columns within `lo`/`hi`.
+    fn certified(&mut self, lo: &[f64], hi: &[f64]) -> Option<f64> {
+        for (k, &c) in self.bin_col.iter().enumerate() {
+            if c != usize::MAX {
+                (self.col_lo[c], self.col_hi[c]) = (lo[k], hi[k]);
+            }
+        }
+        let d = ConicData {
+            p: &self.p,
+            q: &self.q,
+            a: &self.a,
+            b: &self.b,
+            cones: &self.cones,
+        };
+        let sol = &self.solver.solution;
+        let v = lagrangian_bound(&d, &self.col_lo, &self.col_hi, &sol.x, &sol.z, &mut self.work);
+        v.is_finite().then_some(v)
     }
 
     fn solved(&self, reduced_accuracy: bool) -> RelaxOutcome {

@@ -53,6 +53,10 @@ pub struct Settings {
     /// (BENCHMARKS.md, issue 6); a relaxation that does not end `Solved` or infeasible is retried with a
     /// fresh solver that always refines.
     pub iterative_refinement: bool,
+    /// Stop a node's interior-point solve as soon as an iterate certifies that the node's bound reaches
+    /// the incumbent less the gaps (a Lagrangian bound from the iterate, module `dual_bound`); the node
+    /// is closed by that bound. Default true.
+    pub early_termination: bool,
     /// Run the rounding heuristic at the root and then every this many nodes (0 disables it). Default 10.
     pub rounding_frequency: u64,
     /// Tighten big-M coefficients of binaries in inequality rows from the variable bounds. Default true.
@@ -92,6 +96,7 @@ impl Default for Settings {
             feasibility_tol: 1e-6,
             relaxation_tol: 1e-9,
             iterative_refinement: false,
+            early_termination: true,
             rounding_frequency: 10,
             tighten_big_m: true,
             propagate_bounds: true,
@@ -202,6 +207,11 @@ impl SettingsBuilder {
         self.s.iterative_refinement = v;
         self
     }
+    /// Sets [`Settings::early_termination`].
+    pub fn early_termination(mut self, v: bool) -> Self {
+        self.s.early_termination = v;
+        self
+    }
     /// Sets [`Settings::rounding_frequency`].
     pub fn rounding_frequency(mut self, v: u64) -> Self {
         self.s.rounding_frequency = v;
@@ -262,6 +272,7 @@ mod tests {
     fn defaults_are_as_documented() {
         let s = SettingsBuilder::new().build().unwrap();
         assert_eq!(s.rel_gap, 1e-6);
+        assert!(s.early_termination);
         assert_eq!(s.abs_gap, 1e-6);
         assert_eq!(s.node_limit, u64::MAX);
         assert_eq!(s.time_limit, None);

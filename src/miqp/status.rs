@@ -97,6 +97,9 @@ pub struct MiqpResult {
     pub iterations: u64,
     /// Nodes (counted in `nodes`) pruned as infeasible by bound propagation, without a convex solve.
     pub propagated: u64,
+    /// Node solves stopped early, their node closed by a certified bound
+    /// ([`Settings::early_termination`](super::Settings::early_termination)).
+    pub early_stops: u64,
     /// Wall-clock time of the solve in seconds.
     pub time_s: f64,
     /// What happened to the warm start.
