@@ -740,6 +740,21 @@ fn early_termination_keeps_mpc_optima_with_fewer_iterations() {
         it_on += on.iterations;
         it_off += off.iterations;
         stops += on.early_stops;
+        // a caller's cutoff below the optimum: nothing cheaper exists, with or without early stops
+        // (with them, the root and the nodes stop once certified above the cutoff)
+        if let Some(f) = off.objective.filter(|f| *f > 1e-3) {
+            for early in [true, false] {
+                let s = SettingsBuilder::new()
+                    .early_termination(early)
+                    .cutoff(0.5 * f)
+                    .build()
+                    .unwrap();
+                let r = solve(&p, s).unwrap();
+                assert_eq!(r.status, Status::Infeasible, "h{h} s{seed} early {early}");
+                assert!(r.x.is_none());
+                stops += r.early_stops;
+            }
+        }
     }
     println!("early stops {stops}, iterations {it_on} against {it_off} without");
     assert!(stops > 0, "no node stopped early");

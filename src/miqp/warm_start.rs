@@ -81,7 +81,8 @@ pub(crate) fn try_warm_starts(
     let mut order: Vec<&WarmStart> = warm.iter().filter(|w| matches!(w, WarmStart::Point(_))).collect();
     order.extend(warm.iter().filter(|w| matches!(w, WarmStart::Binaries(_))));
     // The root relaxation, solved before the first binary assignment when no point was accepted and
-    // time remains: an infeasible root, an integral one, or one whose repaired rounding is feasible and
+    // time remains: an infeasible root, one certified above the caller's cutoff (stopped early, see
+    // `Settings::early_termination`), an integral one, or one whose repaired rounding is feasible and
     // within the gaps of its bound ends the search in one convex solve, so the assignments' solves are
     // skipped; otherwise its outcome is kept for the root node.
     let mut root_outcome: Option<RelaxOutcome> = None;
@@ -94,9 +95,9 @@ pub(crate) fn try_warm_starts(
             && root_outcome.is_none()
             && s.time_limit.is_none_or(|t| start.elapsed() < t)
         {
-            let out = relax.solve(root_lo, root_hi);
+            let out = relax.solve_below(root_lo, root_hi, cand.prune_at().filter(|_| s.early_termination));
             root_closes = match &out {
-                RelaxOutcome::Infeasible => true,
+                RelaxOutcome::Infeasible | RelaxOutcome::AboveCutoff { .. } => true,
                 RelaxOutcome::Solved { x, .. } if bins.iter().all(|&j| (x[j] - x[j].round()).abs() <= itol) => true,
                 RelaxOutcome::Solved { x, bound } => {
                     // a fractional root whose repaired rounding (continuous part kept, no convex
