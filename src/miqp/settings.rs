@@ -32,11 +32,11 @@ pub enum Branching {
 pub struct Settings {
     /// Relative gap `(incumbent - bound) / max(|incumbent|, 1e-10)` at which the search stops. Default 1e-6.
     pub rel_gap: f64,
-    /// Absolute gap `incumbent - bound` at which the search stops. Default 1e-6: the relaxations are
-    /// solved to `relaxation_tol` relative to clarabel's objective, which leaves out the problem's
-    /// constant (about 300 on an MPC step whose optimum is 0.01-20), so their bounds are only good to
-    /// about 1e-7 in absolute terms; a smaller gap makes the search branch on solver noise (1,500 nodes
-    /// instead of 1 on near-goal MPC steps, BENCHMARKS.md, issue 6).
+    /// Absolute gap `incumbent - bound` at which the search stops. Default 1e-6: the relaxations'
+    /// bounds are good to about `relaxation_tol` times clarabel's objective (the relaxation is measured
+    /// from its costs' minimiser, so that objective is about the MIQP's own), and a gap below their
+    /// accuracy makes the search branch on solver noise (before the centring, 1,500 nodes instead of 1
+    /// on near-goal MPC steps, BENCHMARKS.md, issue 6).
     pub abs_gap: f64,
     /// Maximum number of nodes whose relaxation is solved. Default `u64::MAX` (no limit).
     pub node_limit: u64,
