@@ -87,6 +87,8 @@ pub(crate) fn try_warm_starts(
     // skipped; otherwise its outcome is kept for the root node.
     let mut root_outcome: Option<RelaxOutcome> = None;
     let mut root_closes = false;
+    // the binary assignments solved so far (rounded), so a repeated one is not solved again
+    let mut tried: Vec<Vec<f64>> = Vec::new();
     for ws in order {
         if cand.best.is_some() && matches!(ws, WarmStart::Binaries(_)) {
             break;
@@ -123,13 +125,18 @@ pub(crate) fn try_warm_starts(
                 None => Err("binaries not integral or constraints violated"),
             },
             WarmStart::Binaries(v) => {
-                let in_domain = v
+                let rounded: Vec<f64> = v.iter().map(|b| b.round()).collect();
+                let in_domain = rounded
                     .iter()
                     .enumerate()
-                    .all(|(k, &b)| b.round() >= root_lo[k] && b.round() <= root_hi[k]);
+                    .all(|(k, &b)| b >= root_lo[k] && b <= root_hi[k]);
                 if !in_domain {
                     Err("assignment outside the binaries' bounds")
+                } else if tried.contains(&rounded) {
+                    // the planner's guesses often agree (the held leg's own solution and the last plan)
+                    Err("the same assignment as an earlier warm start")
                 } else {
+                    tried.push(rounded);
                     match fixed_solve(v, relax) {
                         Some(x) => cand
                             .consider(&x)
@@ -207,6 +214,34 @@ mod tests {
             .with_warm_start(WarmStart::Binaries(vec![1.0; 5]))
             .solve();
         assert!(matches!(bad, Err(MiqpError::InvalidWarmStart { .. })));
+    }
+
+    #[test]
+    fn a_repeated_assignment_is_not_solved_again() {
+        // min (x - 1)^2 + 0.1 b  s.t.  x + b >= 1.5, x in [0, 1]: b = 0 is infeasible
+        let mut pb = ProblemBuilder::new(0);
+        let x = pb.add_var("x", 0.0, 1.0);
+        let b = pb.add_binary("b");
+        pb.quadratic(x, x, 2.0).linear(x, -2.0).constant(1.0).linear(b, 0.1);
+        pb.ge(&[(x, 1.0), (b, 1.0)], 1.5);
+        let p = pb.build().unwrap();
+        let s = SettingsBuilder::new().propagate_bounds(false).build().unwrap();
+        let solve_with = |n: usize| {
+            let mut solver = MiqpSolver::new(&p, s.clone()).unwrap();
+            for _ in 0..n {
+                solver = solver.with_warm_start(WarmStart::Binaries(vec![0.0]));
+            }
+            solver.solve().unwrap()
+        };
+        let (once, twice) = (solve_with(1), solve_with(2));
+        assert_eq!(once.status, Status::Optimal);
+        assert_eq!(twice.status, Status::Optimal);
+        assert!((twice.objective.unwrap() - 0.1).abs() < 1e-6, "{:?}", twice.objective);
+        assert_eq!(once.relaxations, twice.relaxations);
+        match &twice.warm_start {
+            WarmStartOutcome::Rejected(why) => assert!(why.contains("same assignment"), "{why}"),
+            w => panic!("{w:?}"),
+        }
     }
 
     #[test]
