@@ -109,15 +109,24 @@ pub(crate) struct Relaxation {
 
 /// Whether the solve of a node with cutoff `cut` (clarabel's objective) should stop at this iterate to
 /// have its certified bound checked: both costs above the cutoff by the solver's own gap and the
-/// residuals small, so the Lagrangian bound ([`lagrangian_bound`]) is close to the dual cost.
+/// residuals small, so the Lagrangian bound ([`lagrangian_bound`]) is close to the dual cost; or the
+/// dual cost above the cutoff on the way to an infeasibility verdict ([`EARLY_KTRATIO`]).
 fn stop_for_cutoff(info: &DefaultInfo<f64>, cut: f64) -> bool {
     let margin = info.gap_abs.abs() + 1e-9 * (1.0 + cut.abs());
     info.iterations > 0
-        && info.cost_dual >= cut + margin
-        && info.cost_primal >= cut + margin
-        && info.res_dual <= EARLY_RESIDUAL
-        && info.res_primal <= EARLY_RESIDUAL
+        && ((info.cost_dual >= cut + margin
+            && info.cost_primal >= cut + margin
+            && info.res_dual <= EARLY_RESIDUAL
+            && info.res_primal <= EARLY_RESIDUAL)
+            || (info.ktratio >= EARLY_KTRATIO && info.cost_dual >= cut + margin))
 }
+
+/// The homogeneous embedding's `kappa / tau` from which an iterate whose dual cost is above the
+/// cutoff is checked too: the relaxation is heading for infeasibility, and the multipliers grow along
+/// its certificate, which raises the Lagrangian bound without limit. 1e3: on 20 cluttered seeds
+/// (`enumerate`) 292 of the 410 infeasible nodes were closed this way with 6 more uncertified stops,
+/// -1.4% iterations; at 1e2 and 10 the uncertified stops cost more than that.
+const EARLY_KTRATIO: f64 = 1e3;
 
 /// Relative residuals below which an iterate above the cutoff is checked ([`stop_for_cutoff`]).
 /// 1e-6: on 20 closed-loop steps of the simple scene and 20 of the cluttered one every early stop at
@@ -591,7 +600,15 @@ impl Relaxation {
             cones: &self.cones,
         };
         let sol = &self.solver.solution;
-        let v = lagrangian_bound(&d, &self.col_lo, &self.col_hi, &sol.x, &sol.z, &mut self.work);
+        // the bound holds at any point: the iterate, clamped into the box (it grows without bound
+        // on an infeasible relaxation)
+        let x: Vec<f64> = sol
+            .x
+            .iter()
+            .zip(self.col_lo.iter().zip(&self.col_hi))
+            .map(|(&v, (&l, &u))| if l <= u { v.clamp(l, u) } else { v })
+            .collect();
+        let v = lagrangian_bound(&d, &self.col_lo, &self.col_hi, &x, &sol.z, &mut self.work);
         v.is_finite().then_some(v)
     }
 
@@ -741,6 +758,51 @@ mod tests {
         let mut r = relax(&p);
         assert!(matches!(r.solve(&[], &[]), RelaxOutcome::Infeasible));
         assert_eq!(r.solves, 0);
+    }
+
+    #[test]
+    fn early_stops_close_only_nodes_certified_above_the_cutoff() {
+        // min (x - 2)^2 + (y - 1)^2  s.t.  x + y >= 1 + b, x, y in [0, 3], b binary: optimum 0 at b = 1
+        let mut pb = ProblemBuilder::new(0);
+        let x = pb.add_var("x", 0.0, 3.0);
+        let y = pb.add_var("y", 0.0, 3.0);
+        let b = pb.add_binary("b");
+        pb.quadratic(x, x, 2.0)
+            .linear(x, -4.0)
+            .quadratic(y, y, 2.0)
+            .linear(y, -2.0)
+            .constant(5.0);
+        pb.ge(&[(x, 1.0), (y, 1.0), (b, -1.0)], 1.0);
+        let p = pb.build().unwrap();
+        let mut r = relax(&p);
+        // a cutoff above the optimum: solved to the end
+        assert!(matches!(
+            r.solve_below(&[0.0], &[1.0], Some(0.5)),
+            RelaxOutcome::Solved { .. }
+        ));
+        // a cutoff below it: closed early, with a bound at least the cutoff and at most the optimum
+        match r.solve_below(&[0.0], &[1.0], Some(-0.5)) {
+            RelaxOutcome::AboveCutoff { bound } => assert!((-0.5..=1e-9).contains(&bound), "{bound}"),
+            o => panic!("{o:?}"),
+        }
+        assert_eq!(r.early_stops, 1);
+        // an infeasible node (x + y + b >= 8 over [0, 3]^2 x [0, 1]) with a cutoff: never reported solved
+        let mut pb = ProblemBuilder::new(0);
+        let x = pb.add_var("x", 0.0, 3.0);
+        let y = pb.add_var("y", 0.0, 3.0);
+        let b = pb.add_binary("b");
+        pb.quadratic(x, x, 2.0)
+            .linear(x, -4.0)
+            .quadratic(y, y, 2.0)
+            .constant(4.0);
+        pb.ge(&[(x, 1.0), (y, 1.0), (b, 1.0)], 8.0);
+        let p = pb.build().unwrap();
+        let mut r = relax(&p);
+        match r.solve_below(&[0.0], &[1.0], Some(10.0)) {
+            RelaxOutcome::Infeasible => {}
+            RelaxOutcome::AboveCutoff { bound } => assert!(bound >= 10.0, "{bound}"),
+            o => panic!("{o:?}"),
+        }
     }
 
     #[test]
