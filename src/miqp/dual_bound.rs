@@ -14,9 +14,10 @@
 //! The bound is exact at an optimal primal-dual pair (`r = 0`, no duality gap) and valid at every
 //! iterate; `y` is first projected onto `K*` (clamped to `>= 0` on the nonnegative cone, its head raised
 //! to the tail's norm on a second-order cone), so the certificate does not rest on the solver's
-//! iterates being interior. This is the early termination of Liang and Bemporad's "Early termination
-//! of convex QP solvers in mixed-integer programming for real-time decision making" (2021), with a
-//! Lagrangian bound instead of their dual-feasible one.
+//! iterates being interior. The idea, stopping a node's convex solve once a valid bound shows the node
+//! cannot beat the incumbent, is the one studied in "Early termination of convex QP solvers in
+//! mixed-integer programming for real-time decision making" (IEEE Control Systems Letters, 2021);
+//! the bound here is the Lagrangian one above, valid at any iterate of any solver.
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::SupportedConeT;

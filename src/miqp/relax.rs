@@ -30,6 +30,11 @@
 //! [`Settings::iterative_refinement`](super::Settings::iterative_refinement) asks for it (it is about half of
 //! clarabel's time on the planner's problems); the retries always refine.
 //!
+//! A node solve may be given the search's pruning threshold ([`Relaxation::solve_below`]): clarabel's
+//! termination callback then stops it once an iterate is above the threshold, and the node is closed
+//! only if the Lagrangian bound of that iterate ([`super::dual_bound`]) certifies it; otherwise the
+//! relaxation is solved to the end.
+//!
 //! Status mapping: `Solved` is trusted; `PrimalInfeasible` / `DualInfeasible` are trusted; the
 //! reduced-accuracy `Almost*` statuses and the failures (`MaxIterations`, `NumericalError`,
 //! `InsufficientProgress`, ...) trigger a retry with a freshly built solver (and then once more with
