@@ -260,7 +260,7 @@ impl<'a> MiqpSolver<'a> {
                     result.propagated += 1;
                     RelaxOutcome::Infeasible
                 }
-                _ => relax.solve_below(&node.lo, &node.hi, cand.prune_at().filter(|_| s.early_termination)),
+                _ => relax.solve_below(&node.lo, &node.hi, cand.early_stop_at()),
             };
             if s.verbosity >= 2 {
                 eprintln!(
@@ -294,16 +294,10 @@ impl<'a> MiqpSolver<'a> {
                     }
                     continue;
                 }
-                RelaxOutcome::AboveCutoff { bound } => {
-                    // closed by its certified bound; the pseudocost sees at least that much gain
-                    let bound = bound.max(node.bound);
-                    if let Some((k, up, dist)) = node.branched.filter(|_| node.bound.is_finite()) {
-                        pseudo.record(k, up, dist, bound - node.bound);
-                    }
-                    closed_bound = closed_bound.min(bound);
-                    continue;
-                }
-                RelaxOutcome::Solved { x, bound, .. } => (x, bound.max(node.bound)),
+                // stopped early with a certified bound at the (unchanged) pruning threshold: the
+                // pseudocost sees at least that much gain, and the prune below closes the node
+                RelaxOutcome::AboveCutoff { bound } => (None, bound.max(node.bound)),
+                RelaxOutcome::Solved { x, bound, .. } => (Some(x), bound.max(node.bound)),
             };
             if let Some((k, up, dist)) = node.branched {
                 if node.bound.is_finite() {
@@ -316,6 +310,10 @@ impl<'a> MiqpSolver<'a> {
                     continue;
                 }
             }
+            let Some(x) = x else {
+                closed_bound = closed_bound.min(nbound);
+                continue;
+            };
             let bx: Vec<f64> = bins.iter().map(|&j| x[j]).collect();
             let frac = |k: usize| (bx[k] - bx[k].round()).abs();
             let free_frac: Vec<usize> = (0..nb).filter(|&k| node.lo[k] < node.hi[k] && frac(k) > itol).collect();

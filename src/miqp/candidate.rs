@@ -76,6 +76,12 @@ impl<'a> Candidates<'a> {
         }
     }
 
+    /// The threshold a node's relaxation may stop early at ([`Relaxation::solve_below`]): the pruning
+    /// threshold, when [`Settings::early_termination`] is on.
+    pub(crate) fn early_stop_at(&self) -> Option<f64> {
+        self.prune_at().filter(|_| self.s.early_termination)
+    }
+
     /// Accepts a candidate point (binaries snapped) if feasible and better; returns its objective when
     /// it is feasible and below the cutoff.
     pub(crate) fn consider(&mut self, x: &[f64]) -> Option<f64> {

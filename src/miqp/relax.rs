@@ -108,8 +108,6 @@ pub(crate) struct Relaxation {
     pub iterations: u64,
     /// Solves stopped early with the node proven above its cutoff.
     pub early_stops: u64,
-    /// Early stops whose certified bound fell short of the cutoff, so the relaxation was solved again.
-    pub early_misses: u64,
 }
 
 /// Whether the solve of a node with cutoff `cut` (clarabel's objective) should stop at this iterate to
@@ -480,7 +478,6 @@ impl Relaxation {
             solves: 0,
             iterations: 0,
             early_stops: 0,
-            early_misses: 0,
         })
     }
 
@@ -525,7 +522,6 @@ impl Relaxation {
                     bound: bound + self.constant,
                 };
             }
-            self.early_misses += 1;
             self.solves += 1;
             self.solver.solve();
             self.iterations += u64::from(self.solver.info.iterations);

@@ -97,7 +97,7 @@ pub(crate) fn try_warm_starts(
             && root_outcome.is_none()
             && s.time_limit.is_none_or(|t| start.elapsed() < t)
         {
-            let out = relax.solve_below(root_lo, root_hi, cand.prune_at().filter(|_| s.early_termination));
+            let out = relax.solve_below(root_lo, root_hi, cand.early_stop_at());
             root_closes = match &out {
                 RelaxOutcome::Infeasible | RelaxOutcome::AboveCutoff { .. } => true,
                 RelaxOutcome::Solved { x, .. } if bins.iter().all(|&j| (x[j] - x[j].round()).abs() <= itol) => true,
