@@ -92,6 +92,9 @@ pub struct MiqpProblem {
     pub(crate) lower: Vec<f64>,
     pub(crate) upper: Vec<f64>,
     pub(crate) is_binary: Vec<bool>,
+    /// Per variable, whether the rows and cones imply its `[lower, upper]` bound
+    /// ([`ProblemBuilder::implied_bounds`]).
+    pub(crate) implied: Vec<[bool; 2]>,
     pub(crate) var_names: Vec<String>,
 }
 
@@ -135,6 +138,12 @@ impl MiqpProblem {
     /// Variable upper bounds (possibly `+inf`).
     pub fn upper(&self) -> &[f64] {
         &self.upper
+    }
+    /// Whether the rows and cones imply variable `j`'s `(lower, upper)` bound, as declared by
+    /// [`ProblemBuilder::implied_bounds`] (then the relaxation has no row for that side).
+    pub fn bound_implied(&self, j: usize) -> (bool, bool) {
+        let [l, u] = self.implied[j];
+        (l, u)
     }
     /// Variable names.
     pub fn var_names(&self) -> &[String] {
@@ -214,6 +223,7 @@ pub struct ProblemBuilder {
     upper: Vec<f64>,
     is_binary: Vec<bool>,
     names: Vec<Option<String>>,
+    implied: Vec<(usize, bool, bool)>,
 }
 
 impl ProblemBuilder {
@@ -280,6 +290,21 @@ impl ProblemBuilder {
     pub fn binary(&mut self, j: usize) -> &mut Self {
         self.ensure(j);
         self.is_binary[j] = true;
+        self
+    }
+
+    /// Declares that the rows and cones imply variable `j`'s lower bound (`lower`) and upper bound
+    /// (`upper`): every point that satisfies them, with the binaries within `[0, 1]` and the other
+    /// bounds, satisfies that bound too (a heading limited by rate rows from a known start, a force
+    /// inside a disc). The convex relaxation then has no row for those sides, which makes every
+    /// interior-point iteration cheaper. The bound stays part of the problem: propagation, big-M
+    /// tightening and the certified bound of an early-stopped node use it, and every candidate is
+    /// checked against it. A relaxation with a row left out is only looser, so a declaration that
+    /// does not hold never makes a reported bound invalid; it can cost the search its candidates (a
+    /// relaxed point outside the bound is none). Binaries are unaffected (their rows carry the
+    /// branching). An out-of-range `j` is reported by [`ProblemBuilder::build`].
+    pub fn implied_bounds(&mut self, j: usize, lower: bool, upper: bool) -> &mut Self {
+        self.implied.push((j, lower, upper));
         self
     }
 
@@ -421,6 +446,13 @@ impl ProblemBuilder {
             }
         }
 
+        let mut implied = vec![[false; 2]; n];
+        for &(j, l, u) in &self.implied {
+            check_index(&|| "implied_bounds".into(), j)?;
+            implied[j][0] |= l;
+            implied[j][1] |= u;
+        }
+
         let mut rows = Vec::with_capacity(self.rows.len());
         for (r, row) in self.rows.iter().enumerate() {
             let loc = || format!("row {r} ({})", row.name);
@@ -498,6 +530,7 @@ impl ProblemBuilder {
             lower,
             upper,
             is_binary: self.is_binary.clone(),
+            implied,
             var_names: names,
         })
     }
@@ -610,6 +643,12 @@ mod tests {
         let mut b = ProblemBuilder::new(2);
         b.le(&[(5, 1.0)], 1.0);
         assert!(matches!(b.build(), Err(MiqpError::IndexOutOfRange { index: 5, .. })));
+
+        let mut b = ProblemBuilder::new(2);
+        b.implied_bounds(7, true, false);
+        let e = b.build().unwrap_err();
+        assert!(matches!(e, MiqpError::IndexOutOfRange { index: 7, .. }), "{e}");
+        assert!(e.to_string().contains("implied_bounds"), "{e}");
 
         let mut b = ProblemBuilder::new(2);
         b.bounds(0, 2.0, 1.0);

@@ -2,12 +2,18 @@
 //!
 //! The relaxation is laid out once, in clarabel's form `min 1/2 x'Px + q'x  s.t.  Ax + s = b, s in K`:
 //!
-//! 1. zero cone: equality rows, fixed continuous variables, and auxiliary variables that carry
-//!    constant cone heads (so no cone row of `A` is all zero);
+//! 1. zero cone: equality rows and fixed continuous variables;
 //! 2. nonnegative cone: each finite side of each inequality row that the variable bounds do not
-//!    already imply, each finite continuous bound, and for **every free binary two rows** `x_k <= u_k`
-//!    and `-x_k <= -l_k`;
-//! 3. one second-order cone per [`SocBlock`](super::problem::SocBlock).
+//!    already imply, each finite continuous bound that the rows do not imply
+//!    ([`ProblemBuilder::implied_bounds`](super::ProblemBuilder::implied_bounds)), and for **every
+//!    free binary two rows** `x_k <= u_k` and `-x_k <= -l_k`;
+//! 3. one second-order cone per [`SocBlock`](super::problem::SocBlock); a constant head is a row
+//!    without entries (`s_0 = r`).
+//!
+//! Every row is a column of clarabel's KKT system, and the cost of an interior-point iteration
+//! (the factorisation above all) grows with their number: on the planner's problems, leaving out the
+//! bound rows the rate rows and force discs imply took about a fifth of the rows away
+//! (BENCHMARKS.md, issue 6).
 //!
 //! Binaries fixed at the root (by their bounds or by propagation; on an MPC step about half of them,
 //! the faces that cannot be reached) are **eliminated**: their columns are left out and their terms
@@ -95,7 +101,7 @@ pub(crate) struct Relaxation {
     /// The cutoff of the solve under way in clarabel's objective (bits of an `f64`, `inf` for none),
     /// read by the solver's termination callback ([`stop_for_cutoff`]).
     cut: Arc<AtomicU64>,
-    /// The box every feasible point of the relaxation lies in, per column in clarabel's variables
+    /// The box every feasible point of the node lies in, per column in clarabel's variables
     /// (binary columns take the node's bounds), for the certified bound of an early stop.
     col_lo: Vec<f64>,
     col_hi: Vec<f64>,
@@ -185,34 +191,24 @@ impl Relaxation {
                 in_cone[j] = true;
             }
         }
-        // auxiliary columns for constant cone heads, after the problem's, and one spare column for a
-        // problem without any row
-        let aux_const: Vec<f64> = problem
-            .cones()
-            .iter()
-            .filter_map(|c| match c.head {
-                ConeHead::Constant(r) => Some(r),
-                ConeHead::Var { .. } => None,
-            })
-            .collect();
-        let naux = aux_const.len();
-        let value: Vec<Option<f64>> = (0..n + naux + 1)
+        // the problem's columns, and one spare column for a problem without any row
+        let value: Vec<Option<f64>> = (0..n + 1)
             .map(|j| fixed.get(j).copied().flatten().filter(|_| j < n && !in_cone[j]))
             .collect();
-        let mut col_of = vec![usize::MAX; n + naux + 1];
+        let mut col_of = vec![usize::MAX; n + 1];
         let mut ncol = 0;
-        for j in 0..n + naux {
+        for j in 0..n {
             if value[j].is_none() {
                 col_of[j] = ncol;
                 ncol += 1;
             }
         }
-        col_of[n + naux] = ncol; // the spare column, used only when there is no row at all
+        col_of[n] = ncol; // the spare column, used only when there is no row at all
         let infeasible = std::cell::Cell::new(false);
         // triplets of A, row by row
         let (mut ai, mut aj, mut av) = (Vec::new(), Vec::new(), Vec::new());
         let mut b = Vec::new();
-        // One row `sign * coeffs . x + s = rhs` (indices `>= n` are the auxiliary columns); eliminated
+        // One row `sign * coeffs . x + s = rhs` (index `n` is the spare column); eliminated
         // variables move into `rhs`. A row left without a variable is not emitted: when it does not
         // hold, the relaxation is infeasible.
         let mut push_row = |coeffs: &[(usize, f64)], sign: f64, rhs: f64, zero: bool, b: &mut Vec<f64>| {
@@ -243,13 +239,23 @@ impl Relaxation {
             Some(r)
         };
         let (lower, upper) = (problem.lower(), problem.upper());
-        // the range of `coeffs . x` over the variable bounds (the relaxation's own bound rows)
+        // the bounds the relaxation has rows for: a side the rows imply gets none
+        // ([`ProblemBuilder::implied_bounds`](super::ProblemBuilder::implied_bounds))
+        let row_bound = |j: usize| {
+            let (il, iu) = problem.bound_implied(j);
+            (
+                if il { f64::NEG_INFINITY } else { lower[j] },
+                if iu { f64::INFINITY } else { upper[j] },
+            )
+        };
+        // the range of `coeffs . x` over the variable bounds (the relaxation's own bound rows; not
+        // the implied ones, or a row and the bound it implies could each be left out for the other)
         let range = |coeffs: &[(usize, f64)]| {
             coeffs.iter().fold((0.0, 0.0), |(lo, hi), &(j, a)| {
                 let (l, u) = match value[j] {
                     Some(x) => (x, x),
                     None if problem.is_binary(j) => (0.0, 1.0),
-                    None => (lower[j], upper[j]),
+                    None => row_bound(j),
                 };
                 if a > 0.0 {
                     (lo + a * l, hi + a * u)
@@ -274,9 +280,6 @@ impl Relaxation {
                 push_row(&[(j, 1.0)], 1.0, l, true, &mut b);
             }
         }
-        for (k, &r) in aux_const.iter().enumerate() {
-            push_row(&[(n + k, 1.0)], 1.0, r, true, &mut b);
-        }
         let n_zero = b.len();
 
         // 2. nonnegative cone; sides implied by the variable bounds are left out
@@ -294,10 +297,10 @@ impl Relaxation {
             }
         }
         for j in 0..n {
-            let (l, u) = (lower[j], upper[j]);
-            if problem.is_binary(j) || l == u {
+            if problem.is_binary(j) || lower[j] == upper[j] {
                 continue;
             }
+            let (l, u) = row_bound(j);
             if finite_bound(u) {
                 push_row(&[(j, 1.0)], 1.0, u, false, &mut b);
             }
@@ -326,15 +329,13 @@ impl Relaxation {
         if n_nonneg > 0 {
             cones.push(SupportedConeT::NonnegativeConeT(n_nonneg));
         }
-        let mut aux = n;
         for cone in problem.cones() {
             match cone.head {
-                ConeHead::Var { var, coef } => push_row(&[(var, coef)], -1.0, 0.0, false, &mut b),
-                ConeHead::Constant(_) => {
-                    aux += 1;
-                    push_row(&[(aux - 1, 1.0)], -1.0, 0.0, false, &mut b)
+                ConeHead::Var { var, coef } => {
+                    push_row(&[(var, coef)], -1.0, 0.0, false, &mut b);
                 }
-            };
+                ConeHead::Constant(r) => b.push(r),
+            }
             for &(j, c) in &cone.tail {
                 push_row(&[(j, c)], -1.0, 0.0, false, &mut b);
             }
@@ -345,7 +346,7 @@ impl Relaxation {
         if b.is_empty() {
             // clarabel needs at least one variable and one constraint: the spare column fixed at 0
             // by one zero-cone row (not an all-zero row)
-            push_row(&[(n + naux, 1.0)], 1.0, 0.0, true, &mut b);
+            push_row(&[(n, 1.0)], 1.0, 0.0, true, &mut b);
             ntot += 1;
             cones.push(SupportedConeT::ZeroConeT(1));
         }
@@ -374,7 +375,7 @@ impl Relaxation {
             }
         }
         // The relaxation is solved for `z = x - centre`: see [`centre`]. Binary columns (whose rows
-        // each node rewrites) and auxiliary columns stay at 0.
+        // each node rewrites) and the spare column stay at 0.
         let mut shift = vec![0.0; ntot];
         let mut diag = vec![0.0; ntot];
         for k in 0..pi.len() {
@@ -430,9 +431,10 @@ impl Relaxation {
             let c = f64::from_bits(seen.load(Ordering::Relaxed));
             c.is_finite() && stop_for_cutoff(info, c)
         });
-        // the box of every feasible point, in clarabel's variables: continuous columns within their
-        // bounds less the centre, binaries within the node's bounds (set per solve), auxiliary columns
-        // at their constant heads, the spare column at 0
+        // the box of every feasible point of the node, in clarabel's variables: continuous columns
+        // within their bounds less the centre (implied bounds included: they hold at every feasible
+        // point, with or without their rows), binaries within the node's bounds (set per solve), the
+        // spare column at 0
         let mut col_lo = vec![0.0; ntot];
         let mut col_hi = vec![0.0; ntot];
         for j in 0..n {
@@ -443,12 +445,6 @@ impl Relaxation {
             let inf = |v: f64, s: f64| if finite_bound(v) { v - shift[c] } else { s };
             col_lo[c] = inf(lower[j], f64::NEG_INFINITY);
             col_hi[c] = inf(upper[j], f64::INFINITY);
-        }
-        for (k, &r) in aux_const.iter().enumerate() {
-            let c = col_of[n + k];
-            if c < ntot {
-                (col_lo[c], col_hi[c]) = (r, r);
-            }
         }
         let bin_col: Vec<usize> = binaries
             .iter()
@@ -820,6 +816,60 @@ mod tests {
         let objective = p.objective(&x);
         assert!((bound + 2f64.sqrt()).abs() < 1e-7, "{bound}");
         assert!((objective + 2f64.sqrt()).abs() < 1e-7, "{objective}");
+    }
+
+    #[test]
+    fn implied_bounds_get_no_rows_and_keep_the_optimum() {
+        // min (x - 3)^2 + (y - 3)^2 + z  s.t.  x + y <= 1 + z, ||(x, y)|| <= 5, x, y in [0, 2], z
+        // binary: the row with y >= 0 and z <= 1 implies x <= 2; nothing implies y <= 2 (the disc
+        // allows 5), so only x's upper bound is declared
+        let build = |declare: bool| {
+            let mut b = ProblemBuilder::new(3);
+            b.quadratic(0, 0, 2.0)
+                .linear(0, -6.0)
+                .quadratic(1, 1, 2.0)
+                .linear(1, -6.0)
+                .constant(18.0);
+            b.linear(2, 1.0).binary(2);
+            b.bounds(0, 0.0, 2.0).bounds(1, 0.0, 2.0);
+            b.le(&[(0, 1.0), (1, 1.0), (2, -1.0)], 1.0);
+            b.soc(ConeHead::Constant(5.0), &[(0, 1.0), (1, 1.0)]);
+            if declare {
+                b.implied_bounds(0, false, true);
+            }
+            b.build().unwrap()
+        };
+        let (plain, declared) = (build(false), build(true));
+        assert_eq!(declared.bound_implied(0), (false, true));
+        assert_eq!(declared.bound_implied(1), (false, false));
+        let (mut rp, mut rd) = (relax(&plain), relax(&declared));
+        assert_eq!(rd.b.len() + 1, rp.b.len(), "one bound row fewer");
+        for (lo, hi) in [(0.0, 1.0), (0.0, 0.0), (1.0, 1.0)] {
+            let (RelaxOutcome::Solved { bound: bp, .. }, RelaxOutcome::Solved { bound: bd, x }) =
+                (rp.solve(&[lo], &[hi]), rd.solve(&[lo], &[hi]))
+            else {
+                panic!()
+            };
+            assert!((bp - bd).abs() < 1e-7, "{bp} {bd}");
+            assert!(x[0] <= 2.0 + 1e-9 && declared.max_violation(&x) < 1e-7, "{x:?}");
+        }
+    }
+
+    #[test]
+    fn a_wrong_implied_bound_only_loosens_the_relaxation() {
+        // min (x - 3)^2  s.t. x in [0, 1]: the bound x <= 1 is declared implied, but nothing implies
+        // it; the relaxation without its row is a looser one, so its bound stays valid (<= 4) and its
+        // point is caught by the bound check
+        let mut b = ProblemBuilder::new(1);
+        b.quadratic(0, 0, 2.0).linear(0, -6.0).constant(9.0).bounds(0, 0.0, 1.0);
+        b.le(&[(0, 1.0)], 10.0);
+        b.implied_bounds(0, false, true);
+        let p = b.build().unwrap();
+        let RelaxOutcome::Solved { bound, x } = relax(&p).solve(&[], &[]) else {
+            panic!()
+        };
+        assert!(bound <= 4.0 && bound.abs() < 1e-7, "{bound}");
+        assert!(p.max_violation(&x) > 1.0, "{x:?}");
     }
 
     #[test]

@@ -27,7 +27,11 @@
 //!
 //! Limits: the pose change per step within the octagon `|dx|, |dy|, |dx +- dy|/sqrt 2 <= v_max dT`,
 //! `|dtheta| <= omega_max dT`, velocity states within `+-v_max`, `+-omega_max`, forces within the
-//! box `[-u_max, u_max]^2` or the disc `|u| <= u_max` ([`ForceLimit`]). Every bound is finite.
+//! box `[-u_max, u_max]^2` or the disc `|u| <= u_max` ([`ForceLimit`]). Every bound is finite. The
+//! bounds the other rows imply (a position side set by the reach, through the octagon rows; the
+//! heading after step 1, through the heading-rate rows; a force inside its disc or held by its leg
+//! binary) are declared so ([`ProblemBuilder::implied_bounds`]), and the relaxation has no row for
+//! them.
 //! An object that starts faster than a limit (a walker still rolling or spinning after a leg change)
 //! gets that limit widened to its start speed at step 1, tapering linearly back to the limit over the
 //! horizon ([`step_limit`]): the problem must be able to describe the braking, or the planner would
@@ -308,9 +312,21 @@ impl OptTraj {
             let lb = [lo[0], lo[1], th - turn, -vmax, -vmax, -wmax];
             let ub = [hi[0], hi[1], th + turn, vmax, vmax, wmax];
             let names = ["x", "y", "th", "vx", "vy", "w"];
-            state.push(std::array::from_fn(|i| {
-                pb.add_var(format!("{}[{t}]", names[i]), lb[i], ub[i])
-            }));
+            let xi: [usize; 6] = std::array::from_fn(|i| pb.add_var(format!("{}[{t}]", names[i]), lb[i], ub[i]));
+            // the rate rows below chain these bounds from the start: a position side set by the
+            // reach (not the room) is implied by the octagon rows, the heading after step 1 by the
+            // heading-rate rows, so the relaxation needs no row for them
+            let r = reach(spec, t).0;
+            for k in 0..2 {
+                let p0 = spec.start[k];
+                let lo_reach = p0 - r >= spec.room_min[k].min(p0);
+                let hi_reach = p0 + r <= spec.room_max[k].max(p0);
+                pb.implied_bounds(xi[k], lo_reach, hi_reach);
+            }
+            if t > 1 {
+                pb.implied_bounds(xi[2], true, true);
+            }
+            state.push(xi);
         }
         // forces and leg binaries
         let mut force = Vec::with_capacity(nl);
@@ -323,6 +339,10 @@ impl OptTraj {
                 let ux = pb.add_var(format!("ux{}[{t}]", leg.leg), -umax, umax);
                 let uy = pb.add_var(format!("uy{}[{t}]", leg.leg), -umax, umax);
                 fu.push([ux, uy]);
+                if spec.one_hot || spec.force_limit == ForceLimit::Round {
+                    // the disc (or the leg binary's rows, with the binary at most 1) holds the box
+                    pb.implied_bounds(ux, true, true).implied_bounds(uy, true, true);
+                }
                 if spec.one_hot {
                     let z = pb.add_binary(format!("z{}[{t}]", leg.leg));
                     binaries.push((z, BinaryRole::Leg { slot, t }));
