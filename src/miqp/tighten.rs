@@ -144,9 +144,21 @@ pub(crate) fn propagate_bounds(
     let mut lo = lower.to_vec();
     let mut hi = upper.to_vec();
     let widen = |v: f64| MARGIN * 10.0 * (1.0 + v.abs());
+    // A row derives its bounds from its variables' bounds alone, so one whose variables have not
+    // changed since it was last processed (by itself included) would change nothing: it is skipped,
+    // with the same result. `stamp[j]` is the tick of variable `j`'s last change, `seen[r]` the tick
+    // row `r` was last processed at (ticks start at 1, so every row is processed once).
+    let mut tick: u64 = 0;
+    let mut stamp = vec![0u64; lo.len()];
+    let mut seen = vec![0u64; rows.len()];
     for _ in 0..rounds {
         let mut changed = false;
-        for row in rows {
+        for (r, row) in rows.iter().enumerate() {
+            if row.coeffs.iter().all(|&(j, _)| stamp[j] < seen[r]) {
+                continue;
+            }
+            tick += 1;
+            seen[r] = tick;
             if row.coeffs.len() < 2 {
                 // single-variable rows are plain bounds
                 if let [(j, a)] = row.coeffs[..] {
@@ -158,10 +170,12 @@ pub(crate) fn propagate_bounds(
                     if l.is_finite() && l - widen(l) > lo[j] {
                         lo[j] = l - widen(l);
                         changed = true;
+                        stamp[j] = tick;
                     }
                     if u.is_finite() && u + widen(u) < hi[j] {
                         hi[j] = u + widen(u);
                         changed = true;
+                        stamp[j] = tick;
                     }
                 }
                 continue;
@@ -218,10 +232,12 @@ pub(crate) fn propagate_bounds(
                 if l > lo[j] + 1e-9 * (1.0 + lo[j].abs()) {
                     lo[j] = l;
                     changed = true;
+                    stamp[j] = tick;
                 }
                 if u < hi[j] - 1e-9 * (1.0 + hi[j].abs()) {
                     hi[j] = u;
                     changed = true;
+                    stamp[j] = tick;
                 }
             }
         }
@@ -235,6 +251,8 @@ pub(crate) fn propagate_bounds(
                 }
                 // crossed within the margin: keep the interval spanned by both
                 std::mem::swap(&mut lo[j], &mut hi[j]);
+                tick += 1;
+                stamp[j] = tick;
             }
         }
         if !changed {
@@ -299,5 +317,61 @@ mod propagation_tests {
             name: "r".into(),
         }];
         assert!(propagate_bounds(&bad, &[0.0, 0.0], &[1.0, 1.0], &[false, false], 5).is_none());
+    }
+
+    #[test]
+    fn skipping_unchanged_rows_gives_the_rounds_of_full_passes() {
+        // one call of one round processes every row once (a full pass); `rounds` full passes,
+        // stopping at the first that changes nothing, must give what one call of `rounds` gives
+        use rand::rngs::StdRng;
+        use rand::{Rng, SeedableRng};
+        let mut rng = StdRng::seed_from_u64(7);
+        for case in 0..200 {
+            let n = rng.random_range(2..9);
+            let is_bin: Vec<bool> = (0..n).map(|_| rng.random_bool(0.3)).collect();
+            let lower: Vec<f64> = (0..n)
+                .map(|j| if is_bin[j] { 0.0 } else { rng.random_range(-5.0..0.0) })
+                .collect();
+            let upper: Vec<f64> = (0..n)
+                .map(|j| if is_bin[j] { 1.0 } else { rng.random_range(0.0..5.0) })
+                .collect();
+            let rows: Vec<LinearRow> = (0..rng.random_range(1..10))
+                .map(|_| {
+                    let k = rng.random_range(1..4);
+                    let coeffs: Vec<(usize, f64)> = (0..k)
+                        .map(|_| (rng.random_range(0..n), rng.random_range(-3.0..3.0)))
+                        .collect();
+                    let c = rng.random_range(-2.0..2.0);
+                    let (l, u) = match rng.random_range(0..3) {
+                        0 => (c, c),
+                        1 => (f64::NEG_INFINITY, c),
+                        _ => (c - 1.0, f64::INFINITY),
+                    };
+                    LinearRow {
+                        coeffs,
+                        lower: l,
+                        upper: u,
+                        name: "r".into(),
+                    }
+                })
+                .collect();
+            for rounds in [1, 3, 20] {
+                let mut passes = Some((lower.clone(), upper.clone()));
+                for _ in 0..rounds {
+                    let Some((l, u)) = passes.clone() else { break };
+                    let next = propagate_bounds(&rows, &l, &u, &is_bin, 1);
+                    let same = next.as_ref() == Some(&(l, u));
+                    passes = next;
+                    if same {
+                        break;
+                    }
+                }
+                assert_eq!(
+                    propagate_bounds(&rows, &lower, &upper, &is_bin, rounds),
+                    passes,
+                    "case {case}, {rounds} rounds"
+                );
+            }
+        }
     }
 }
