@@ -81,29 +81,30 @@ pub fn missing(full: &OptTraj, x: &[f64], kept: &[Vec<bool>], tol: f64) -> Vec<(
 /// Solves `full` lazily: first the problem with only the disjunctions of `kept`
 /// ([`OptTraj::build_masked`]), then, while its solution fails some left out ([`missing`]), with
 /// those added. `warm` gives each problem's warm starts; `settings.time_limit` bounds all the solves
-/// together. Returns the problem the result's point belongs to (`full` once a point is carried over)
-/// and the last result, with the nodes, convex solves and time (builds and checks included) of all
-/// the solves.
+/// together. Returns the problem the result's point belongs to (`None` for `full` itself: every
+/// disjunction kept, or a point carried over) and the last result, with the nodes, convex solves
+/// and time (builds and checks included) of all the solves.
 pub fn solve(
     full: &OptTraj,
     rows: &Corridor,
     mut kept: Vec<Vec<bool>>,
     settings: &Settings,
     warm: &dyn Fn(&OptTraj) -> Vec<WarmStart>,
-) -> Result<(OptTraj, MiqpResult)> {
+) -> Result<(Option<OptTraj>, MiqpResult)> {
     let started = Instant::now();
     let (mut nodes, mut relaxations, mut iterations) = (0, 0, 0);
     loop {
         let all = kept.iter().all(|k| k.iter().skip(1).all(|&b| b));
-        let ot = if all {
-            full.clone()
+        let masked = if all {
+            None
         } else {
-            OptTraj::build_masked(full.spec(), rows, Some(&kept))?
+            Some(OptTraj::build_masked(full.spec(), rows, Some(&kept))?)
         };
+        let ot = masked.as_ref().unwrap_or(full);
         let mut s = settings.clone();
         s.time_limit = settings.time_limit.map(|t| t.saturating_sub(started.elapsed()));
         let mut solver = MiqpSolver::new(&ot.problem, s)?;
-        for w in warm(&ot) {
+        for w in warm(ot) {
             solver = solver.with_warm_start(w);
         }
         let mut r = solver.solve()?;
@@ -118,13 +119,13 @@ pub fn solve(
             r
         };
         let Some(x) = r.x.as_ref().filter(|_| !all) else {
-            return Ok((ot, done(r)));
+            return Ok((masked, done(r)));
         };
-        let x = full.transfer_point(&ot, x);
+        let x = full.transfer_point(ot, x);
         let add = missing(full, &x, &kept, 0.0);
         if add.is_empty() {
             r.x = Some(x);
-            return Ok((full.clone(), done(r)));
+            return Ok((None, done(r)));
         }
         for (i, t) in add {
             kept[i][t] = true;
@@ -264,6 +265,7 @@ mod tests {
                 }
                 let (ot, got) =
                     solve(&full, &Corridor::default(), kept, &Settings::default(), &|_| Vec::new()).unwrap();
+                let ot = ot.as_ref().unwrap_or(&full);
                 assert_eq!(got.status, want.status, "problem {compared}");
                 if want.status == Status::Infeasible {
                     infeasible += 1;

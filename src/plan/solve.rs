@@ -57,7 +57,7 @@ impl Planner {
             Some(_) => self.settings.time_limit,
         };
         let (ot, r) = match self.solve_lazy(&full, rows, guesses, &seeds, cutoff, limit) {
-            Ok(v) => v,
+            Ok((ot, r)) => (ot.unwrap_or(full), r),
             Err(e) => return (None, stats, e, None),
         };
         stats.status = r.status;
@@ -111,8 +111,8 @@ impl Planner {
     /// Solves `full` with lazy obstacle disjunctions ([`super::lazy`]): it starts with those whose part
     /// a warm-start path (guesses and seed points) comes near at that step
     /// ([`PlannerSettings::lazy_reach`](super::PlannerSettings::lazy_reach)). Returns the problem the
-    /// result's point belongs to and the result (nodes, solves and time of all the solves together, at
-    /// most `limit`).
+    /// result's point belongs to (`None` for `full`) and the result (nodes, solves and time of all
+    /// the solves together, at most `limit`).
     fn solve_lazy(
         &self,
         full: &OptTraj,
@@ -121,7 +121,7 @@ impl Planner {
         seeds: &[WarmStart],
         cutoff: Option<f64>,
         limit: std::time::Duration,
-    ) -> Result<(OptTraj, MiqpResult), String> {
+    ) -> Result<(Option<OptTraj>, MiqpResult), String> {
         let spec = full.spec();
         let h = spec.a.len();
         let mut paths: Vec<Vec<[f64; 6]>> = guesses
