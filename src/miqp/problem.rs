@@ -16,8 +16,6 @@
 //! equality row. Problems are only made through [`ProblemBuilder::build`], which validates everything it
 //! can: non-finite data, indices out of range, crossed bounds, and a non-convex objective.
 
-use std::collections::BTreeMap;
-
 use super::error::{MiqpError, Result};
 
 /// The head (right-hand side) of a second-order-cone block.
@@ -409,18 +407,12 @@ impl ProblemBuilder {
             finite(&|| format!("q[{}]", names[j]), v)?;
             q[j] += v;
         }
-        let mut pmap: BTreeMap<(usize, usize), f64> = BTreeMap::new();
         for &(i, j, v) in &self.quad {
             check_index(&|| "quadratic objective".into(), j)?;
             finite(&|| format!("P[{}][{}]", names[i], names[j]), v)?;
-            // key by (column, row) so iteration is column-major
-            *pmap.entry((j, i)).or_insert(0.0) += v;
         }
-        let p_upper: Vec<(usize, usize, f64)> = pmap
-            .into_iter()
-            .filter(|&(_, v)| v != 0.0)
-            .map(|((j, i), v)| (i, j, v))
-            .collect();
+        // keyed by (column, row), so column-major
+        let p_upper = merged(&self.quad, |&(i, j, _)| (j, i), |&(_, _, v)| v, |(j, i), v| (i, j, v));
         check_convex(n, &p_upper, &names)?;
 
         let mut lower = self.lower.clone();
@@ -456,11 +448,9 @@ impl ProblemBuilder {
         let mut rows = Vec::with_capacity(self.rows.len());
         for (r, row) in self.rows.iter().enumerate() {
             let loc = || format!("row {r} ({})", row.name);
-            let mut acc: BTreeMap<usize, f64> = BTreeMap::new();
             for &(j, v) in &row.coeffs {
                 check_index(&loc, j)?;
                 finite(&|| format!("{}, variable {}", loc(), names[j]), v)?;
-                *acc.entry(j).or_insert(0.0) += v;
             }
             let (l, u) = (row.lower, row.upper);
             if l.is_nan() || u.is_nan() || l == f64::INFINITY || u == f64::NEG_INFINITY {
@@ -477,7 +467,7 @@ impl ProblemBuilder {
                 });
             }
             rows.push(LinearRow {
-                coeffs: acc.into_iter().filter(|&(_, v)| v != 0.0).collect(),
+                coeffs: merged(&row.coeffs, |&(j, _)| j, |&(_, v)| v, |j, v| (j, v)),
                 lower: l,
                 upper: u,
                 name: row.name.clone(),
@@ -534,6 +524,32 @@ impl ProblemBuilder {
             var_names: names,
         })
     }
+}
+
+/// The entries of `items` merged by `key`, in ascending key order, the values of one key summed in
+/// the order given, zero sums dropped (a stable sort, so the sums are those of accumulating in order).
+fn merged<T, K: Ord + Copy, U>(
+    items: &[T],
+    key: impl Fn(&T) -> K,
+    value: impl Fn(&T) -> f64,
+    make: impl Fn(K, f64) -> U,
+) -> Vec<U> {
+    let mut keyed: Vec<(K, f64)> = items.iter().map(|t| (key(t), value(t))).collect();
+    keyed.sort_by_key(|&(k, _)| k);
+    let mut out = Vec::with_capacity(keyed.len());
+    let mut i = 0;
+    while i < keyed.len() {
+        let k = keyed[i].0;
+        let mut sum = 0.0;
+        while i < keyed.len() && keyed[i].0 == k {
+            sum += keyed[i].1;
+            i += 1;
+        }
+        if sum != 0.0 {
+            out.push(make(k, sum));
+        }
+    }
+    out
 }
 
 /// Checks that `P` (upper triangle, merged) is positive semidefinite, on the variables that appear in it,
