@@ -41,11 +41,14 @@ pub struct MiqpStats {
 }
 
 impl MiqpStats {
-    /// Adds the nodes and wall-clock time of `other`, a solve done for the same decision (the other
-    /// push/pull side, or the re-solve about a solution), to this one's.
+    /// Adds the work of `other`, a solve done for the same decision (the other push/pull side, or the
+    /// re-solve about a solution), to this one's: nodes, convex solves, interior-point iterations and
+    /// wall-clock time.
     pub(super) fn add_work(&mut self, other: &MiqpStats) {
         self.time_s += other.time_s;
         self.nodes += other.nodes;
+        self.relaxations += other.relaxations;
+        self.iterations += other.iterations;
     }
 }
 
