@@ -301,6 +301,26 @@ impl ProblemBuilder {
     /// does not hold never makes a reported bound invalid; it can cost the search its candidates (a
     /// relaxed point outside the bound is none). Binaries are unaffected (their rows carry the
     /// branching). An out-of-range `j` is reported by [`ProblemBuilder::build`].
+    ///
+    /// ```
+    /// use pamkit::miqp::{MiqpSolver, ProblemBuilder, Settings, Status};
+    ///
+    /// // a position chained from a known start: x1 in [-1, 1], |x2 - x1| <= 1, so x2 in [-2, 2]
+    /// // holds at every feasible point and needs no row of its own
+    /// let mut pb = ProblemBuilder::new(0);
+    /// let x1 = pb.add_var("x1", -1.0, 1.0);
+    /// let x2 = pb.add_var("x2", -2.0, 2.0);
+    /// pb.row(&[(x2, 1.0), (x1, -1.0)], -1.0, 1.0);
+    /// pb.implied_bounds(x2, true, true);
+    /// // min (x2 - 5)^2: the chain stops x2 at 2
+    /// pb.quadratic(x2, x2, 2.0).linear(x2, -10.0).constant(25.0);
+    /// let problem = pb.build()?;
+    /// assert_eq!(problem.bound_implied(x2), (true, true));
+    /// let result = MiqpSolver::new(&problem, Settings::default())?.solve()?;
+    /// assert_eq!(result.status, Status::Optimal);
+    /// assert!((result.x.unwrap()[x2] - 2.0).abs() < 1e-6);
+    /// # Ok::<(), pamkit::miqp::MiqpError>(())
+    /// ```
     pub fn implied_bounds(&mut self, j: usize, lower: bool, upper: bool) -> &mut Self {
         self.implied.push((j, lower, upper));
         self
