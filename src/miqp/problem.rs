@@ -92,7 +92,7 @@ pub struct MiqpProblem {
     pub(crate) is_binary: Vec<bool>,
     /// Per variable, whether the rows and cones imply its `[lower, upper]` bound
     /// ([`ProblemBuilder::implied_bounds`]).
-    pub(crate) implied: Vec<[bool; 2]>,
+    pub(crate) implied: Vec<(bool, bool)>,
     pub(crate) var_names: Vec<String>,
 }
 
@@ -140,8 +140,7 @@ impl MiqpProblem {
     /// Whether the rows and cones imply variable `j`'s `(lower, upper)` bound, as declared by
     /// [`ProblemBuilder::implied_bounds`] (then the relaxation has no row for that side).
     pub fn bound_implied(&self, j: usize) -> (bool, bool) {
-        let [l, u] = self.implied[j];
-        (l, u)
+        self.implied[j]
     }
     /// Variable names.
     pub fn var_names(&self) -> &[String] {
@@ -458,11 +457,11 @@ impl ProblemBuilder {
             }
         }
 
-        let mut implied = vec![[false; 2]; n];
+        let mut implied = vec![(false, false); n];
         for &(j, l, u) in &self.implied {
             check_index(&|| "implied_bounds".into(), j)?;
-            implied[j][0] |= l;
-            implied[j][1] |= u;
+            implied[j].0 |= l;
+            implied[j].1 |= u;
         }
 
         let mut rows = Vec::with_capacity(self.rows.len());

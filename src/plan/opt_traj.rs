@@ -251,15 +251,25 @@ fn reach(spec: &OptTrajSpec, t: usize) -> (f64, f64) {
 
 /// The box `p(t)` is confined to: the room box (widened to hold the start) and the reach of `t` steps.
 fn step_box(spec: &OptTrajSpec, t: usize) -> ([f64; 2], [f64; 2]) {
+    let (lo, hi, _) = step_box_sides(spec, t);
+    (lo, hi)
+}
+
+/// [`step_box`], and per axis whether its lower and upper sides are the reach's rather than the
+/// room's (the octagon rows, chained from the start, imply those).
+fn step_box_sides(spec: &OptTrajSpec, t: usize) -> ([f64; 2], [f64; 2], [[bool; 2]; 2]) {
     let reach = reach(spec, t).0;
     let mut lo = [0.0; 2];
     let mut hi = [0.0; 2];
+    let mut by_reach = [[false; 2]; 2];
     for k in 0..2 {
         let p0 = spec.start[k];
-        lo[k] = spec.room_min[k].min(p0).max(p0 - reach);
-        hi[k] = spec.room_max[k].max(p0).min(p0 + reach);
+        let (room_lo, room_hi) = (spec.room_min[k].min(p0), spec.room_max[k].max(p0));
+        by_reach[k] = [p0 - reach >= room_lo, p0 + reach <= room_hi];
+        lo[k] = room_lo.max(p0 - reach);
+        hi[k] = room_hi.min(p0 + reach);
     }
-    (lo, hi)
+    (lo, hi, by_reach)
 }
 
 /// `max over the box corners of b - a . p`.
@@ -305,7 +315,7 @@ impl OptTraj {
         // states xi(1..=h)
         let mut state = vec![[usize::MAX; 6]];
         for t in 1..=h {
-            let (lo, hi) = step_box(spec, t);
+            let (lo, hi, by_reach) = step_box_sides(spec, t);
             let th = spec.start[2];
             let turn = reach(spec, t).1;
             let (vmax, wmax) = limits(spec, t);
@@ -316,12 +326,8 @@ impl OptTraj {
             // the rate rows below chain these bounds from the start: a position side set by the
             // reach (not the room) is implied by the octagon rows, the heading after step 1 by the
             // heading-rate rows, so the relaxation needs no row for them
-            let r = reach(spec, t).0;
             for k in 0..2 {
-                let p0 = spec.start[k];
-                let lo_reach = p0 - r >= spec.room_min[k].min(p0);
-                let hi_reach = p0 + r <= spec.room_max[k].max(p0);
-                pb.implied_bounds(xi[k], lo_reach, hi_reach);
+                pb.implied_bounds(xi[k], by_reach[k][0], by_reach[k][1]);
             }
             if t > 1 {
                 pb.implied_bounds(xi[2], true, true);
