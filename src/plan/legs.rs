@@ -140,13 +140,27 @@ pub fn robot_workspace(
     robot: &RobotDesc,
     margin: f64,
 ) -> Workspace {
+    robot_workspace_swept(scene, footprint, std::slice::from_ref(s), robot, margin)
+}
+
+/// [`robot_workspace`] with the object's footprint at each of `states` added (a moving object: where
+/// it is now and where it will be), the last obstacles (from index `scene.obstacles.len()` on).
+pub fn robot_workspace_swept(
+    scene: &SceneDesc,
+    footprint: &Polygon,
+    states: &[[f64; 6]],
+    robot: &RobotDesc,
+    margin: f64,
+) -> Workspace {
     let mut sc = scene.clone();
-    sc.obstacles.push(footprint_world(footprint, s));
+    sc.obstacles
+        .extend(states.iter().map(|s| footprint_world(footprint, s)));
     Workspace::new(&sc, robot.file.base.radius + margin.max(0.0))
 }
 
 /// CostOfAction for `leg` (index `index`): `None` when the pre-grasp pose collides with the scene or
-/// the robot cannot reach it. `ws` is [`robot_workspace`] of the same state.
+/// the robot cannot reach it. `ws` is [`robot_workspace`] of the same state (or
+/// [`robot_workspace_swept`]); its obstacles from index `object_obstacle` on are the object's.
 #[allow(clippy::too_many_arguments)]
 pub fn cost_of_action(
     ws: &Workspace,
@@ -174,7 +188,7 @@ pub fn cost_of_action(
     let clear_of_scene = ws
         .parts
         .iter()
-        .filter(|(_, _, i)| *i != object_obstacle)
+        .filter(|(_, _, i)| *i < object_obstacle)
         .all(|(_, hp, _)| hp.signed_distance(p) >= -1e-9);
     if !in_room || !clear_of_scene {
         return None;

@@ -12,6 +12,7 @@ pub mod export;
 pub mod force_cone;
 pub mod geometry;
 mod guess;
+pub mod intercept;
 pub mod lazy;
 pub mod legs;
 pub mod nominal;

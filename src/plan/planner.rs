@@ -398,12 +398,20 @@ impl Planner {
         };
         let line = step.spec.cones.iter().find(|c| c.leg == leg_idx).map(|c| c.line);
         let offset = self.robot.file.gripper.offset;
+        // a new grasp without force is made at the end of the robot's way (where the leg will be,
+        // [`PlannerSettings::intercept`])
+        let new_grasp = grasped_leg != Some(leg_idx) && force == [0.0; 2];
+        let grasp_pose = if new_grasp {
+            step.approaches[slot].pose
+        } else {
+            grasp_pose_held(object_state, leg, offset, force, line)
+        };
         Plan {
             status: PlanStatus::Ok,
             leg: Some(leg_idx),
             push_or_pull: Some(push_or_pull_held(object_state, leg, sol.forces[0], line)),
             force,
-            grasp_pose: Some(grasp_pose_held(object_state, leg, offset, force, line)),
+            grasp_pose: Some(grasp_pose),
             robot_path: step.approaches[slot].path.clone(),
             cost: CostParts {
                 trajectory: sol.trajectory_cost,

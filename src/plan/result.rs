@@ -91,7 +91,9 @@ pub struct Plan {
     pub trajectory: Vec<[f64; 6]>,
     /// The robot's path to the leg's pre-grasp pose.
     pub robot_path: Vec<Point>,
-    /// The robot's base pose while applying `force`.
+    /// The robot's base pose while applying `force`; for a new grasp without force, the pre-grasp
+    /// pose at the end of `robot_path` (where the leg will be when the robot gets there,
+    /// [`PlannerSettings::intercept`](super::PlannerSettings::intercept)).
     pub grasp_pose: Option<[f64; 3]>,
     /// Cost parts of the chosen solution.
     pub cost: CostParts,

@@ -141,6 +141,15 @@ pub struct PlannerSettings {
     /// the change's prediction ([`PlannerSettings::check_change_drift`]); 0: it releases at once.
     /// Default 3.0 (the simulator's `brake_time`).
     pub brake_time: f64,
+    /// Holding nothing, aim the way to a leg at where the leg will be when the robot gets there
+    /// ([`super::intercept`]): the object coasts under the model while the robot travels and turns, so
+    /// the way ends at the pre-grasp pose of the object's predicted state at the robot's arrival (a leg
+    /// whose pose is then in the scene is not offered, unless no leg is left). `false`: the pose of the
+    /// object's state now. An object released while turning keeps turning under the walker's model (it
+    /// has no rotational friction), and the pose of its state now turns away while the robot travels
+    /// (BENCHMARKS.md). A change from a held leg is not aimed so (the object is braked first). Default
+    /// true.
+    pub intercept: bool,
     /// Nominal headings put the object's rolling axis ([`super::reference::rolling_axis`], from the
     /// model) along the path, turning into the goal heading near the goal ([`super::reference`]); an
     /// object without one, or `false`, gets headings interpolated linearly to the goal's. Default true.
@@ -198,6 +207,7 @@ impl Default for PlannerSettings {
             unstick_speed: 0.05,
             change_margin: 0.12,
             brake_time: 3.0,
+            intercept: true,
             align_rolling_axis: true,
             nominal_turn_rate: 0.5,
             force_cone: false,
@@ -331,6 +341,11 @@ impl PlannerSettingsBuilder {
     /// Sets [`PlannerSettings::change_margin`].
     pub fn change_margin(mut self, v: f64) -> Self {
         self.s.change_margin = v;
+        self
+    }
+    /// Sets [`PlannerSettings::intercept`].
+    pub fn intercept(mut self, v: bool) -> Self {
+        self.s.intercept = v;
         self
     }
     /// Sets [`PlannerSettings::brake_time`].

@@ -117,6 +117,18 @@ impl Planner {
         if approaches.is_empty() {
             return Err("the robot can reach no graspable leg".into());
         }
+        // holding nothing, the robot grasps a leg where it will be when the robot gets there; if no leg
+        // is reachable then, the ways to the legs now are kept (the robot grasps where the object has
+        // got to)
+        if st.intercept && grasped_leg.is_none() {
+            let aimed: Vec<GraspApproach> = approaches
+                .iter()
+                .filter_map(|a| self.intercept(&s0, robot_state, a.clone()))
+                .collect();
+            if !aimed.is_empty() {
+                approaches = aimed;
+            }
+        }
         // a leg change takes the robot's travel and the re-grasp, while the object rolls on unheld: keep
         // only the changes whose predicted brake and coast stay in the free space with the new leg's
         // pre-grasp pose clear (the held leg always stays)

@@ -93,6 +93,10 @@ pub struct Common {
     /// steps: the executor's stiff gripper passes a sideways force to the leg.
     #[arg(long, default_value_t = false, action = clap::ArgAction::Set)]
     pub force_cone: bool,
+    /// Holding nothing, aim the robot's way to a leg at where the leg will be when it gets there
+    /// (`PlannerSettings::intercept`). `false`: at where the leg is now.
+    #[arg(long, default_value_t = true, action = clap::ArgAction::Set)]
+    pub intercept: bool,
 }
 
 /// Everything a run needs, loaded and checked.
@@ -153,6 +157,7 @@ impl Common {
             .time_limit(Duration::from_secs_f64(self.time_limit_ms / 1e3))
             .robot_clearance(self.robot_clearance)
             .force_cone(self.force_cone)
+            .intercept(self.intercept)
             .robot_check_steps(usize::from(self.robot_clearance))
             .build()
             .map_err(|e| anyhow::anyhow!("planner settings: {e}"))?;

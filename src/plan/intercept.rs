@@ -1,0 +1,280 @@
+//! Where a leg will be when the robot gets there ([`PlannerSettings::intercept`]).
+//!
+//! A grasp takes seconds: the robot drives to the leg, turning in place toward each segment of its
+//! way, and closes the gripper. Meanwhile an object that nobody holds coasts. Under the walker's model
+//! a turning object keeps turning (the friction acts at the wheel, which makes no torque about it), so
+//! the pre-grasp pose of its state now can be half a turn from where the leg is by the time the robot
+//! arrives; the robot then chases the leg around the object and may be stopped by the clearance guard
+//! near a wall (`scenes/cluttered.yaml`, BENCHMARKS.md).
+//!
+//! [`Planner::intercept`] instead predicts the object's state at the robot's arrival under the model
+//! and plans the way to the pre-grasp pose of that state, around the scene and the object's footprints
+//! now and then. The arrival time depends on the way, so the time is found by the secant method on the
+//! miss between the robot's arrival along the way and the time the way's pose was predicted for (to
+//! [`TIME_TOL`]). An object whose pose moves less than [`SETTLED`] keeps its way.
+//!
+//! Only a grasp made holding nothing is aimed so. A change from a held leg first brakes the object
+//! (`change.rs`), and the model's prediction of how a braked object pivots about the held leg is too
+//! far off to aim at: aiming those too, posterior 1's cluttered seed 18 was predicted to turn by -1.1
+//! rad and turned by +3.6, and its way to the predicted pose was a 4 m detour (BENCHMARKS.md).
+//!
+//! [`PlannerSettings::intercept`]: super::PlannerSettings::intercept
+
+use super::legs::{cost_of_action, pregrasp_pose, robot_workspace_swept, GraspApproach};
+use super::planner::Planner;
+use crate::geometry::Point;
+use crate::model::grasp_world;
+
+/// At most this many secant steps on the arrival time.
+const ROUNDS: usize = 6;
+
+/// An object whose pre-grasp pose at the robot's arrival is within this distance (m) of its pose now
+/// keeps the way to its pose now.
+pub const SETTLED: f64 = 0.01;
+
+/// The secant steps end when the robot's arrival along the way misses the time the way's pose was
+/// predicted for by less than this (s).
+pub const TIME_TOL: f64 = 0.05;
+
+/// The prediction looks at most this far ahead (s).
+const MAX_LOOKAHEAD: f64 = 20.0;
+
+/// The time (s) a base driving at `speed` and turning in place at `turn_rate` (rad/s) takes along
+/// `path` (its first point is where it starts) from heading `heading`: it turns toward each segment,
+/// then drives it, as the simulator and `pamkit run` do.
+pub fn travel_time(path: &[Point], heading: f64, speed: f64, turn_rate: f64) -> f64 {
+    let mut t = 0.0;
+    let mut h = heading;
+    for w in path.windows(2) {
+        let d = [w[1][0] - w[0][0], w[1][1] - w[0][1]];
+        let len = d[0].hypot(d[1]);
+        if len < 1e-9 {
+            continue;
+        }
+        let seg = d[1].atan2(d[0]);
+        let turn = (seg - h + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
+        t += turn.abs() / turn_rate.max(1e-9) + len / speed.max(1e-9);
+        h = seg;
+    }
+    t
+}
+
+impl Planner {
+    /// The robot's speed between grasps and its turn rate in place (rad/s).
+    pub(super) fn travel_rates(&self) -> (f64, f64) {
+        let base = &self.robot.file.base;
+        let speed = self.robot.file.limits.max_speed.min(base.max_wheel_speed);
+        (speed, base.max_wheel_speed / (0.5 * base.wheel_base).max(1e-9))
+    }
+
+    /// The object's state after coasting without force from `s0` for `duration` seconds (at most
+    /// [`MAX_LOOKAHEAD`]) under the planner's model, at its sub-step; `None` if the model fails.
+    pub(super) fn coast(&self, s0: &[f64; 6], duration: f64) -> Option<[f64; 6]> {
+        let duration = duration.clamp(0.0, MAX_LOOKAHEAD);
+        let n = (duration / self.settings.substep).ceil() as usize;
+        let h = duration / n.max(1) as f64;
+        let mut s = *s0;
+        for _ in 0..n {
+            let g = grasp_world(&s, [0.0, 0.0]);
+            s = self.model.step(&self.theta, &s, [0.0, 0.0], g, h).ok()?;
+            if s.iter().any(|v| !v.is_finite()) {
+                return None;
+            }
+        }
+        Some(s)
+    }
+
+    /// `approach` (planned at the object's state `s0`, nothing held) aimed at where its leg will be
+    /// when the robot, now at `robot_state`, gets there: the object coasts under the model for the
+    /// robot's travel time along the way, and the way is planned again to the pre-grasp pose of the
+    /// predicted state, around the object's footprints at `s0` and then, for the arrival time along
+    /// that way (the secant method, module docs). `None` when a predicted pose is in the scene or out
+    /// of the robot's reach; `approach` itself when the pose does not move by [`SETTLED`] or the model
+    /// fails.
+    pub(super) fn intercept(
+        &self,
+        s0: &[f64; 6],
+        robot_state: &[f64; 3],
+        approach: GraspApproach,
+    ) -> Option<GraspApproach> {
+        let st = &self.settings;
+        let leg = &self.object.legs[approach.leg];
+        let offset = self.robot.file.gripper.offset;
+        let (speed, turn_rate) = self.travel_rates();
+        let robot_pos = [robot_state[0], robot_state[1]];
+        let arrive = |a: &GraspApproach| travel_time(&a.path, robot_state[2], speed, turn_rate);
+        // the approach to the pre-grasp pose at time t from now, and the robot's arrival there minus t
+        let aimed_at = |t: f64| -> Option<Option<(GraspApproach, f64)>> {
+            let Some(then) = self.coast(s0, t) else {
+                return Some(None);
+            };
+            let ws = robot_workspace_swept(
+                &self.scene,
+                &self.object.footprint,
+                &[*s0, then],
+                &self.robot,
+                st.robot_margin,
+            );
+            let a = cost_of_action(
+                &ws,
+                self.scene.obstacles.len(),
+                &self.robot,
+                &then,
+                robot_pos,
+                approach.leg,
+                leg,
+                None,
+            )?;
+            let miss = arrive(&a) - t;
+            Some(Some((a, miss)))
+        };
+        let t0 = arrive(&approach);
+        match self.coast(s0, t0) {
+            Some(then) => {
+                let p = pregrasp_pose(&then, leg, offset);
+                if (p[0] - approach.pose[0]).hypot(p[1] - approach.pose[1]) < SETTLED {
+                    return Some(approach);
+                }
+            }
+            None => return Some(approach),
+        }
+        // the secant method on the arrival time's miss, from the time of the way to the pose now
+        let Some((mut a0, mut g0)) = aimed_at(t0)? else {
+            return Some(approach);
+        };
+        let mut t_prev = t0;
+        let mut t = (t0 + g0).clamp(0.0, MAX_LOOKAHEAD);
+        for _ in 0..ROUNDS {
+            if g0.abs() < TIME_TOL {
+                break;
+            }
+            let Some((a1, g1)) = aimed_at(t)? else {
+                break;
+            };
+            let next = if (g1 - g0).abs() > 1e-12 {
+                t - g1 * (t - t_prev) / (g1 - g0)
+            } else {
+                t + g1
+            };
+            (a0, g0, t_prev) = (a1, g1, t);
+            t = next.clamp(0.0, MAX_LOOKAHEAD);
+        }
+        Some(a0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::describe::{ObjectDesc, RobotDesc, SceneDesc};
+    use crate::model::{compile, CompileOptions, Truth};
+    use crate::plan::legs::robot_workspace;
+    use crate::plan::PlannerSettings;
+    use std::path::Path;
+
+    /// The walker with its true parameters in an empty 5 m x 6 m room.
+    fn planner() -> Planner {
+        planner_with(PlannerSettings::default())
+    }
+
+    fn planner_with(settings: PlannerSettings) -> Planner {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+        let walker = ObjectDesc::from_path(root.join("objects/walker.yaml")).unwrap();
+        let pam = RobotDesc::from_path(root.join("robots/pam.yaml")).unwrap();
+        let room = SceneDesc::from_yaml_str(
+            "name: open\nroom: {min: [0.0, 0.0], max: [5.0, 6.0]}\nobstacles: []\n\
+             object: {start: [2.5, 3.0, 0.0]}\nrobot: {start: [1.0, 1.0, 0.0]}\n\
+             goal: {pose: [3.0, 3.0, 0.0], tolerance: {position: 0.15, heading: 0.3}}\n",
+            "open.yaml",
+        )
+        .unwrap();
+        let model = compile(&walker, &CompileOptions::default()).unwrap();
+        let truth = Truth::from_path(root.join("objects/walker.truth.yaml")).unwrap();
+        let theta = model.theta_from_map(&truth.params).unwrap();
+        Planner::new(model, theta, &pam, &walker, &room, settings)
+    }
+
+    fn plain(p: &Planner, s: &[f64; 6], robot: &[f64; 3], leg: usize) -> GraspApproach {
+        let ws = robot_workspace(&p.scene, &p.object.footprint, s, &p.robot, p.settings.robot_margin);
+        let pos = [robot[0], robot[1]];
+        cost_of_action(&ws, 0, &p.robot, s, pos, leg, &p.object.legs[leg], None).unwrap()
+    }
+
+    #[test]
+    fn travel_time_turns_toward_each_segment_then_drives_it() {
+        let path = [[0.0, 0.0], [1.0, 0.0], [1.0, 2.0]];
+        // facing backwards: half a turn, 1 m, a quarter turn, 2 m
+        let t = travel_time(&path, std::f64::consts::PI, 0.5, 2.0);
+        let want = std::f64::consts::PI / 2.0 + 2.0 + std::f64::consts::FRAC_PI_2 / 2.0 + 4.0;
+        assert!((t - want).abs() < 1e-12, "{t} vs {want}");
+        assert_eq!(travel_time(&path[..1], 0.0, 0.5, 2.0), 0.0);
+    }
+
+    #[test]
+    fn a_still_object_keeps_its_way() {
+        let p = planner();
+        let s = [2.5, 3.0, 0.3, 0.0, 0.0, 0.0];
+        let robot = [1.0, 1.0, 0.0];
+        for leg in 0..4 {
+            let a = plain(&p, &s, &robot, leg);
+            assert_eq!(p.intercept(&s, &robot, a.clone()), Some(a), "leg {leg}");
+        }
+    }
+
+    #[test]
+    fn a_turning_object_is_met_where_its_leg_will_be() {
+        let p = planner();
+        // unheld and turning at 0.4 rad/s: the robot needs seconds to get to any leg
+        let s = [2.5, 3.0, 0.0, 0.0, 0.0, 0.4];
+        let robot = [1.0, 1.0, 0.0];
+        let (speed, rate) = p.travel_rates();
+        for leg in 0..4 {
+            let now = plain(&p, &s, &robot, leg);
+            let a = p
+                .intercept(&s, &robot, now.clone())
+                .expect("reachable in an empty room");
+            // the way ends at the pre-grasp pose of the state at the robot's arrival along it
+            let t = travel_time(&a.path, robot[2], speed, rate);
+            let arrival = p.coast(&s, t).unwrap();
+            let want = pregrasp_pose(&arrival, &p.object.legs[leg], p.robot.file.gripper.offset);
+            let miss = (a.pose[0] - want[0]).hypot(a.pose[1] - want[1]);
+            assert!(miss < 2.0 * SETTLED, "leg {leg}: {:?} vs {want:?}", a.pose);
+            let end = a.path.last().unwrap();
+            assert!(
+                (end[0] - a.pose[0]).hypot(end[1] - a.pose[1]) < 1e-12,
+                "leg {leg}: the way ends at {end:?}"
+            );
+            // and far from the pose now: the object turned about 0.4 rad/s times several seconds
+            let moved = (a.pose[0] - now.pose[0]).hypot(a.pose[1] - now.pose[1]);
+            assert!(moved > 0.3, "leg {leg}: the pose moved only {moved} m in {t} s");
+            assert!((a.travel - crate::plan::nominal::path_length(&a.path)).abs() < 1e-9);
+        }
+    }
+
+    #[test]
+    fn a_plan_holding_nothing_grasps_where_the_leg_will_be() {
+        use crate::plan::PlannerSettingsBuilder;
+        let s = [2.5, 3.0, 0.0, 0.0, 0.0, 0.4];
+        let robot = [1.0, 1.0, 0.0];
+        for intercept in [true, false] {
+            let mut p = planner_with(PlannerSettingsBuilder::new().intercept(intercept).build().unwrap());
+            let plan = p.plan(&s, &robot, None);
+            assert!(plan.is_ok(), "{:?}", plan.status);
+            let (leg, gp) = (plan.leg.unwrap(), plan.grasp_pose.unwrap());
+            // a first grasp applies no force; the robot's way ends at the grasp pose
+            assert_eq!(plan.force, [0.0; 2]);
+            let end = plan.robot_path.last().unwrap();
+            assert!(
+                (end[0] - gp[0]).hypot(end[1] - gp[1]) < 1e-12,
+                "intercept {intercept}: {end:?} vs {gp:?}"
+            );
+            let now = pregrasp_pose(&s, &p.object.legs[leg], p.robot.file.gripper.offset);
+            let moved = (gp[0] - now[0]).hypot(gp[1] - now[1]);
+            if intercept {
+                assert!(moved > 0.3, "the grasp pose moved {moved} m");
+            } else {
+                assert_eq!(gp, now);
+            }
+        }
+    }
+}
