@@ -70,6 +70,7 @@ use super::guess::Guess;
 use super::legs::{grasp_pose_held, push_or_pull_held};
 use super::nominal::Workspace;
 use super::opt_traj::OptTrajSolution;
+use super::solve::InfeasibleMemo;
 use crate::describe::{ObjectDesc, RobotDesc, SceneDesc};
 use crate::miqp::Status;
 use crate::model::CompiledModel;
@@ -135,6 +136,8 @@ pub struct Planner {
     pub(super) drift_off: bool,
     /// Set while a step is planned in [`Planner::fallback_space`].
     pub(super) margin_off: bool,
+    /// The MIQPs proven infeasible in the current step.
+    pub(super) infeasible: InfeasibleMemo,
 }
 
 impl Planner {
@@ -167,6 +170,7 @@ impl Planner {
             rows_off: false,
             drift_off: false,
             margin_off: false,
+            infeasible: InfeasibleMemo::default(),
         }
     }
 
@@ -205,6 +209,7 @@ impl Planner {
     /// Plans one MPC step from the object's state `(x, y, theta, xdot, ydot, thetadot)`, the robot's pose
     /// `(x, y, heading)` and the leg it holds, if any.
     pub fn plan(&mut self, object_state: &[f64; 6], robot_state: &[f64; 3], grasped_leg: Option<usize>) -> Plan {
+        self.infeasible.clear();
         let mut stats = Vec::new();
         let mut reasons = Vec::new();
         let first = self.plan_in_space(object_state, robot_state, grasped_leg, &mut stats, &mut reasons);

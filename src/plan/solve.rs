@@ -9,7 +9,46 @@ use super::planner::Planner;
 use super::result::MiqpStats;
 use super::robot_clearance::{Corridor, RobotRef};
 use super::step_problem::StepProblem;
-use crate::miqp::{MiqpResult, Settings, Status, WarmStart};
+use crate::miqp::{MiqpProblem, MiqpResult, Settings, Status, WarmStart};
+use std::sync::Mutex;
+
+/// The MIQPs proven infeasible (without a cutoff) in the current [`Planner::plan`] call. A step's
+/// fallbacks can meet the same problem again: the held leg without the robot-clearance rows, then
+/// every leg without them, then all legs with the drift check relaxed (`planner.rs`); an infeasible
+/// problem stays infeasible whatever the warm start or cutoff, so it is not solved again (measured on
+/// `scenes/cluttered.yaml`: one doorway step solved the same 22-node infeasible problem four times).
+/// A clone of the planner starts with an empty memo.
+#[derive(Debug, Default)]
+pub(super) struct InfeasibleMemo(Mutex<Vec<MiqpProblem>>);
+
+impl Clone for InfeasibleMemo {
+    fn clone(&self) -> Self {
+        Self::default()
+    }
+}
+
+impl InfeasibleMemo {
+    fn with<T>(&self, f: impl FnOnce(&mut Vec<MiqpProblem>) -> T) -> T {
+        // a poisoned lock only means another thread panicked while it held the list: the list is intact
+        let mut g = self.0.lock().unwrap_or_else(|e| e.into_inner());
+        f(&mut g)
+    }
+
+    /// Forgets every problem (a new MPC step).
+    pub(super) fn clear(&self) {
+        self.with(|v| v.clear());
+    }
+
+    /// Whether `p` is a problem proven infeasible since the last [`InfeasibleMemo::clear`].
+    pub(super) fn contains(&self, p: &MiqpProblem) -> bool {
+        self.with(|v| v.iter().any(|q| q == p))
+    }
+
+    /// Records `p` as proven infeasible.
+    pub(super) fn insert(&self, p: MiqpProblem) {
+        self.with(|v| v.push(p));
+    }
+}
 
 /// A usable solution with its problem and point.
 pub(super) struct Solved {
@@ -56,8 +95,18 @@ impl Planner {
             None => self.settings.joint_time_limit.min(self.settings.time_limit),
             Some(_) => self.settings.time_limit,
         };
+        if self.infeasible.contains(&full.problem) {
+            stats.status = Status::Infeasible;
+            let why = "MIQP status infeasible (the same problem was proven infeasible earlier in this step)";
+            return (None, stats, why.into(), None);
+        }
         let (ot, r) = match self.solve_lazy(&full, rows, guesses, &seeds, cutoff, limit) {
-            Ok((ot, r)) => (ot.unwrap_or(full), r),
+            Ok((ot, r)) => {
+                if r.status == Status::Infeasible && cutoff.is_none() {
+                    self.infeasible.insert(full.problem.clone());
+                }
+                (ot.unwrap_or(full), r)
+            }
             Err(e) => return (None, stats, e, None),
         };
         stats.status = r.status;
@@ -238,5 +287,89 @@ impl Planner {
             }
             _ => (sol, stats, why, rows),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::describe::{ObjectDesc, RobotDesc, SceneDesc};
+    use crate::geometry::Polygon;
+    use crate::model::{compile, CompileOptions, Truth};
+    use crate::plan::geometry::HalfPlanes;
+    use crate::plan::opt_traj::ObstaclePart;
+    use crate::plan::PlannerSettings;
+    use std::path::Path;
+
+    /// The walker with its true parameters in an empty 5 m x 6 m room, and the held rear-right leg's
+    /// single-leg problem of a step from rest.
+    fn fixture() -> (Planner, OptTrajSpec) {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+        let walker = ObjectDesc::from_path(root.join("objects/walker.yaml")).unwrap();
+        let pam = RobotDesc::from_path(root.join("robots/pam.yaml")).unwrap();
+        let room = SceneDesc::from_yaml_str(
+            "name: open\nroom: {min: [0.0, 0.0], max: [5.0, 6.0]}\nobstacles: []\n\
+             object: {start: [2.5, 3.0, 0.0]}\nrobot: {start: [1.0, 1.0, 0.0]}\n\
+             goal: {pose: [4.0, 3.0, 0.0], tolerance: {position: 0.15, heading: 0.3}}\n",
+            "open.yaml",
+        )
+        .unwrap();
+        let model = compile(&walker, &CompileOptions::default()).unwrap();
+        let truth = Truth::from_path(root.join("objects/walker.truth.yaml")).unwrap();
+        let theta = model.theta_from_map(&truth.params).unwrap();
+        let p = Planner::new(model, theta, &pam, &walker, &room, PlannerSettings::default());
+        let s = [2.5, 3.0, 0.0, 0.0, 0.0, 0.0];
+        let robot = crate::plan::pregrasp_pose(&s, &walker.legs[3], pam.file.gripper.offset);
+        let step = p.step_problem(&s, &robot, Some(3)).unwrap();
+        let slot = step.spec.legs.iter().position(|l| l.leg == 3).unwrap();
+        (p, step.single_leg(slot))
+    }
+
+    #[test]
+    fn a_problem_proven_infeasible_is_not_solved_again_in_the_step() {
+        let (p, mut spec) = fixture();
+        // two overlapping obstacles over the whole room, the left one up to x = 2.6 and the right one
+        // from x = 2.4: no position is outside both (bound propagation proves it)
+        for (id, (x0, x1)) in [(-1.0, 2.6), (2.4, 6.0)].into_iter().enumerate() {
+            let part = Polygon::new(vec![[x0, -1.0], [x1, -1.0], [x1, 7.0], [x0, 7.0]]);
+            spec.obstacles.push(ObstaclePart {
+                id: 90 + id,
+                hp: HalfPlanes::from_convex(&part),
+            });
+        }
+        let rows = Corridor::default();
+        let (sol, first, why, _) = p.solve_one(&spec, Some(3), &[], Vec::new(), None, &rows);
+        assert!(sol.is_none());
+        assert_eq!(first.status, Status::Infeasible);
+        assert!(first.time_s > 0.0 && !why.contains("earlier"), "{why}");
+        // the same problem again: no solve at all (a memo hit spends no solver time)
+        let (sol, again, why, _) = p.solve_one(&spec, Some(3), &[], Vec::new(), None, &rows);
+        assert!(sol.is_none());
+        assert_eq!(again.status, Status::Infeasible);
+        assert_eq!(again.time_s, 0.0, "solved again: {why}");
+        assert!(why.contains("earlier in this step"), "{why}");
+        // a clone and the next MPC step start without the memo
+        let (_, cloned, _, _) = p.clone().solve_one(&spec, Some(3), &[], Vec::new(), None, &rows);
+        assert!(cloned.time_s > 0.0);
+        p.infeasible.clear();
+        let (_, next, _, _) = p.solve_one(&spec, Some(3), &[], Vec::new(), None, &rows);
+        assert!(next.time_s > 0.0);
+    }
+
+    #[test]
+    fn only_the_same_problem_and_no_cutoff_count() {
+        let (p, spec) = fixture();
+        let rows = Corridor::default();
+        // feasible: nothing is recorded, and it solves each time
+        let (sol, st, _, _) = p.solve_one(&spec, Some(3), &[], Vec::new(), None, &rows);
+        let total = sol.expect("a step from rest in an empty room is feasible").sol.total();
+        assert!(st.nodes > 0);
+        // below a cutoff under its optimum it is "infeasible" (nothing cheaper), which proves nothing
+        // about the problem itself: it is not recorded
+        let (sol, cut, _, _) = p.solve_one(&spec, Some(3), &[], Vec::new(), Some(total - 1.0), &rows);
+        assert!(sol.is_none());
+        assert_eq!(cut.status, Status::Infeasible);
+        let (sol, st, _, _) = p.solve_one(&spec, Some(3), &[], Vec::new(), None, &rows);
+        assert!(sol.is_some() && st.nodes > 0);
     }
 }
