@@ -7,7 +7,7 @@
 //! arrives; the robot then chases the leg around the object and may be stopped by the clearance guard
 //! near a wall (`scenes/cluttered.yaml`, BENCHMARKS.md).
 //!
-//! [`Planner::intercept`] instead predicts the object's state at the robot's arrival under the model
+//! `Planner::intercept` instead predicts the object's state at the robot's arrival under the model
 //! and plans the way to the pre-grasp pose of that state, around the scene and the object's footprints
 //! now and then. The arrival time depends on the way, so the time is found by the secant method on the
 //! miss between the robot's arrival along the way and the time the way's pose was predicted for (to
