@@ -8,6 +8,9 @@ use super::legs::{pregrasp_pose, GraspApproach};
 use super::planner::Planner;
 use crate::model::grasp_world;
 
+/// The longest coast the planner predicts (s).
+pub(super) const MAX_COAST: f64 = 20.0;
+
 /// The brake's fine step (s): the damping gain `max_force / max_speed` is too stiff for the model's
 /// sub-step.
 const BRAKE_DT: f64 = 1.0 / 120.0;
@@ -52,23 +55,46 @@ impl Planner {
         Some(s)
     }
 
-    /// Whether the object, coasting without force from `s0` for `duration` seconds under the planner's
-    /// model, stays in its free space (no deeper than `allowed`) with `ok` true at every sub-step's state.
-    fn coast_is_free(&self, s0: &[f64; 6], duration: f64, allowed: f64, ok: impl Fn(&[f64; 6]) -> bool) -> bool {
-        let sub = self.settings.substep;
-        let n = (duration.min(20.0) / sub).ceil() as usize;
+    /// Steps the object without force from `s0`, `n` sub-steps of `h` seconds under the planner's model,
+    /// while `keep_going` holds for each new state; the last state, or `None` when the model fails (or
+    /// gives a state that is not finite) or `keep_going` stops it.
+    fn coast_steps(
+        &self,
+        s0: &[f64; 6],
+        n: usize,
+        h: f64,
+        mut keep_going: impl FnMut(&[f64; 6]) -> bool,
+    ) -> Option<[f64; 6]> {
         let mut s = *s0;
         for _ in 0..n {
             let g = grasp_world(&s, [0.0, 0.0]);
-            match self.model.step(&self.theta, &s, [0.0, 0.0], g, sub) {
-                Ok(next) if next.iter().all(|v| v.is_finite()) => s = next,
-                _ => return false,
-            }
-            if self.object_space().depth([s[0], s[1]]) < allowed || !ok(&s) {
-                return false;
+            s = self.model.step(&self.theta, &s, [0.0, 0.0], g, h).ok()?;
+            if s.iter().any(|v| !v.is_finite()) || !keep_going(&s) {
+                return None;
             }
         }
-        true
+        Some(s)
+    }
+
+    /// Whether the object, coasting without force from `s0` for `duration` seconds (at most
+    /// [`MAX_COAST`]) under the planner's model, stays in its free space (no deeper than `allowed`)
+    /// with `ok` true at every sub-step's state.
+    fn coast_is_free(&self, s0: &[f64; 6], duration: f64, allowed: f64, ok: impl Fn(&[f64; 6]) -> bool) -> bool {
+        let sub = self.settings.substep;
+        let n = (duration.min(MAX_COAST) / sub).ceil() as usize;
+        self.coast_steps(s0, n, sub, |s| {
+            self.object_space().depth([s[0], s[1]]) >= allowed && ok(s)
+        })
+        .is_some()
+    }
+
+    /// The object's state after coasting without force from `s0` for `duration` seconds (at most
+    /// [`MAX_COAST`]) under the planner's model, in equal steps of at most its sub-step; `None` if the
+    /// model fails.
+    pub(super) fn coast(&self, s0: &[f64; 6], duration: f64) -> Option<[f64; 6]> {
+        let duration = duration.clamp(0.0, MAX_COAST);
+        let n = (duration / self.settings.substep).ceil() as usize;
+        self.coast_steps(s0, n, duration / n.max(1) as f64, |_| true)
     }
 
     /// Whether a change from `held` (the robot at `robot`) to the leg of `approach` is safe to start:
@@ -119,27 +145,11 @@ impl Planner {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::describe::{ObjectDesc, RobotDesc, SceneDesc};
-    use crate::model::{compile, CompileOptions, Truth};
     use crate::plan::{PlannerSettings, PlannerSettingsBuilder};
-    use std::path::Path;
 
     /// The walker with its true parameters in an empty 5 m x 6 m room.
     fn planner(settings: PlannerSettings) -> Planner {
-        let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-        let walker = ObjectDesc::from_path(root.join("objects/walker.yaml")).unwrap();
-        let pam = RobotDesc::from_path(root.join("robots/pam.yaml")).unwrap();
-        let room = SceneDesc::from_yaml_str(
-            "name: open\nroom: {min: [0.0, 0.0], max: [5.0, 6.0]}\nobstacles: []\n\
-             object: {start: [2.5, 3.0, 0.0]}\nrobot: {start: [1.0, 1.0, 0.0]}\n\
-             goal: {pose: [3.0, 3.0, 0.0], tolerance: {position: 0.15, heading: 0.3}}\n",
-            "open.yaml",
-        )
-        .unwrap();
-        let model = compile(&walker, &CompileOptions::default()).unwrap();
-        let truth = Truth::from_path(root.join("objects/walker.truth.yaml")).unwrap();
-        let theta = model.theta_from_map(&truth.params).unwrap();
-        Planner::new(model, theta, &pam, &walker, &room, settings)
+        crate::plan::test_room::open_room(settings, 3.0)
     }
 
     /// A change to `leg` after `travel` metres of the robot's travel.

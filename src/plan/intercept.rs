@@ -20,10 +20,12 @@
 //!
 //! [`PlannerSettings::intercept`]: super::PlannerSettings::intercept
 
+use super::change::MAX_COAST;
+use super::force_cone::swing_rate;
 use super::legs::{cost_of_action, pregrasp_pose, robot_workspace_swept, GraspApproach};
 use super::planner::Planner;
+use super::reference::wrap;
 use crate::geometry::Point;
-use crate::model::grasp_world;
 
 /// At most this many secant steps on the arrival time.
 const ROUNDS: usize = 6;
@@ -35,9 +37,6 @@ pub const SETTLED: f64 = 0.01;
 /// The secant steps end when the robot's arrival along the way misses the time the way's pose was
 /// predicted for by less than this (s).
 pub const TIME_TOL: f64 = 0.05;
-
-/// The prediction looks at most this far ahead (s).
-const MAX_LOOKAHEAD: f64 = 20.0;
 
 /// The time (s) a base driving at `speed` and turning in place at `turn_rate` (rad/s) takes along
 /// `path` (its first point is where it starts) from heading `heading`: it turns toward each segment,
@@ -52,8 +51,7 @@ pub fn travel_time(path: &[Point], heading: f64, speed: f64, turn_rate: f64) -> 
             continue;
         }
         let seg = d[1].atan2(d[0]);
-        let turn = (seg - h + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
-        t += turn.abs() / turn_rate.max(1e-9) + len / speed.max(1e-9);
+        t += wrap(seg - h).abs() / turn_rate.max(1e-9) + len / speed.max(1e-9);
         h = seg;
     }
     t
@@ -64,24 +62,7 @@ impl Planner {
     pub(super) fn travel_rates(&self) -> (f64, f64) {
         let base = &self.robot.file.base;
         let speed = self.robot.file.limits.max_speed.min(base.max_wheel_speed);
-        (speed, base.max_wheel_speed / (0.5 * base.wheel_base).max(1e-9))
-    }
-
-    /// The object's state after coasting without force from `s0` for `duration` seconds (at most
-    /// [`MAX_LOOKAHEAD`]) under the planner's model, at its sub-step; `None` if the model fails.
-    pub(super) fn coast(&self, s0: &[f64; 6], duration: f64) -> Option<[f64; 6]> {
-        let duration = duration.clamp(0.0, MAX_LOOKAHEAD);
-        let n = (duration / self.settings.substep).ceil() as usize;
-        let h = duration / n.max(1) as f64;
-        let mut s = *s0;
-        for _ in 0..n {
-            let g = grasp_world(&s, [0.0, 0.0]);
-            s = self.model.step(&self.theta, &s, [0.0, 0.0], g, h).ok()?;
-            if s.iter().any(|v| !v.is_finite()) {
-                return None;
-            }
-        }
-        Some(s)
+        (speed, swing_rate(base.max_wheel_speed, base.wheel_base, 0.0))
     }
 
     /// `approach` (planned at the object's state `s0`, nothing held) aimed at where its leg will be
@@ -103,11 +84,9 @@ impl Planner {
         let (speed, turn_rate) = self.travel_rates();
         let robot_pos = [robot_state[0], robot_state[1]];
         let arrive = |a: &GraspApproach| travel_time(&a.path, robot_state[2], speed, turn_rate);
-        // the approach to the pre-grasp pose at time t from now, and the robot's arrival there minus t
-        let aimed_at = |t: f64| -> Option<Option<(GraspApproach, f64)>> {
-            let Some(then) = self.coast(s0, t) else {
-                return Some(None);
-            };
+        // the approach to the pre-grasp pose of `then`, the state predicted `t` from now, and the
+        // robot's arrival along it minus `t`; `None` when that pose is out of the robot's reach
+        let aim = |then: [f64; 6], t: f64| -> Option<(GraspApproach, f64)> {
             let ws = robot_workspace_swept(
                 &self.scene,
                 &self.object.footprint,
@@ -126,38 +105,35 @@ impl Planner {
                 None,
             )?;
             let miss = arrive(&a) - t;
-            Some(Some((a, miss)))
+            Some((a, miss))
         };
         let t0 = arrive(&approach);
-        match self.coast(s0, t0) {
-            Some(then) => {
-                let p = pregrasp_pose(&then, leg, offset);
-                if (p[0] - approach.pose[0]).hypot(p[1] - approach.pose[1]) < SETTLED {
-                    return Some(approach);
-                }
-            }
-            None => return Some(approach),
-        }
-        // the secant method on the arrival time's miss, from the time of the way to the pose now
-        let Some((mut a0, mut g0)) = aimed_at(t0)? else {
+        let Some(then) = self.coast(s0, t0) else {
             return Some(approach);
         };
+        let p = pregrasp_pose(&then, leg, offset);
+        if (p[0] - approach.pose[0]).hypot(p[1] - approach.pose[1]) < SETTLED {
+            return Some(approach);
+        }
+        // the secant method on the arrival time's miss, from the time of the way to the pose now
+        let (mut a0, mut g0) = aim(then, t0)?;
         let mut t_prev = t0;
-        let mut t = (t0 + g0).clamp(0.0, MAX_LOOKAHEAD);
+        let mut t = (t0 + g0).clamp(0.0, MAX_COAST);
         for _ in 0..ROUNDS {
             if g0.abs() < TIME_TOL {
                 break;
             }
-            let Some((a1, g1)) = aimed_at(t)? else {
+            let Some(then) = self.coast(s0, t) else {
                 break;
             };
+            let (a1, g1) = aim(then, t)?;
             let next = if (g1 - g0).abs() > 1e-12 {
                 t - g1 * (t - t_prev) / (g1 - g0)
             } else {
                 t + g1
             };
             (a0, g0, t_prev) = (a1, g1, t);
-            t = next.clamp(0.0, MAX_LOOKAHEAD);
+            t = next.clamp(0.0, MAX_COAST);
         }
         Some(a0)
     }
@@ -166,11 +142,8 @@ impl Planner {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::describe::{ObjectDesc, RobotDesc, SceneDesc};
-    use crate::model::{compile, CompileOptions, Truth};
     use crate::plan::legs::robot_workspace;
     use crate::plan::PlannerSettings;
-    use std::path::Path;
 
     /// The walker with its true parameters in an empty 5 m x 6 m room.
     fn planner() -> Planner {
@@ -178,20 +151,7 @@ mod tests {
     }
 
     fn planner_with(settings: PlannerSettings) -> Planner {
-        let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-        let walker = ObjectDesc::from_path(root.join("objects/walker.yaml")).unwrap();
-        let pam = RobotDesc::from_path(root.join("robots/pam.yaml")).unwrap();
-        let room = SceneDesc::from_yaml_str(
-            "name: open\nroom: {min: [0.0, 0.0], max: [5.0, 6.0]}\nobstacles: []\n\
-             object: {start: [2.5, 3.0, 0.0]}\nrobot: {start: [1.0, 1.0, 0.0]}\n\
-             goal: {pose: [3.0, 3.0, 0.0], tolerance: {position: 0.15, heading: 0.3}}\n",
-            "open.yaml",
-        )
-        .unwrap();
-        let model = compile(&walker, &CompileOptions::default()).unwrap();
-        let truth = Truth::from_path(root.join("objects/walker.truth.yaml")).unwrap();
-        let theta = model.theta_from_map(&truth.params).unwrap();
-        Planner::new(model, theta, &pam, &walker, &room, settings)
+        crate::plan::test_room::open_room(settings, 3.0)
     }
 
     fn plain(p: &Planner, s: &[f64; 6], robot: &[f64; 3], leg: usize) -> GraspApproach {

@@ -25,6 +25,8 @@ pub mod robot_clearance;
 mod settings;
 mod solve;
 mod step_problem;
+#[cfg(test)]
+mod test_room;
 
 pub use export::{step_models, write_step_mps};
 pub use legs::{cost_of_action, grasp_pose, pregrasp_pose, push_or_pull, GraspApproach, PushPull};

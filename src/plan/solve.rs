@@ -293,33 +293,17 @@ impl Planner {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::describe::{ObjectDesc, RobotDesc, SceneDesc};
     use crate::geometry::Polygon;
-    use crate::model::{compile, CompileOptions, Truth};
     use crate::plan::geometry::HalfPlanes;
     use crate::plan::opt_traj::ObstaclePart;
     use crate::plan::PlannerSettings;
-    use std::path::Path;
 
     /// The walker with its true parameters in an empty 5 m x 6 m room, and the held rear-right leg's
     /// single-leg problem of a step from rest.
     fn fixture() -> (Planner, OptTrajSpec) {
-        let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-        let walker = ObjectDesc::from_path(root.join("objects/walker.yaml")).unwrap();
-        let pam = RobotDesc::from_path(root.join("robots/pam.yaml")).unwrap();
-        let room = SceneDesc::from_yaml_str(
-            "name: open\nroom: {min: [0.0, 0.0], max: [5.0, 6.0]}\nobstacles: []\n\
-             object: {start: [2.5, 3.0, 0.0]}\nrobot: {start: [1.0, 1.0, 0.0]}\n\
-             goal: {pose: [4.0, 3.0, 0.0], tolerance: {position: 0.15, heading: 0.3}}\n",
-            "open.yaml",
-        )
-        .unwrap();
-        let model = compile(&walker, &CompileOptions::default()).unwrap();
-        let truth = Truth::from_path(root.join("objects/walker.truth.yaml")).unwrap();
-        let theta = model.theta_from_map(&truth.params).unwrap();
-        let p = Planner::new(model, theta, &pam, &walker, &room, PlannerSettings::default());
+        let p = crate::plan::test_room::open_room(PlannerSettings::default(), 4.0);
         let s = [2.5, 3.0, 0.0, 0.0, 0.0, 0.0];
-        let robot = crate::plan::pregrasp_pose(&s, &walker.legs[3], pam.file.gripper.offset);
+        let robot = crate::plan::pregrasp_pose(&s, &p.object.legs[3], p.robot.file.gripper.offset);
         let step = p.step_problem(&s, &robot, Some(3)).unwrap();
         let slot = step.spec.legs.iter().position(|l| l.leg == 3).unwrap();
         (p, step.single_leg(slot))

@@ -133,12 +133,7 @@ impl Planner {
         // only the changes whose predicted brake and coast stay in the free space with the new leg's
         // pre-grasp pose clear (the held leg always stays)
         if st.check_change_drift && grasped_leg.is_some() {
-            let speed = self
-                .robot
-                .file
-                .limits
-                .max_speed
-                .min(self.robot.file.base.max_wheel_speed);
+            let (speed, _) = self.travel_rates();
             approaches
                 .retain(|a| Some(a.leg) == grasped_leg || self.change_is_safe(&s0, robot_state, grasped_leg, a, speed));
         }
