@@ -123,12 +123,14 @@ fn wheels(f: &Fixture) -> WheelLimits {
 fn a_leg_change_costs_the_robots_turns_travel_and_approach_at_its_speed_and_the_regrasp_time() {
     let f = fixture();
     let sc = SceneDesc::from_yaml_str(OPEN, "open.yaml").unwrap();
-    // no noise and no start jitter: the walker stays at rest at (2.0, 2.0, 0.0) until it is pulled
+    // no noise and no start jitter: the walker stays at rest at (2.0, 2.0, 0.0) until it is pulled;
+    // the robot drives its whole way in one step
     let settings = SimSettings {
         max_time: 6.0,
         noise_v: 0.0,
         noise_w: 0.0,
         start_jitter: (0.0, 0.0),
+        replan_travel: false,
         ..SimSettings::default()
     };
     let s = Simulator::new(&sc, &f.walker, &f.robot, f.model.clone(), f.theta.clone(), settings).unwrap();
@@ -159,6 +161,44 @@ fn a_leg_change_costs_the_robots_turns_travel_and_approach_at_its_speed_and_the_
         .iter()
         .all(|r| r.travel == 0.0 && (r.duration - st.dt).abs() < 1e-9));
     assert_eq!(run.leg_changes, 0, "the first grasp is not a change");
+}
+
+#[test]
+fn holding_nothing_the_robot_drives_its_way_one_mpc_step_at_a_time() {
+    let f = fixture();
+    let sc = SceneDesc::from_yaml_str(OPEN, "open.yaml").unwrap();
+    let end = [2.178 + 0.26, 2.273];
+    let st = quiet(8.0, 0.5);
+    assert!(st.replan_travel, "the default");
+    let s = Simulator::new(&sc, &f.walker, &f.robot, f.model.clone(), f.theta.clone(), st.clone()).unwrap();
+    let run = s.run(&mut ConstantTo([5.0, 0.0], end), &mut NoObserver, 1).unwrap();
+    // the way (about 1.2 m at 0.3 m/s, after a turn) takes several MPC steps: each drives at most one
+    // step's time and holds nothing; the controller is asked again from where the robot got to
+    let grasp = run.steps.iter().position(|r| r.leg == Some(0)).expect("a grasp");
+    assert!(grasp >= 3, "the way was cut {grasp} times");
+    assert_eq!(run.replanned_travels, grasp);
+    for r in &run.steps[..grasp] {
+        assert!(r.leg.is_none() && r.duration <= st.dt + st.fine_dt + 1e-9, "{r:?}");
+    }
+    // the pieces add up to the whole way, driven as fast as in one piece
+    let whole = (end[0] - 1.3).hypot(end[1] - 2.0);
+    let driven: f64 = run.steps[..=grasp].iter().map(|r| r.travel).sum();
+    assert!((driven - whole).abs() < 1e-6, "{driven} vs {whole}");
+    let once = SimSettings {
+        replan_travel: false,
+        ..st
+    };
+    let s1 = Simulator::new(&sc, &f.walker, &f.robot, f.model.clone(), f.theta.clone(), once).unwrap();
+    let one = s1.run(&mut ConstantTo([5.0, 0.0], end), &mut NoObserver, 1).unwrap();
+    assert_eq!(one.replanned_travels, 0);
+    assert_eq!(one.steps[0].leg, Some(0));
+    let grasped_at = |r: &pamkit::sim::SimRun, k: usize| r.steps[k].t + r.steps[k].duration;
+    assert!(
+        (grasped_at(&run, grasp) - grasped_at(&one, 0)).abs() <= 2.0 * st.fine_dt,
+        "{} vs {}",
+        grasped_at(&run, grasp),
+        grasped_at(&one, 0)
+    );
 }
 
 /// Holds the front-left leg with a constant world force; the robot's path ends at `to`.
@@ -267,7 +307,12 @@ fn across_the_heading_the_stiff_gripper_moves_the_leg_along_the_plans_prediction
     // no force wanted along the heading (west), the prediction moving the walker north at 5 cm/s: only
     // the gripper's sideways force (the executor tracking the prediction) can move it so
     let v = [0.0, 0.05];
-    let s = quiet_sim(&f, &sc, 12.0, 0.5);
+    // the whole way to the grasp in one step
+    let settings = SimSettings {
+        replan_travel: false,
+        ..quiet(12.0, 0.5)
+    };
+    let s = Simulator::new(&sc, &f.walker, &f.robot, f.model.clone(), f.theta.clone(), settings).unwrap();
     let run = s
         .run(&mut HoldWith([0.0, 0.0], end, Some(v)), &mut NoObserver, 3)
         .unwrap();
@@ -357,6 +402,7 @@ fn the_robot_brakes_the_object_before_changing_legs_unless_told_not_to() {
             brake_time,
             noise_v: 0.0,
             noise_w: 0.0,
+            replan_travel: false,
             ..SimSettings::default()
         };
         let s = Simulator::new(&sc, &f.walker, &f.robot, f.model.clone(), f.theta.clone(), settings).unwrap();

@@ -138,6 +138,9 @@ pub struct Planner {
     pub(super) margin_off: bool,
     /// The MIQPs proven infeasible in the current step.
     pub(super) infeasible: InfeasibleMemo,
+    /// The leg the last plan sent the robot to while holding nothing else (a new grasp), until a
+    /// plan is made holding a leg: on the way there it costs no re-grasp ([`Planner::plan`]).
+    pub(super) approaching: Option<usize>,
 }
 
 impl Planner {
@@ -171,6 +174,7 @@ impl Planner {
             drift_off: false,
             margin_off: false,
             infeasible: InfeasibleMemo::default(),
+            approaching: None,
         }
     }
 
@@ -200,15 +204,34 @@ impl Planner {
         &self.robot_space
     }
 
-    /// Forgets the warm-start memory.
+    /// Forgets the warm-start memory and the leg on the way to.
     pub fn reset(&mut self) {
         self.prev_joint = None;
         self.prev_leg.iter_mut().for_each(|p| *p = None);
+        self.approaching = None;
     }
 
     /// Plans one MPC step from the object's state `(x, y, theta, xdot, ydot, thetadot)`, the robot's pose
     /// `(x, y, heading)` and the leg it holds, if any.
+    ///
+    /// The planner remembers the leg a plan sends the robot to for a new grasp. Asked again before
+    /// that grasp, holding nothing (the robot drove only part of its way, or was stopped on it), it
+    /// does not charge that leg the re-grasp cost: the robot is on its way there already. Without
+    /// this, two legs of nearly equal cost can swap places from one step to the next, and the robot
+    /// turns back and forth between their ways.
     pub fn plan(&mut self, object_state: &[f64; 6], robot_state: &[f64; 3], grasped_leg: Option<usize>) -> Plan {
+        if grasped_leg.is_some() {
+            self.approaching = None;
+        }
+        let plan = self.plan_step(object_state, robot_state, grasped_leg);
+        self.approaching = match plan.leg {
+            Some(l) if plan.is_ok() && grasped_leg != Some(l) => Some(l),
+            _ => None,
+        };
+        plan
+    }
+
+    fn plan_step(&mut self, object_state: &[f64; 6], robot_state: &[f64; 3], grasped_leg: Option<usize>) -> Plan {
         self.infeasible.clear();
         let mut stats = Vec::new();
         let mut reasons = Vec::new();
@@ -428,5 +451,40 @@ impl Planner {
             trajectory: sol.states,
             stats,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn on_the_way_to_a_new_grasp_its_leg_costs_no_regrasp() {
+        let mut p = crate::plan::test_room::open_room(PlannerSettings::default(), 4.0);
+        let s = [2.5, 3.0, 0.0, 0.0, 0.0, 0.0];
+        let robot = [1.0, 1.0, 0.0];
+        let first = p.plan(&s, &robot, None);
+        assert!(first.is_ok(), "{:?}", first.status);
+        let leg = first.leg.unwrap();
+        assert_eq!(p.approaching, Some(leg));
+        // asked again before the grasp (the robot drove only part of the way): the same leg, less its
+        // re-grasp cost
+        let regrasp = p.robot.file.planning.regrasp_cost;
+        let again = p.plan(&s, &robot, None);
+        assert_eq!(again.leg, Some(leg));
+        assert!(
+            (first.cost.action - again.cost.action - regrasp).abs() < 1e-6,
+            "{} then {}",
+            first.cost.action,
+            again.cost.action
+        );
+        // once it holds the leg, the memory is gone; and reset forgets it
+        let grasp = again.grasp_pose.unwrap();
+        p.plan(&s, &grasp, Some(leg));
+        assert_eq!(p.approaching, None);
+        p.plan(&s, &robot, None);
+        assert!(p.approaching.is_some());
+        p.reset();
+        assert_eq!(p.approaching, None);
     }
 }

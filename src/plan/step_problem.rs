@@ -129,6 +129,13 @@ impl Planner {
                 approaches = aimed;
             }
         }
+        // on the way to the leg of the last plan's new grasp, that leg costs no re-grasp
+        if let (None, Some(l)) = (grasped_leg, self.approaching) {
+            let regrasp = self.robot.file.planning.regrasp_cost;
+            for a in approaches.iter_mut().filter(|a| a.leg == l) {
+                a.cost -= regrasp;
+            }
+        }
         // a leg change takes the robot's travel and the re-grasp, while the object rolls on unheld: keep
         // only the changes whose predicted brake and coast stay in the free space with the new leg's
         // pre-grasp pose clear (the held leg always stays)

@@ -30,6 +30,10 @@ pub struct SimSettings {
     pub brake_time: f64,
     /// Consecutive stay-put steps after which the run ends as stuck. Default 10.
     pub max_stay_put: usize,
+    /// Holding nothing, the robot drives its way to a grasp for at most one MPC step, and the next
+    /// step plans the way again from where it is (a receding horizon on the travel too); false drives
+    /// the whole way first. Default true.
+    pub replan_travel: bool,
 }
 
 impl Default for SimSettings {
@@ -46,6 +50,7 @@ impl Default for SimSettings {
             grasp_time: 1.0,
             brake_time: 3.0,
             max_stay_put: 10,
+            replan_travel: true,
         }
     }
 }
@@ -197,6 +202,9 @@ pub struct SimRun {
     /// Approaches to a grasp that stopped without grasping because the way to a grasp pose that moved
     /// with the object would have brought the robot's disc within the clearance guard of the scene.
     pub blocked_approaches: usize,
+    /// Ways to a grasp cut at the end of their MPC step for the next step to plan again
+    /// ([`SimSettings::replan_travel`]).
+    pub replanned_travels: usize,
     /// Pushes or pulls ended early because the robot's disc came within the clearance guard of the
     /// scene; the robot then let go and backed off, as `pamkit run` does.
     pub crowded_stops: usize,

@@ -167,6 +167,8 @@ pub struct SeedReport {
     pub robot_max_lag: f64,
     /// Approaches stopped by the clearance guard without grasping (the next step plans again).
     pub blocked_approaches: usize,
+    /// Ways to a grasp cut at the end of their MPC step for the next step to plan again.
+    pub replanned_travels: usize,
     /// Pushes or pulls ended early by the clearance guard (the robot let go and backed off).
     pub crowded_stops: usize,
     /// MIQP time per MPC step (ms).
@@ -214,6 +216,7 @@ impl SeedReport {
             robot_speed_violations: run.robot_speed_violations,
             robot_max_lag: run.robot_max_lag,
             blocked_approaches: run.blocked_approaches,
+            replanned_travels: run.replanned_travels,
             crowded_stops: run.crowded_stops,
             solve_ms: SolveSummary::of(&ms),
             nodes_per_solve: NodeSummary::of(&nodes),
@@ -268,6 +271,8 @@ pub struct Report {
     pub robot_max_lag: f64,
     /// Approaches stopped by the clearance guard without grasping, over all seeds.
     pub blocked_approaches: usize,
+    /// Ways to a grasp cut at the end of their MPC step for the next step to plan again, over all seeds.
+    pub replanned_travels: usize,
     /// Pushes or pulls ended early by the clearance guard, over all seeds.
     pub crowded_stops: usize,
     /// MIQP time per MPC step over all seeds (ms).
@@ -321,6 +326,7 @@ impl Report {
             robot_speed_violations: per_seed.iter().map(|s| s.robot_speed_violations).sum(),
             robot_max_lag: per_seed.iter().map(|s| s.robot_max_lag).fold(0.0, f64::max),
             blocked_approaches: per_seed.iter().map(|s| s.blocked_approaches).sum(),
+            replanned_travels: per_seed.iter().map(|s| s.replanned_travels).sum(),
             crowded_stops: per_seed.iter().map(|s| s.crowded_stops).sum(),
             solve_ms: SolveSummary::of(&ms),
             ipm_iterations: per_seed.iter().map(|s| s.ipm_iterations).sum(),

@@ -235,19 +235,35 @@ impl Loop<'_> {
     /// Drives the base in a straight line from `a` to `b` with its heading at `heading`, at its speed,
     /// while the object coasts.
     fn drive_line(&mut self, a: Point, b: Point, heading: f64, clear: &mut (f64, f64)) -> Result<(), SimError> {
+        self.drive_line_until(a, b, heading, clear, f64::INFINITY).map(|_| ())
+    }
+
+    /// [`Self::drive_line`] that stops where it is once the clock reaches `until`; returns whether it
+    /// reached `b`.
+    fn drive_line_until(
+        &mut self,
+        a: Point,
+        b: Point,
+        heading: f64,
+        clear: &mut (f64, f64),
+        until: f64,
+    ) -> Result<bool, SimError> {
         let sim = self.sim;
         let speed = sim.robot.file.limits.max_speed.min(sim.robot.file.base.max_wheel_speed);
         let len = (b[0] - a[0]).hypot(b[1] - a[1]);
         if len < 1e-9 || speed <= 0.0 {
-            return Ok(());
+            return Ok(true);
         }
         let n = (len / (speed * sim.settings.fine_dt)).ceil().max(1.0) as usize;
         for i in 1..=n {
+            if self.t >= until - 1e-9 {
+                return Ok(false);
+            }
             let f = i as f64 / n as f64;
             self.robot = [a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1]), heading];
             self.fine(Grip::Free, len / n as f64 / speed, clear)?;
         }
-        Ok(())
+        Ok(true)
     }
 
     /// Does `grip` for `duration` in fine steps.
@@ -309,8 +325,9 @@ impl Loop<'_> {
     }
 
     /// Drives the robot along `path` at its speed while the object coasts, turning in place toward each
-    /// segment first; returns the distance.
-    fn travel(&mut self, path: &[Point], clear: &mut (f64, f64)) -> Result<f64, SimError> {
+    /// segment first, until the clock reaches `until`; returns the distance driven and whether the
+    /// robot reached the path's end.
+    fn travel(&mut self, path: &[Point], clear: &mut (f64, f64), until: f64) -> Result<(f64, bool), SimError> {
         let h = self.sim.settings.fine_dt;
         let mut dist = 0.0;
         let start = [self.robot[0], self.robot[1]];
@@ -328,14 +345,21 @@ impl Loop<'_> {
             if tt > 0.0 {
                 let n = (tt / h).ceil().max(1.0) as usize;
                 for i in 1..=n {
+                    if self.t >= until - 1e-9 {
+                        return Ok((dist, false));
+                    }
                     self.robot[2] = wrap(h0 + turn * i as f64 / n as f64);
                     self.fine(Grip::Free, tt / n as f64, clear)?;
                 }
             }
-            self.drive_line(a, b, heading, clear)?;
+            let at = [self.robot[0], self.robot[1]];
+            let done = self.drive_line_until(a, b, heading, clear, until)?;
+            if !done {
+                return Ok((dist + (self.robot[0] - at[0]).hypot(self.robot[1] - at[1]), false));
+            }
             dist += len;
         }
-        Ok(dist)
+        Ok((dist, true))
     }
 }
 
@@ -436,6 +460,7 @@ impl Simulator {
                 robot_speed_violations: 0,
                 robot_max_lag: 0.0,
                 blocked_approaches: 0,
+                replanned_travels: 0,
                 crowded_stops: 0,
             },
         };
@@ -487,9 +512,19 @@ impl Simulator {
                         }
                         // the gripper lets go
                         lp.held = None;
-                        travel = lp.travel(&act.robot_path, &mut clear)?;
-                        grasped = lp.grasp(l, act.force, &mut clear)?.then_some(l);
-                        if grasped.is_none() {
+                        // with `replan_travel`, the robot drives until the MPC step's end and the
+                        // next step plans the way again from there
+                        let until = if st.replan_travel { t0 + st.dt } else { f64::INFINITY };
+                        let (d, done) = lp.travel(&act.robot_path, &mut clear, until)?;
+                        travel = d;
+                        grasped = if done {
+                            lp.grasp(l, act.force, &mut clear)?.then_some(l)
+                        } else {
+                            None
+                        };
+                        if !done {
+                            lp.run.replanned_travels += 1;
+                        } else if grasped.is_none() {
                             // the base waits out the rest of the MPC step where it stopped
                             lp.run.blocked_approaches += 1;
                             let rest = t0 + st.dt - lp.t;

@@ -97,6 +97,10 @@ pub struct Common {
     /// (`PlannerSettings::intercept`). `false`: at where the leg is now.
     #[arg(long, default_value_t = true, action = clap::ArgAction::Set)]
     pub intercept: bool,
+    /// Holding nothing, drive the way to a grasp for at most one MPC step and plan it again from there
+    /// (`SimSettings::replan_travel`). `false`: drive the whole way first.
+    #[arg(long, default_value_t = true, action = clap::ArgAction::Set)]
+    pub replan_travel: bool,
 }
 
 /// Everything a run needs, loaded and checked.
@@ -144,6 +148,7 @@ impl Common {
             fine_dt: 1.0 / self.fine_hz,
             max_time: self.max_time,
             brake_time: self.brake_time,
+            replan_travel: self.replan_travel,
             ..SimSettings::default()
         };
         ss.noise_v = self.noise_v.or(tp("noise_v")).unwrap_or(ss.noise_v);
