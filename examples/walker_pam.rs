@@ -37,7 +37,7 @@ fn main() -> Result<ExitCode, Box<dyn Error>> {
         robot_start: scene.file.robot.start,
         simulated_clock: true,
     })?;
-    let result = deliver(&mut pam, &mut planner, &object, &scene, 160, |_, _, _| {});
+    let result = deliver(&mut pam, &mut planner, &object, &scene, 400, true, |_, _, _| {});
     let _ = pam.shutdown();
     let w = rig.world.state();
     let (reached, fault) = match &result {

@@ -11,6 +11,24 @@ use std::process::Command;
 
 #[test]
 fn run_emulate_delivers_the_walker_to_the_bedside_without_collision() {
+    // the way to a grasp driven one MPC step at a time (the default), and in one piece
+    let stdout = delivers(&[]);
+    let pieces = stdout
+        .lines()
+        .find(|l| l.contains("ended on the way to a grasp"))
+        .unwrap();
+    assert!(!pieces.contains(" 0 ended on the way"), "{pieces}");
+    let stdout = delivers(&["--replan-travel", "false"]);
+    let whole = stdout
+        .lines()
+        .find(|l| l.contains("ended on the way to a grasp"))
+        .unwrap();
+    assert!(whole.contains(" 0 ended on the way"), "{whole}");
+}
+
+/// Runs `pamkit run --emulate` on the bedside scene with `extra` flags, checks the summary line and
+/// returns the standard output.
+fn delivers(extra: &[&str]) -> String {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let out = Command::new(env!("CARGO_BIN_EXE_pamkit"))
         .current_dir(&root)
@@ -26,6 +44,7 @@ fn run_emulate_delivers_the_walker_to_the_bedside_without_collision() {
             "objects/walker.truth.yaml",
             "--emulate",
         ])
+        .args(extra)
         .output()
         .expect("pamkit starts");
     let stdout = String::from_utf8_lossy(&out.stdout);
@@ -41,4 +60,5 @@ fn run_emulate_delivers_the_walker_to_the_bedside_without_collision() {
     assert!(summary.contains("collisions: 0,"), "{summary}");
     assert!(summary.ends_with("faults: none"), "{summary}");
     assert!(out.status.success(), "exit {:?}\n{stdout}\n{stderr}", out.status);
+    stdout.into_owned()
 }

@@ -13,6 +13,8 @@
 //!
 //! Letting go of a held leg, the robot backs off (less where that would bring it near the scene) and
 //! plans again from there holding nothing, so its way to the next grasp is planned around the scene.
+//! With `replan_travel` ([`deliver`]) it drives that way for one MPC step at a time, and each step plans
+//! it again from where the base got to (the object may have moved meanwhile).
 //! While it pushes or pulls, its disc keeps [`CLEARANCE_GUARD`] to the scene: closer, the step ends
 //! and it re-grasps.
 //!
@@ -82,6 +84,9 @@ pub struct RunReport {
     pub stay_puts: usize,
     /// MPC steps ended early because the robot's disc came within [`CLEARANCE_GUARD`] of the scene.
     pub crowded_stops: usize,
+    /// MPC steps that ended on the way to a grasp, for the next step to plan the way again (with
+    /// `replan_travel`).
+    pub replanned_travels: usize,
 }
 
 /// The held leg's predicted position and velocity a fraction `tau` into the first step of the plan's
@@ -135,13 +140,17 @@ fn goal_error(s: &[f64; 6], scene: &SceneDesc) -> (f64, f64) {
     ((s[0] - g[0]).hypot(s[1] - g[1]), wrap_angle(s[2] - g[2]).abs())
 }
 
-/// Deliver the object to the scene's goal; `progress` hears of each step (step, object state, leg).
+/// Deliver the object to the scene's goal in at most `max_steps` MPC steps; `progress` hears of each
+/// step (step, object state, leg). With `replan_travel`, holding nothing the base drives its way to a
+/// grasp for at most one MPC step, and the next step plans it again from where the base got to (as
+/// `pamkit sim` does by default, `SimSettings::replan_travel`); without, it drives the whole way first.
 pub fn deliver<D: BaseDriver>(
     pam: &mut Pam<D>,
     planner: &mut Planner,
     object: &ObjectDesc,
     scene: &SceneDesc,
     max_steps: usize,
+    replan_travel: bool,
     mut progress: impl FnMut(usize, &[f64; 6], Option<usize>),
 ) -> Result<RunReport> {
     pam.wait_for_poses(Duration::from_secs(10))?;
@@ -161,6 +170,7 @@ pub fn deliver<D: BaseDriver>(
         plan_times: Vec::new(),
         stay_puts: 0,
         crowded_stops: 0,
+        replanned_travels: 0,
     };
     for step in 0..max_steps {
         pam.tick()?;
@@ -231,7 +241,22 @@ pub fn deliver<D: BaseDriver>(
                 (leg, gp) = (l, g);
             }
             let pre = [gp[0] - STANDOFF * gp[2].cos(), gp[1] - STANDOFF * gp[2].sin(), gp[2]];
-            pam.drive_to(&plan.robot_path, pre, Duration::from_secs(90))?;
+            // holding nothing, with `replan_travel`, the base drives its way for one MPC step and the
+            // next step plans the way again from where it got to
+            let budget = replan_travel.then(|| Duration::from_secs_f64(dt));
+            // the plan's way ends at its pre-grasp point, near `pre`: a base already nearer `pre` than
+            // that point is past it (it drove there in the last step) and does not go back for it
+            let mut way = plan.robot_path.clone();
+            let here = pam.robot_pose()?;
+            let to_pre = |p: [f64; 2]| (p[0] - pre[0]).hypot(p[1] - pre[1]);
+            if way.last().is_some_and(|&w| to_pre([here[0], here[1]]) < to_pre(w)) {
+                way.pop();
+            }
+            if !pam.drive_within(&way, pre, Duration::from_secs(90), budget)? {
+                report.steps += 1;
+                report.replanned_travels += 1;
+                continue;
+            }
             pam.drive_to(&[], gp, Duration::from_secs(20))?;
             pam.grasp()?;
             held = Some(leg);

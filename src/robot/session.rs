@@ -159,7 +159,20 @@ impl<D: BaseDriver> Pam<D> {
 
     /// Drive to `goal` `(x, y, heading)` through `waypoints` (turn, drive, turn), within `timeout`.
     pub fn drive_to(&mut self, waypoints: &[Point], goal: [f64; 3], timeout: Duration) -> Result<()> {
+        self.drive_within(waypoints, goal, timeout, None).map(|_| ())
+    }
+
+    /// [`Pam::drive_to`] that, given a `budget`, stops the base wherever it is once that much time has
+    /// passed; returns whether it reached `goal` (a timeout is still an error).
+    pub fn drive_within(
+        &mut self,
+        waypoints: &[Point],
+        goal: [f64; 3],
+        timeout: Duration,
+        budget: Option<Duration>,
+    ) -> Result<bool> {
         let end = self.clock.now() + timeout;
+        let stop = budget.map(|b| self.clock.now() + b);
         let vmax = self.robot.file.limits.max_speed;
         let mut targets: Vec<Point> = waypoints.to_vec();
         targets.push([goal[0], goal[1]]);
@@ -172,6 +185,10 @@ impl<D: BaseDriver> Pam<D> {
                     what: format!("the robot to reach {goal:?}"),
                     waited: timeout,
                 });
+            }
+            if stop.is_some_and(|t| self.clock.now() >= t) {
+                self.hold_still()?;
+                return Ok(false);
             }
             let p = self.robot_pose()?;
             let t = targets[k];
@@ -200,7 +217,7 @@ impl<D: BaseDriver> Pam<D> {
                 let eh = wrap_angle(goal[2] - p[2]);
                 if eh.abs() <= POSE_TOLERANCE.1 {
                     self.hold_still()?;
-                    return Ok(());
+                    return Ok(true);
                 }
                 let w = (3.0 * eh).clamp(-1.5, 1.5);
                 let w = if w.abs() < 0.15 { 0.15 * w.signum() } else { w };

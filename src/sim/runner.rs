@@ -1,6 +1,7 @@
 //! The closed loop: a [`Controller`] (the planner, or a scripted one in tests) decides every MPC step;
 //! the true object moves by the compiled model's rigid-body `step` at a fine time step with process
-//! noise; the robot drives to a new grasp at its speed limit when the leg changes and, while it holds
+//! noise; the robot drives to a new grasp at its speed limit when the leg changes (for one MPC step at
+//! a time with [`SimSettings::replan_travel`], the next step planning the way again) and, while it holds
 //! a leg, runs the executor's force control within its wheels' limits, the leg held through the
 //! gripper's spring ([`super::base`]); every fine step is checked for collisions in the [`World`].
 //! [`Observer`]s see each step before and after it runs.

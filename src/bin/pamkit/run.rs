@@ -46,9 +46,13 @@ pub struct Args {
     /// Leg strategy: enumerate or binaries.
     #[arg(long, default_value = "enumerate")]
     strategy: String,
-    /// MPC steps at most.
-    #[arg(long, default_value_t = 120)]
+    /// MPC steps at most (each piece of a way to a grasp driven in one step counts as one).
+    #[arg(long, default_value_t = 400)]
     max_steps: usize,
+    /// Holding nothing, drive the way to a grasp for at most one MPC step and plan it again from
+    /// there. `false`: drive the whole way first.
+    #[arg(long, default_value_t = true, action = clap::ArgAction::Set)]
+    replan_travel: bool,
 }
 
 /// Run the command.
@@ -112,15 +116,23 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             );
         }
     }
-    let result = deliver(&mut pam, &mut planner, &object, &scene, args.max_steps, |k, s, leg| {
-        crate::out::println(&format!(
-            "step {k}: object ({:.3}, {:.3}, {:.3}), leg {}",
-            s[0],
-            s[1],
-            s[2],
-            leg.map(|l| object.legs[l].name.as_str()).unwrap_or("-")
-        ))
-    });
+    let result = deliver(
+        &mut pam,
+        &mut planner,
+        &object,
+        &scene,
+        args.max_steps,
+        args.replan_travel,
+        |k, s, leg| {
+            crate::out::println(&format!(
+                "step {k}: object ({:.3}, {:.3}, {:.3}), leg {}",
+                s[0],
+                s[1],
+                s[2],
+                leg.map(|l| object.legs[l].name.as_str()).unwrap_or("-")
+            ))
+        },
+    );
     let _ = pam.shutdown();
     let (end, steps, fault) = match &result {
         Ok(r) => (format!("{:?}", r.end), r.steps.to_string(), "none".to_string()),
@@ -131,12 +143,13 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         times.sort_by(f64::total_cmp);
         let median = times.get(times.len() / 2).copied().unwrap_or(0.0);
         crate::out::println(&format!(
-            "{:?} after {} steps and {} grasps ({} stopped early near an obstacle, {} stayed put): {:.3} m and {:.3} rad from the goal; planning median {:.0} ms per step",
+            "{:?} after {} steps and {} grasps ({} stopped early near an obstacle, {} stayed put, {} ended on the way to a grasp): {:.3} m and {:.3} rad from the goal; planning median {:.0} ms per step",
             report.end,
             report.steps,
             report.grasps,
             report.crowded_stops,
             report.stay_puts,
+            report.replanned_travels,
             report.distance,
             report.heading_error,
             median * 1e3
