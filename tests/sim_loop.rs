@@ -25,14 +25,15 @@ fn sim(f: &Fixture, sc: &SceneDesc, max_time: f64) -> Simulator {
     Simulator::new(sc, &f.walker, &f.robot, f.model.clone(), f.theta.clone(), settings).unwrap()
 }
 
-/// Holds the front-left leg with a constant world force from the start.
+/// Holds the rear-left leg with a constant world force from the start (a force along +x pushes it,
+/// the base behind the walker, so the walker reaches an east wall before the base does).
 struct Constant([f64; 2]);
 impl Controller for Constant {
     fn act(&mut self, _: &[f64; 6], _: &[f64; 3], _: Option<usize>) -> Action {
         Action {
-            leg: Some(0),
+            leg: Some(2),
             force: self.0,
-            robot_path: vec![[1.5, 2.5]],
+            robot_path: vec![[1.5, 2.3]],
             ..Action::default()
         }
     }
@@ -487,4 +488,54 @@ fn a_pull_that_drives_the_base_toward_a_wall_ends_at_the_clearance_guard_and_let
         .unwrap();
     assert_eq!(run.steps[k].leg, Some(0));
     assert!(run.steps[k + 1].travel > 0.0 || run.steps[k + 1].leg.is_none());
+}
+
+/// Never acts: the walker coasts unheld.
+struct StayPut;
+impl Controller for StayPut {
+    fn act(&mut self, _: &[f64; 6], _: &[f64; 3], _: Option<usize>) -> Action {
+        Action {
+            stay_put: Some("watching".into()),
+            ..Action::default()
+        }
+    }
+}
+
+#[test]
+fn the_noise_spreads_the_turn_rate_by_the_same_amount_per_second_at_any_fine_step() {
+    // unheld, nothing damps the walker's turn: its rate after T s is a random walk of variance
+    // noise_w^2 noise_hz T, whatever the fine step
+    let f = fixture();
+    let sc = SceneDesc::from_yaml_str(OPEN, "open.yaml").unwrap();
+    let (runs, t) = (200, 10.0);
+    for fine_hz in [120.0, 480.0] {
+        let st = SimSettings {
+            dt: 1.0,
+            fine_dt: 1.0 / fine_hz,
+            noise_v: 0.0,
+            noise_w: 0.01,
+            noise_hz: 120.0,
+            start_jitter: (0.0, 0.0),
+            max_stay_put: t as usize,
+            ..SimSettings::default()
+        };
+        let want = st.noise_w * st.noise_w * st.noise_hz * t;
+        let s = Simulator::new(&sc, &f.walker, &f.robot, f.model.clone(), f.theta.clone(), st).unwrap();
+        let rates: Vec<f64> = (0..runs)
+            .map(|seed| {
+                let run = s.run(&mut StayPut, &mut NoObserver, seed).unwrap();
+                let last = run.trace.last().unwrap();
+                assert!((last.t - t).abs() < 1e-6, "{}", last.t);
+                last.state[5]
+            })
+            .collect();
+        let var = rates.iter().map(|w| w * w).sum::<f64>() / runs as f64;
+        // the sample variance of n normal draws has a relative sd of sqrt(2 / n) = 0.1: 4 sds (at the
+        // unscaled 480 Hz, the variance would be 4 times the wanted one)
+        let tol = 4.0 * (2.0 / runs as f64).sqrt();
+        assert!(
+            (var / want - 1.0).abs() < tol,
+            "{fine_hz} Hz: variance {var} against {want}"
+        );
+    }
 }

@@ -13,10 +13,17 @@ pub struct SimSettings {
     pub fine_dt: f64,
     /// Simulated-time limit (s). Default 300.
     pub max_time: f64,
-    /// Process noise sd added to each linear velocity update of a fine step (m/s). Default 0.003.
+    /// Process noise sd added to the linear velocities per `1 / noise_hz` seconds (m/s). Default 0.003.
     pub noise_v: f64,
-    /// Process noise sd added to each angular velocity update of a fine step (rad/s). Default 0.01.
+    /// Process noise sd added to the angular velocity per `1 / noise_hz` seconds (rad/s). Default 0.01.
     pub noise_w: f64,
+    /// The rate the noise sds are stated for (Hz): a step of `h` seconds adds the sds times
+    /// `sqrt(h noise_hz)`, so the noise's spread per second does not depend on the fine step (a random
+    /// walk in the velocities). Default 120, the default fine step: each fine step adds the sds. The
+    /// trial generator (`simulate-trials`) adds its noise at every 1.2 kHz row; `noise_hz: 1200` gives
+    /// the simulated walker that spread (ten times the variance per second; BENCHMARKS.md has what it
+    /// does to the closed loop).
+    pub noise_hz: f64,
     /// Motion-capture noise sd on the observed position (m). Default 1e-4.
     pub obs_pose: f64,
     /// Motion-capture noise sd on the observed heading (rad). Default 5e-4.
@@ -44,6 +51,7 @@ impl Default for SimSettings {
             max_time: 300.0,
             noise_v: 0.003,
             noise_w: 0.01,
+            noise_hz: 120.0,
             obs_pose: 1e-4,
             obs_heading: 5e-4,
             start_jitter: (0.02, 0.05),
@@ -58,7 +66,12 @@ impl Default for SimSettings {
 impl SimSettings {
     /// Checks the ranges of every field.
     pub fn validate(&self) -> Result<(), SimError> {
-        let pos = [("dt", self.dt), ("fine_dt", self.fine_dt), ("max_time", self.max_time)];
+        let pos = [
+            ("dt", self.dt),
+            ("fine_dt", self.fine_dt),
+            ("max_time", self.max_time),
+            ("noise_hz", self.noise_hz),
+        ];
         for (k, v) in pos {
             if !(v.is_finite() && v > 0.0) {
                 return Err(SimError::Settings(format!("{k} = {v} must be finite and > 0")));

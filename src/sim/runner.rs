@@ -120,9 +120,11 @@ impl Loop<'_> {
                 [0.0; 2]
             }
         };
-        self.s[3] += self.noise.0.sample(&mut self.rng);
-        self.s[4] += self.noise.0.sample(&mut self.rng);
-        self.s[5] += self.noise.1.sample(&mut self.rng);
+        // the sds are per 1 / noise_hz seconds: a random walk's spread grows with sqrt(time)
+        let k = (h * sim.settings.noise_hz).sqrt();
+        self.s[3] += k * self.noise.0.sample(&mut self.rng);
+        self.s[4] += k * self.noise.0.sample(&mut self.rng);
+        self.s[5] += k * self.noise.1.sample(&mut self.rng);
         if self.s.iter().any(|v| !v.is_finite()) {
             return Err(SimError::Diverged { t: self.t });
         }

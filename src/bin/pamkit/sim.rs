@@ -68,14 +68,18 @@ pub struct Common {
     /// Simulated-time limit of a run (s).
     #[arg(long, default_value_t = 300.0)]
     pub max_time: f64,
-    /// Process noise sd per fine step on the linear velocities (m/s); default: the truth file's
-    /// `noise_v` when positive, else 0.003.
+    /// Process noise sd per `1 / noise-hz` seconds on the linear velocities (m/s); default: the truth
+    /// file's `noise_v` when positive, else 0.003.
     #[arg(long)]
     pub noise_v: Option<f64>,
-    /// Process noise sd per fine step on the angular velocity (rad/s); default: the truth file's
-    /// `noise_w` when positive, else 0.01.
+    /// Process noise sd per `1 / noise-hz` seconds on the angular velocity (rad/s); default: the truth
+    /// file's `noise_w` when positive, else 0.01.
     #[arg(long)]
     pub noise_w: Option<f64>,
+    /// The rate the noise sds are stated for (Hz): the spread per second stays the same at any
+    /// `--fine-hz`. 1200 is the trial generator's rate (`SimSettings::noise_hz`).
+    #[arg(long, default_value_t = 120.0)]
+    pub noise_hz: f64,
     /// Before changing legs the robot brakes the object with the old leg for at most this long (s);
     /// 0 releases at once and lets the object roll on.
     #[arg(long, default_value_t = 3.0)]
@@ -126,6 +130,7 @@ impl Common {
         positive("--time-limit-ms", self.time_limit_ms)?;
         positive("--max-time", self.max_time)?;
         positive("--fine-hz", self.fine_hz)?;
+        positive("--noise-hz", self.noise_hz)?;
         ensure!(
             self.brake_time.is_finite() && self.brake_time >= 0.0,
             "--brake-time must be a number of seconds >= 0, not {}",
@@ -149,6 +154,7 @@ impl Common {
             max_time: self.max_time,
             brake_time: self.brake_time,
             replan_travel: self.replan_travel,
+            noise_hz: self.noise_hz,
             ..SimSettings::default()
         };
         ss.noise_v = self.noise_v.or(tp("noise_v")).unwrap_or(ss.noise_v);
