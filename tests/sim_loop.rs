@@ -469,7 +469,7 @@ fn the_robot_does_not_approach_a_grasp_pose_inside_the_clearance_guard_and_does_
 }
 
 #[test]
-fn a_pull_that_drives_the_base_toward_a_wall_ends_at_the_clearance_guard_and_lets_go() {
+fn a_pull_that_drives_the_base_toward_a_wall_ends_at_the_clearance_guard_brakes_and_lets_go() {
     let f = fixture();
     let sc = SceneDesc::from_yaml_str(OPEN, "open.yaml").unwrap();
     // pulling 20 N west at the front-left leg: the base, west of the leg, backs toward the wall at x = 0
@@ -480,14 +480,32 @@ fn a_pull_that_drives_the_base_toward_a_wall_ends_at_the_clearance_guard_and_let
         .unwrap();
     assert!(run.crowded_stops >= 1, "the guard never stopped a pull");
     assert_eq!(run.robot_collisions, 0, "{:?}", run.trace.last());
-    // a crowded step ends early and the next step holds nothing until it grasps again
+    // a crowded step ends early, and the next step holds nothing until it grasps again
     let k = run
         .steps
-        .iter()
-        .position(|r| r.duration < s.settings().dt - 1e-6)
+        .windows(2)
+        .position(|w| w[0].leg == Some(0) && w[1].leg.is_none())
         .unwrap();
-    assert_eq!(run.steps[k].leg, Some(0));
-    assert!(run.steps[k + 1].travel > 0.0 || run.steps[k + 1].leg.is_none());
+    // before letting go it brakes the walker with the leg, as before a leg change: let go while it
+    // rolls (about 0.26 m/s here), the walker would roll on
+    let crowded = &run.steps[k];
+    assert!(
+        crowded.brake > 0.0 && crowded.brake <= s.settings().brake_time + 1e-9,
+        "{}",
+        crowded.brake
+    );
+    let after = run.steps[k + 1].state;
+    assert!(after[3].hypot(after[4]) < 0.05 && after[5].abs() < 0.1, "{after:?}");
+    // with no brake time it lets go at once
+    let st = SimSettings {
+        brake_time: 0.0,
+        ..s.settings().clone()
+    };
+    let s0 = Simulator::new(&sc, &f.walker, &f.robot, f.model.clone(), f.theta.clone(), st).unwrap();
+    let run0 = s0
+        .run(&mut ConstantTo([-20.0, 0.0], [1.5, 2.5]), &mut NoObserver, 1)
+        .unwrap();
+    assert!(run0.crowded_stops >= 1 && run0.steps.iter().all(|r| r.brake == 0.0));
 }
 
 /// Never acts: the walker coasts unheld.

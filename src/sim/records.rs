@@ -32,8 +32,9 @@ pub struct SimSettings {
     pub start_jitter: (f64, f64),
     /// Time to release and close the gripper on a new leg (s). Default 1.0.
     pub grasp_time: f64,
-    /// Before releasing a leg to grasp another, the robot damps the object's motion with the old leg
-    /// for at most this long (s); 0 releases at once and lets the object roll on. Default 3.
+    /// Before releasing a leg to grasp another, or after a push or pull that the clearance guard
+    /// stopped, the robot damps the object's motion with the leg it holds for at most this long (s);
+    /// 0 releases at once and lets the object roll on. Default 3. (`pamkit run` releases at once.)
     pub brake_time: f64,
     /// Consecutive stay-put steps after which the run ends as stuck. Default 10.
     pub max_stay_put: usize,

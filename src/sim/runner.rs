@@ -8,8 +8,9 @@
 //!
 //! The robot keeps `pamkit run`'s clearance guard ([`CLEARANCE_GUARD`]): an approach to a grasp pose
 //! that moved with the object stops short of bringing the robot's disc that close to the scene and
-//! does not grasp; a push or pull that brings it that close ends the MPC step, and the robot lets go
-//! and backs off. Either way the next MPC step plans from there, holding nothing, so the way to the
+//! does not grasp; a push or pull that brings it that close ends the MPC step, and the robot brakes
+//! the object with the leg (as before a leg change, [`SimSettings::brake_time`]), lets go and backs
+//! off. Either way the next MPC step plans from there, holding nothing, so the way to the
 //! next grasp is planned around the scene (`SimRun::blocked_approaches`, `SimRun::crowded_stops`).
 
 use rand::rngs::StdRng;
@@ -543,8 +544,15 @@ impl Simulator {
                         let traj = if regrasp { Vec::new() } else { act.trajectory.clone() };
                         lp.predicted = (lp.t, traj);
                         if lp.push(l, act.force, st.dt, &mut clear)? {
-                            // as `pamkit run`: let go, back off, and plan the next step holding nothing
+                            // damp the object with the leg first, as before a leg change (a walker let
+                            // go while it turns keeps turning: nothing damps its turn), then as
+                            // `pamkit run`: let go, back off, and plan the next step holding nothing
                             lp.run.crowded_stops += 1;
+                            if st.brake_time > 0.0 {
+                                let t = lp.t;
+                                lp.brake(l, &mut clear)?;
+                                brake += lp.t - t;
+                            }
                             lp.held = None;
                             grasped = None;
                             lp.back_off(&mut clear)?;

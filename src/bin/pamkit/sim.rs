@@ -80,8 +80,9 @@ pub struct Common {
     /// `--fine-hz`. 1200 is the trial generator's rate (`SimSettings::noise_hz`).
     #[arg(long, default_value_t = 120.0)]
     pub noise_hz: f64,
-    /// Before changing legs the robot brakes the object with the old leg for at most this long (s);
-    /// 0 releases at once and lets the object roll on.
+    /// Before changing legs, or letting go after the clearance guard stopped a push or pull, the robot
+    /// brakes the object with the leg it holds for at most this long (s); 0 releases at once and lets
+    /// the object roll on.
     #[arg(long, default_value_t = 3.0)]
     pub brake_time: f64,
     /// Fine integration rate of the true object (Hz).
