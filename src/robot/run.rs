@@ -11,7 +11,8 @@
 //! `scenes/bedside.yaml` (`pamkit run --emulate`) it delivers the walker with no collision, with the
 //! true parameters and with a learned posterior (BENCHMARKS.md, "Manipulation runs on the emulators").
 //!
-//! Letting go of a held leg, the robot backs off (less where that would bring it near the scene) and
+//! Before letting go of a held leg, the robot brakes the object with it ([`BRAKE_TIME`], as the
+//! simulator does). Letting go, the robot backs off (less where that would bring it near the scene) and
 //! plans again from there holding nothing, so its way to the next grasp is planned around the scene.
 //! With `replan_travel` ([`deliver`]) it drives that way for one MPC step at a time, and each step plans
 //! it again from where the base got to (the object may have moved meanwhile).
@@ -46,6 +47,14 @@ pub const REGRASP_HEADING: f64 = 2.0;
 /// heading follows the gripper point's motion, so its disc can swing towards an obstacle the plan
 /// did not foresee; the Create 2's bumper would stop the run 5 mm from contact.
 pub const CLEARANCE_GUARD: f64 = 0.02;
+
+/// Before letting go of a held leg, the robot brakes the object with it for at most this long (s), as
+/// `pamkit sim` does (`SimSettings::brake_time`): a walker let go while it turns keeps turning.
+pub const BRAKE_TIME: f64 = 3.0;
+
+/// The brake ends early once the robot's disc is this close to the scene (m): the base follows the
+/// leg while it brakes.
+pub const BRAKE_RELEASE_CLEARANCE: f64 = 0.01;
 
 /// The run ends with [`RunEnd::StayedPut`] after this many MPC steps in a row without a feasible plan
 /// (as `pamkit sim` does by default).
@@ -135,6 +144,38 @@ pub fn back_off_distance(scene: &SceneDesc, radius: f64, pose: [f64; 3]) -> f64 
     d
 }
 
+/// Still holding `leg`, damps the object's motion: the force wanted at the leg opposes its velocity,
+/// up to the force limit (by [`Pam::force_step`]'s admittance along the heading), until the object is
+/// nearly at rest, [`BRAKE_TIME`] has passed or the base comes within [`BRAKE_RELEASE_CLEARANCE`] of
+/// the scene. The simulator's brake is the same law.
+fn brake<D: BaseDriver>(pam: &mut Pam<D>, leg: &Leg, scene: &SceneDesc, radius: f64) -> Result<()> {
+    let limits = &pam.robot().file.limits;
+    let umax = limits.max_force;
+    let gain = umax / limits.max_speed.max(1e-3);
+    let end = pam.clock().now() + Duration::from_secs_f64(BRAKE_TIME);
+    while pam.clock().now() < end {
+        pam.tick()?;
+        let s = pam.object_state()?;
+        if s[3].hypot(s[4]) < 0.02 && s[5].abs() < 0.05 {
+            break;
+        }
+        let p = pam.robot_pose()?;
+        if disc_clearance(scene, radius, [p[0], p[1]]) < BRAKE_RELEASE_CLEARANCE {
+            break;
+        }
+        let g = grasp_world(&s, leg.at);
+        let v = [s[3] - s[5] * (g[1] - s[1]), s[4] + s[5] * (g[0] - s[0])];
+        let mut f = [-gain * v[0], -gain * v[1]];
+        let n = f[0].hypot(f[1]);
+        if n > umax {
+            f = [f[0] * umax / n, f[1] * umax / n];
+        }
+        pam.force_step(leg, f)?;
+        pam.clock().sleep(PERIOD);
+    }
+    pam.hold_still()
+}
+
 fn goal_error(s: &[f64; 6], scene: &SceneDesc) -> (f64, f64) {
     let g = scene.file.goal.pose;
     ((s[0] - g[0]).hypot(s[1] - g[1]), wrap_angle(s[2] - g[2]).abs())
@@ -219,7 +260,8 @@ pub fn deliver<D: BaseDriver>(
         let (mut plan, mut leg, mut gp) = (plan, leg, gp);
         let regrasp = held != Some(leg) || turned || (held.is_some() && crowded);
         if regrasp {
-            if held.is_some() {
+            if let Some(h) = held {
+                brake(pam, &object.legs[h], scene, radius)?;
                 pam.release()?;
                 let back = back_off_distance(scene, radius, r);
                 if back > 0.0 {

@@ -34,7 +34,8 @@ pub struct SimSettings {
     pub grasp_time: f64,
     /// Before releasing a leg to grasp another, or after a push or pull that the clearance guard
     /// stopped, the robot damps the object's motion with the leg it holds for at most this long (s);
-    /// 0 releases at once and lets the object roll on. Default 3. (`pamkit run` releases at once.)
+    /// 0 releases at once and lets the object roll on. Default 3, as `pamkit run`'s
+    /// [`BRAKE_TIME`](crate::robot::run::BRAKE_TIME).
     pub brake_time: f64,
     /// Consecutive stay-put steps after which the run ends as stuck. Default 10.
     pub max_stay_put: usize,
