@@ -7,6 +7,7 @@
 use super::legs::{pregrasp_pose, GraspApproach};
 use super::planner::Planner;
 use crate::model::grasp_world;
+use crate::robot::force_law::{at_rest, ForceLaw};
 
 /// The longest coast the planner predicts (s).
 pub(super) const MAX_COAST: f64 = 20.0;
@@ -22,8 +23,7 @@ impl Planner {
     /// has passed; the base moves rigidly with the object. `None` when the object leaves its free space
     /// (deeper than `allowed`) or the base its own on the way; else the state at the release.
     fn predict_brake(&self, s0: &[f64; 6], robot: &[f64; 3], held: usize, allowed: f64) -> Option<[f64; 6]> {
-        let limits = &self.robot.file.limits;
-        let (umax, gain) = (limits.max_force, limits.max_force / limits.max_speed.max(1e-3));
+        let law = ForceLaw::of(&self.robot.file);
         let at = self.object.legs.get(held)?.at;
         let (sn, cs) = (s0[2].sin(), s0[2].cos());
         let d = [robot[0] - s0[0], robot[1] - s0[1]];
@@ -31,7 +31,7 @@ impl Planner {
         let mut s = *s0;
         let n = (self.settings.brake_time / BRAKE_DT).round() as usize;
         for _ in 0..n {
-            if s[3].hypot(s[4]) < 0.02 && s[5].abs() < 0.05 {
+            if at_rest(&s) {
                 break;
             }
             let (sn, cs) = (s[2].sin(), s[2].cos());
@@ -41,12 +41,7 @@ impl Planner {
                 break;
             }
             let g = grasp_world(&s, at);
-            let v = [s[3] - s[5] * (g[1] - s[1]), s[4] + s[5] * (g[0] - s[0])];
-            let mut f = [-gain * v[0], -gain * v[1]];
-            let fnorm = f[0].hypot(f[1]);
-            if fnorm > umax {
-                f = [f[0] * umax / fnorm, f[1] * umax / fnorm];
-            }
+            let f = law.brake_force(&s, at);
             s = self.model.step(&self.theta, &s, f, g, BRAKE_DT).ok()?;
             if s.iter().any(|v| !v.is_finite()) || self.object_space().depth([s[0], s[1]]) < allowed {
                 return None;

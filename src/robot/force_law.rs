@@ -116,6 +116,28 @@ impl ForceLaw {
         let w = (u_perp / self.offset.max(0.05)).clamp(-MAX_TURN, MAX_TURN);
         (v, w)
     }
+
+    /// The force a brake wants at the leg `at` (object frame) of an object in state `o` (world frame):
+    /// against the leg's velocity with gain `max_force / max_speed`, at most `max_force`. The
+    /// executor (`robot::run`), the simulator and the planner's prediction of a leg change all brake by
+    /// it, until [`at_rest`].
+    pub fn brake_force(&self, o: &[f64; 6], at: Point) -> [f64; 2] {
+        let gain = self.max_force / self.max_speed.max(1e-3);
+        let g = grasp_world(o, at);
+        let v = [o[3] - o[5] * (g[1] - o[1]), o[4] + o[5] * (g[0] - o[0])];
+        let f = [-gain * v[0], -gain * v[1]];
+        let n = f[0].hypot(f[1]);
+        if n > self.max_force {
+            [f[0] * self.max_force / n, f[1] * self.max_force / n]
+        } else {
+            f
+        }
+    }
+}
+
+/// Whether an object in state `o` is nearly at rest, where a brake ends: under 0.02 m/s and 0.05 rad/s.
+pub fn at_rest(o: &[f64; 6]) -> bool {
+    o[3].hypot(o[4]) < 0.02 && o[5].abs() < 0.05
 }
 
 #[cfg(test)]
@@ -127,6 +149,19 @@ mod tests {
         max_speed: 0.3,
         offset: 0.26,
     };
+
+    #[test]
+    fn a_brake_opposes_the_legs_velocity_up_to_the_force_limit() {
+        // the object turning at 0.1 rad/s about its origin: the leg 0.5 m ahead moves at 0.05 m/s +y
+        let o = [0.0, 0.0, 0.0, 0.0, 0.0, 0.1];
+        let f = LAW.brake_force(&o, [0.5, 0.0]);
+        assert!(f[0].abs() < 1e-12 && (f[1] + 0.05 * 60.0 / 0.3).abs() < 1e-9, "{f:?}");
+        assert!(!at_rest(&o));
+        // fast: capped at max_force, still against the motion
+        let f = LAW.brake_force(&[0.0, 0.0, 0.0, -1.0, 0.0, 0.0], [0.5, 0.0]);
+        assert!((f[0] - 60.0).abs() < 1e-9 && f[1].abs() < 1e-12, "{f:?}");
+        assert!(at_rest(&[0.0, 0.0, 0.0, 0.01, 0.0, 0.04]));
+    }
 
     // the base at the origin facing +x, the object at rest with the leg 0.26 m ahead
     fn leg() -> HeldLeg {

@@ -32,6 +32,7 @@ use super::collect::STANDOFF;
 use super::create2::driver::BaseDriver;
 use super::create2::odometry::wrap_angle;
 use super::error::Result;
+use super::force_law::{at_rest, ForceLaw};
 use super::session::{Pam, PERIOD};
 use crate::describe::{Leg, ObjectDesc, SceneDesc};
 use crate::model::grasp_world;
@@ -149,28 +150,19 @@ pub fn back_off_distance(scene: &SceneDesc, radius: f64, pose: [f64; 3]) -> f64 
 /// nearly at rest, [`BRAKE_TIME`] has passed or the base comes within [`BRAKE_RELEASE_CLEARANCE`] of
 /// the scene. The simulator's brake is the same law.
 fn brake<D: BaseDriver>(pam: &mut Pam<D>, leg: &Leg, scene: &SceneDesc, radius: f64) -> Result<()> {
-    let limits = &pam.robot().file.limits;
-    let umax = limits.max_force;
-    let gain = umax / limits.max_speed.max(1e-3);
+    let law = ForceLaw::of(&pam.robot().file);
     let end = pam.clock().now() + Duration::from_secs_f64(BRAKE_TIME);
     while pam.clock().now() < end {
         pam.tick()?;
         let s = pam.object_state()?;
-        if s[3].hypot(s[4]) < 0.02 && s[5].abs() < 0.05 {
+        if at_rest(&s) {
             break;
         }
         let p = pam.robot_pose()?;
         if disc_clearance(scene, radius, [p[0], p[1]]) < BRAKE_RELEASE_CLEARANCE {
             break;
         }
-        let g = grasp_world(&s, leg.at);
-        let v = [s[3] - s[5] * (g[1] - s[1]), s[4] + s[5] * (g[0] - s[0])];
-        let mut f = [-gain * v[0], -gain * v[1]];
-        let n = f[0].hypot(f[1]);
-        if n > umax {
-            f = [f[0] * umax / n, f[1] * umax / n];
-        }
-        pam.force_step(leg, f)?;
+        pam.force_step(leg, law.brake_force(&s, leg.at))?;
         pam.clock().sleep(PERIOD);
     }
     pam.hold_still()

@@ -58,7 +58,7 @@ impl Default for SimSettings {
             obs_heading: 5e-4,
             start_jitter: (0.02, 0.05),
             grasp_time: 1.0,
-            brake_time: 3.0,
+            brake_time: crate::robot::run::BRAKE_TIME,
             max_stay_put: 10,
             replan_travel: true,
         }
@@ -221,7 +221,7 @@ pub struct SimRun {
     /// ([`SimSettings::replan_travel`]).
     pub replanned_travels: usize,
     /// Pushes or pulls ended early because the robot's disc came within the clearance guard of the
-    /// scene; the robot then let go and backed off, as `pamkit run` does.
+    /// scene; the robot then braked, let go and backed off, as `pamkit run` does.
     pub crowded_stops: usize,
 }
 

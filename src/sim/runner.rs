@@ -26,8 +26,8 @@ use crate::describe::{ObjectDesc, RobotDesc, SceneDesc};
 use crate::geometry::Point;
 use crate::model::{grasp_world, CompiledModel};
 use crate::plan::legs::grasp_pose;
-use crate::robot::force_law::ForceLaw;
-use crate::robot::run::{back_off_distance, predicted_leg, CLEARANCE_GUARD};
+use crate::robot::force_law::{at_rest, ForceLaw};
+use crate::robot::run::{back_off_distance, predicted_leg, BRAKE_RELEASE_CLEARANCE, CLEARANCE_GUARD};
 
 /// The simulated world: scene, object, robot and the object's true dynamics.
 #[derive(Debug)]
@@ -40,10 +40,6 @@ pub struct Simulator {
     world: World,
     settings: SimSettings,
 }
-
-/// Braking stops (the robot releases the leg) once the base is closer than this to an obstacle or a
-/// wall (m).
-const BRAKE_RELEASE_CLEARANCE: f64 = 0.01;
 
 /// The longest the base drives on from the end of its travel to a leg's grasp pose (s).
 const APPROACH_LIMIT: f64 = 30.0;
@@ -302,12 +298,10 @@ impl Loop<'_> {
     fn brake(&mut self, leg: usize, clear: &mut (f64, f64)) -> Result<(), SimError> {
         let sim = self.sim;
         let st = &sim.settings;
-        let umax = sim.robot.file.limits.max_force;
-        let gain = umax / sim.robot.file.limits.max_speed.max(1e-3);
+        let law = ForceLaw::of(&sim.robot.file);
         let mut t = 0.0;
         while t < st.brake_time - 1e-12 {
-            let s = self.s;
-            if s[3].hypot(s[4]) < 0.02 && s[5].abs() < 0.05 {
+            if at_rest(&self.s) {
                 break;
             }
             // the base moves with the leg while braking: release early rather than drive it into an
@@ -315,13 +309,7 @@ impl Loop<'_> {
             if sim.world.robot([self.robot[0], self.robot[1]]).distance < BRAKE_RELEASE_CLEARANCE {
                 break;
             }
-            let g = grasp_world(&s, sim.object.legs[leg].at);
-            let v = [s[3] - s[5] * (g[1] - s[1]), s[4] + s[5] * (g[0] - s[0])];
-            let mut f = [-gain * v[0], -gain * v[1]];
-            let n = f[0].hypot(f[1]);
-            if n > umax {
-                f = [f[0] * umax / n, f[1] * umax / n];
-            }
+            let f = law.brake_force(&self.s, sim.object.legs[leg].at);
             self.fine(Grip::Brake(leg, f), st.fine_dt, clear)?;
             t += st.fine_dt;
         }
@@ -521,14 +509,12 @@ impl Simulator {
                         let until = if st.replan_travel { t0 + st.dt } else { f64::INFINITY };
                         let (d, done) = lp.travel(&act.robot_path, &mut clear, until)?;
                         travel = d;
-                        grasped = if done {
-                            lp.grasp(l, act.force, &mut clear)?.then_some(l)
-                        } else {
-                            None
-                        };
+                        grasped = None;
                         if !done {
                             lp.run.replanned_travels += 1;
-                        } else if grasped.is_none() {
+                        } else if lp.grasp(l, act.force, &mut clear)? {
+                            grasped = Some(l);
+                        } else {
                             // the base waits out the rest of the MPC step where it stopped
                             lp.run.blocked_approaches += 1;
                             let rest = t0 + st.dt - lp.t;
