@@ -165,6 +165,8 @@ fn bad_flags_and_files_are_named_in_the_error() {
         (vec!["--model", &g], "post.yaml"),
         (vec!["--time-limit-ms=-1"], "--time-limit-ms"),
         (vec!["--noise-v=-0.1"], "--noise-v"),
+        (vec!["--noise-hz", "0"], "--noise-hz"),
+        (vec!["--replan-travel", "sometimes"], "--replan-travel"),
     ];
     for (extra, want) in cases {
         let o = sim(&scene, out.to_str().unwrap(), &extra);
