@@ -82,15 +82,19 @@ impl Workspace {
         self.in_room(p) && self.parts.iter().all(|(_, hp, _)| hp.signed_distance(p) >= -1e-9)
     }
 
-    /// Whether the disc can slide from `p` to `q` in a straight line. Obstacle parts that already
-    /// contain `p` are ignored, so a start that is too close to an obstacle can still move away.
+    /// Whether the disc can slide from `p` to `q` in a straight line. From a start already inside a
+    /// grown part (too close to its obstacle) the segment may go along or away from it, never deeper
+    /// ([`never_deeper`]), so such a start can still move away without cutting through the obstacle.
     pub fn segment_free(&self, p: Point, q: Point) -> bool {
         self.in_room(p)
             && self.in_room(q)
-            && self
-                .parts
-                .iter()
-                .all(|(_, hp, _)| hp.signed_distance(p) < -1e-9 || !segment_hits_convex(p, q, hp, 1e-7))
+            && self.parts.iter().all(|(_, hp, _)| {
+                if hp.signed_distance(p) < -1e-9 {
+                    never_deeper(p, q, hp)
+                } else {
+                    !segment_hits_convex(p, q, hp, 1e-7)
+                }
+            })
     }
 
     /// The shortest collision-free path from `start` to `goal`, `None` when the goal is not free or
@@ -152,6 +156,21 @@ impl Workspace {
         path.reverse();
         Some(path)
     }
+}
+
+/// Whether the segment from `p`, inside the convex part `hp`, never gets deeper into it than `p` is.
+/// The part's largest violation `max_j (a_j . x - b_j)` is convex along the segment, so it never falls
+/// below its value at `p` exactly when its slope there, the largest `a_j . (q - p)` over the faces that
+/// attain it at `p`, is not negative. The disc's clearance from the obstacle then stays at least its
+/// clearance at `p`.
+pub fn never_deeper(p: Point, q: Point, hp: &HalfPlanes) -> bool {
+    let f0 = hp.signed_distance(p);
+    let d = sub(q, p);
+    let tol = 1e-12 * norm(d);
+    hp.a.iter()
+        .zip(&hp.b)
+        .filter(|(a, b)| a[0] * p[0] + a[1] * p[1] - *b >= f0 - 1e-9)
+        .any(|(a, _)| a[0] * d[0] + a[1] * d[1] >= -tol)
 }
 
 fn centroid(p: &Polygon) -> Point {
@@ -228,6 +247,35 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn a_start_too_close_to_an_obstacle_moves_along_or_away_from_it_never_through_it() {
+        // a box x in [2, 4], y in [2, 3] grown by 0.3; the start is 0.25 below its bottom face (0.05
+        // inside the grown part), the goal straight across above the box
+        let s = scene(
+            "  - {name: box, box: {center: [3, 2.5], size: [2, 1]}}\n",
+            [3.0, 1.75],
+            [3.0, 3.5],
+        );
+        let ws = Workspace::new(&s, 0.3);
+        let (start, goal) = ([3.0, 1.75], [3.0, 3.5]);
+        let hp = &ws.parts[0].1;
+        assert!(hp.signed_distance(start) < 0.0);
+        assert!(!never_deeper(start, goal, hp) && !ws.segment_free(start, goal));
+        // away from the face, and along it, are allowed
+        assert!(ws.segment_free(start, [3.0, 1.0]) && ws.segment_free(start, [4.0, 1.75]));
+        let path = ws.shortest_path(start, goal).unwrap();
+        // round a corner of the box: the box's own depth of the start is never exceeded
+        let d0 = hp.signed_distance(start);
+        for w in path.windows(2) {
+            for k in 0..=100 {
+                let t = k as f64 / 100.0;
+                let p = [w[0][0] + t * (w[1][0] - w[0][0]), w[0][1] + t * (w[1][1] - w[0][1])];
+                assert!(hp.signed_distance(p) >= d0 - 1e-9, "{p:?} deeper than the start");
+            }
+        }
+        assert!(path_length(&path) > 2.0 + 1.0, "{path:?}");
     }
 
     #[test]
