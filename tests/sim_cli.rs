@@ -167,6 +167,7 @@ fn bad_flags_and_files_are_named_in_the_error() {
         (vec!["--noise-v=-0.1"], "--noise-v"),
         (vec!["--noise-hz", "0"], "--noise-hz"),
         (vec!["--replan-travel", "sometimes"], "--replan-travel"),
+        (vec!["--hold-at-rest", "maybe"], "--hold-at-rest"),
     ];
     for (extra, want) in cases {
         let o = sim(&scene, out.to_str().unwrap(), &extra);

@@ -521,7 +521,8 @@ impl Controller for StayPut {
 
 #[test]
 fn the_noise_spreads_the_turn_rate_by_the_same_amount_per_second_at_any_fine_step() {
-    // unheld, nothing damps the walker's turn: its rate after T s is a random walk of variance
+    // unheld and with the noise on it at rest too, nothing damps the walker's turn: its rate after T s
+    // is a random walk of variance
     // noise_w^2 noise_hz T, whatever the fine step
     let f = fixture();
     let sc = SceneDesc::from_yaml_str(OPEN, "open.yaml").unwrap();
@@ -535,6 +536,7 @@ fn the_noise_spreads_the_turn_rate_by_the_same_amount_per_second_at_any_fine_ste
             noise_hz: 120.0,
             start_jitter: (0.0, 0.0),
             max_stay_put: t as usize,
+            hold_at_rest: false,
             ..SimSettings::default()
         };
         let want = st.noise_w * st.noise_w * st.noise_hz * t;
@@ -555,5 +557,38 @@ fn the_noise_spreads_the_turn_rate_by_the_same_amount_per_second_at_any_fine_ste
             (var / want - 1.0).abs() < tol,
             "{fine_hz} Hz: variance {var} against {want}"
         );
+    }
+}
+
+#[test]
+fn static_friction_holds_the_untouched_walker_where_it_stands() {
+    let f = fixture();
+    let sc = SceneDesc::from_yaml_str(OPEN, "open.yaml").unwrap();
+    let start = [2.0, 2.0, 0.0];
+    for hold_at_rest in [true, false] {
+        let st = SimSettings {
+            dt: 1.0,
+            start_jitter: (0.0, 0.0),
+            max_stay_put: 10,
+            hold_at_rest,
+            ..SimSettings::default()
+        };
+        let s = Simulator::new(&sc, &f.walker, &f.robot, f.model.clone(), f.theta.clone(), st).unwrap();
+        for seed in 0..5 {
+            let run = s.run(&mut StayPut, &mut NoObserver, seed).unwrap();
+            let last = run.trace.last().unwrap();
+            assert!(last.t > 9.0, "{}", last.t);
+            let moved = (0..3).map(|i| (last.state[i] - start[i]).abs()).fold(0.0, f64::max);
+            if hold_at_rest {
+                // not one noise draw: the pose is the start's, to the bit, and the walker is still
+                assert_eq!(moved, 0.0, "seed {seed}: {:?}", last.state);
+                assert!(run.trace.iter().all(|p| p.state[3..] == [0.0; 3]));
+                assert_eq!(run.path_length, 0.0);
+            } else {
+                // the default noise (0.01 rad/s per fine step) turns it by an sd of
+                // 0.01 sqrt(120 T^3 / 3) = 2 rad over T = 10 s; 1e-3 rad is far below that
+                assert!(moved > 1e-3, "seed {seed}: the noise did not move the walker");
+            }
+        }
     }
 }

@@ -43,6 +43,15 @@ pub struct SimSettings {
     /// step plans the way again from where it is (a receding horizon on the travel too); false drives
     /// the whole way first. Default true.
     pub replan_travel: bool,
+    /// Static friction: an object that no force acts on (the robot holds no leg) and that is at rest
+    /// ([`at_rest`](crate::robot::force_law::at_rest): slower than 0.02 m/s and 0.05 rad/s, the brake's
+    /// own end) stays at rest, its velocities set to zero, and no process noise is drawn for it. The
+    /// model's friction is viscous and it has none against turning, so without this an untouched object
+    /// drifts, and spins without end, under the noise alone (on `scenes/bedside.yaml` seed 18 the
+    /// untouched walker turned 2.7 rad while the robot drove to it; BENCHMARKS.md). The noise stays on
+    /// every pushed, pulled, braked or coasting motion. Default true; false puts the noise on the
+    /// untouched object too.
+    pub hold_at_rest: bool,
 }
 
 impl Default for SimSettings {
@@ -61,6 +70,7 @@ impl Default for SimSettings {
             brake_time: crate::robot::run::BRAKE_TIME,
             max_stay_put: 10,
             replan_travel: true,
+            hold_at_rest: true,
         }
     }
 }

@@ -93,12 +93,19 @@ impl Loop<'_> {
     fn fine(&mut self, grip: Grip, h: f64, clear: &mut (f64, f64)) -> Result<f64, SimError> {
         let sim = self.sim;
         let before = self.s;
+        // static friction holds an untouched object at rest (`SimSettings::hold_at_rest`)
+        let mut resting = false;
         let f = match grip {
             Grip::Hold(l, _) | Grip::Brake(l, _) | Grip::Idle(l) => self.held_step(grip, l, h)?,
             Grip::Free | Grip::Approach(..) => {
-                self.s = sim
-                    .model
-                    .step(&sim.theta, &self.s, [0.0; 2], [self.s[0], self.s[1]], h)?;
+                resting = sim.settings.hold_at_rest && at_rest(&self.s);
+                if resting {
+                    self.s[3..].fill(0.0);
+                } else {
+                    self.s = sim
+                        .model
+                        .step(&sim.theta, &self.s, [0.0; 2], [self.s[0], self.s[1]], h)?;
+                }
                 if let Grip::Approach(l, u) = grip {
                     let leg = &sim.object.legs[l];
                     let target = grasp_pose(&self.s, leg, sim.robot.file.gripper.offset, u);
@@ -118,10 +125,12 @@ impl Loop<'_> {
             }
         };
         // the sds are per 1 / noise_hz seconds: a random walk's spread grows with sqrt(time)
-        let k = (h * sim.settings.noise_hz).sqrt();
-        self.s[3] += k * self.noise.0.sample(&mut self.rng);
-        self.s[4] += k * self.noise.0.sample(&mut self.rng);
-        self.s[5] += k * self.noise.1.sample(&mut self.rng);
+        if !resting {
+            let k = (h * sim.settings.noise_hz).sqrt();
+            self.s[3] += k * self.noise.0.sample(&mut self.rng);
+            self.s[4] += k * self.noise.0.sample(&mut self.rng);
+            self.s[5] += k * self.noise.1.sample(&mut self.rng);
+        }
         if self.s.iter().any(|v| !v.is_finite()) {
             return Err(SimError::Diverged { t: self.t });
         }

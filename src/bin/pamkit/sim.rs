@@ -106,6 +106,11 @@ pub struct Common {
     /// (`SimSettings::replan_travel`). `false`: drive the whole way first.
     #[arg(long, default_value_t = true, action = clap::ArgAction::Set)]
     pub replan_travel: bool,
+    /// Static friction holds an untouched object at rest: no process noise while the robot holds no
+    /// leg and the object is at rest (`SimSettings::hold_at_rest`). `false`: the noise moves the
+    /// untouched object too.
+    #[arg(long, default_value_t = true, action = clap::ArgAction::Set)]
+    pub hold_at_rest: bool,
 }
 
 /// Everything a run needs, loaded and checked.
@@ -155,6 +160,7 @@ impl Common {
             max_time: self.max_time,
             brake_time: self.brake_time,
             replan_travel: self.replan_travel,
+            hold_at_rest: self.hold_at_rest,
             noise_hz: self.noise_hz,
             ..SimSettings::default()
         };
