@@ -139,7 +139,8 @@ pub struct PlannerSettings {
     pub change_margin: f64,
     /// How long the robot brakes the object at the held leg before it releases it for a change (s), for
     /// the change's prediction ([`PlannerSettings::check_change_drift`]); 0: it releases at once.
-    /// Default 3.0 (the simulator's `brake_time`).
+    /// Default [`BRAKE_TIME`](crate::robot::run::BRAKE_TIME), 3 s, the time `pamkit run` and the
+    /// simulator brake for.
     pub brake_time: f64,
     /// Holding nothing, aim the way to a leg at where the leg will be when the robot gets there
     /// ([`super::intercept`]): the object coasts under the model while the robot travels and turns, so
@@ -206,7 +207,7 @@ impl Default for PlannerSettings {
             unstick_share: 0.25,
             unstick_speed: 0.05,
             change_margin: 0.12,
-            brake_time: 3.0,
+            brake_time: crate::robot::run::BRAKE_TIME,
             intercept: true,
             align_rolling_axis: true,
             nominal_turn_rate: 0.5,
