@@ -78,6 +78,46 @@ fn a_held_leg_beside_a_doorway_pushes_now_instead_of_deferring() {
     }
 }
 
+/// 44 MPC steps into seed 6 with the walker posterior of `simulate-trials --seed 2`: the base in the
+/// doorway, 9 cm from the right partition's end, the walker half a metre north of it.
+const OBJECT_44: [f64; 6] = [2.79099, 3.54528, 0.23609, -0.00055, -0.00955, 0.04147];
+const ROBOT_44: [f64; 3] = [2.741, 2.985, 1.799];
+
+/// There the held leg's first solution pushes now and keeps the executed step's base clear, but its
+/// base, kept on its line, would meet the partition's end later in the horizon; the re-solve about it
+/// defers its force to the next step (for 30 s of seed 6). The first is kept
+/// ([`PlannerSettings::unstick_share`]); with the share 0 the re-solve's deferring plan is the plan.
+#[test]
+fn a_held_leg_that_pushes_now_is_not_replaced_by_a_re_solve_that_defers() {
+    for strategy in [LegStrategy::Enumerate, LegStrategy::Binaries] {
+        let on = PlannerSettingsBuilder::new().strategy(strategy).build().unwrap();
+        let share = on.unstick_share;
+        let off = PlannerSettingsBuilder::new()
+            .strategy(strategy)
+            .unstick_share(0.0)
+            .build()
+            .unwrap();
+        let (with, without) = (
+            plan_once(&OBJECT_44, &ROBOT_44, HELD, on),
+            plan_once(&OBJECT_44, &ROBOT_44, HELD, off),
+        );
+        for p in [&with, &without] {
+            assert_eq!(p.status, PlanStatus::Ok, "{strategy:?}");
+            assert_eq!(p.leg, Some(HELD), "{strategy:?}");
+        }
+        assert!(
+            first_share(&without) < share,
+            "{strategy:?}: the re-solve no longer defers here: {:?}",
+            without.forces
+        );
+        assert!(
+            first_share(&with) >= share,
+            "{strategy:?}: the plan defers: {:?}",
+            with.forces
+        );
+    }
+}
+
 /// The walker at rest where the cluttered scene starts, its leg 2 held, re-grasps made cheap (no
 /// re-grasp cost, travel weight 1): a change to another leg is the best plan, and the joint MIQP of
 /// `Binaries` does not prove it within a microsecond (nor within its default 50 ms here). Cut short at

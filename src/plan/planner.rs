@@ -336,8 +336,7 @@ impl Planner {
             let g = step.spec.legs[slot].leg;
             let share = self.settings.unstick_share;
             let norm = |f: &[f64; 2]| f[0].hypot(f[1]);
-            let peak = b.forces.iter().map(norm).fold(0.0, f64::max);
-            let defers = b.legs[0] == g && b.forces.first().is_some_and(|f| norm(f) < share * peak);
+            let defers = b.legs[0] == g && super::solve::defers(b, share);
             let v = [object_state[3], object_state[4]];
             let speed = v[0].hypot(v[1]);
             let slow = speed < self.settings.unstick_speed;

@@ -126,7 +126,12 @@ pub struct PlannerSettings {
     /// degrees of against the motion) only to push along it from the next step: kept when cheaper, and
     /// either way the held leg's solution the next step's rows are laid about, so the rows of the
     /// braking plan do not come back (seed 12: a 50 s push-and-brake cycle beside the partition, path
-    /// 1.67 times the shortest, then 1.27). In `[0, 1]`, 0 turns both off. Default 0.25.
+    /// 1.67 times the shortest, then 1.27). And when the held leg's solution, its executed steps
+    /// clear, is solved once more about itself because its base leaves the free space later in the
+    /// horizon, and that re-solve defers while the first did not, the first is kept: the base keeps its
+    /// line over the whole horizon in the re-solve's rows, which beside a wall's end held the force down
+    /// for 30 s (posterior 2 seed 6, path 1.37 times the shortest, then 1.16; BENCHMARKS.md). In
+    /// `[0, 1]`, 0 turns all three off. Default 0.25.
     pub unstick_share: f64,
     /// The object's speed (m/s) below which a deferring plan is solved again
     /// ([`PlannerSettings::unstick_share`]). At least 0. Default 0.05.

@@ -7,6 +7,7 @@ use super::lazy::{self, near_steps};
 use super::opt_traj::{OptTraj, OptTrajSolution, OptTrajSpec};
 use super::planner::Planner;
 use super::result::MiqpStats;
+use super::robot_checks::held_line;
 use super::robot_clearance::{Corridor, RobotRef};
 use super::step_problem::StepProblem;
 use crate::miqp::{MiqpProblem, MiqpResult, Settings, Status, WarmStart};
@@ -277,7 +278,14 @@ impl Planner {
                 g.extend_from_slice(guesses);
                 let (sol2, st, why2, _) = self.solve_one(&spec, Some(leg), &g, Vec::new(), cutoff, &rows2);
                 stats.add_work(&st);
-                if sol2.is_some() || sol.is_none() {
+                // the held leg's base keeps its line over the whole horizon in the re-solve's rows, and
+                // beside a wall's end that can hold its first force down: when the first solution (its
+                // executed steps checked clear) pushes now and the re-solve defers, the first is kept
+                // (PlannerSettings::unstick_share)
+                let share = self.settings.unstick_share;
+                let keep_first = held_line(&spec.cones, leg).is_some()
+                    && matches!((&sol, &sol2), (Some(a), Some(b)) if defers(&b.sol, share) && !defers(&a.sol, share));
+                if !keep_first && (sol2.is_some() || sol.is_none()) {
                     stats.status = st.status;
                     stats.objective = st.objective;
                     (sol2, stats, why2, rows2)
@@ -288,6 +296,14 @@ impl Planner {
             _ => (sol, stats, why, rows),
         }
     }
+}
+
+/// Whether `sol` defers its force: its first step's force below `share` of its largest (never with
+/// `share` 0).
+pub(super) fn defers(sol: &OptTrajSolution, share: f64) -> bool {
+    let n = |f: &[f64; 2]| f[0].hypot(f[1]);
+    let peak = sol.forces.iter().map(n).fold(0.0, f64::max);
+    sol.forces.first().is_some_and(|f| n(f) < share * peak)
 }
 
 #[cfg(test)]
