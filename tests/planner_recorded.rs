@@ -33,6 +33,25 @@ const OBJECT: [f64; 6] = [2.631245, 3.486326, 0.215521, -0.023032, 0.018422, -0.
 const ROBOT: [f64; 3] = [2.737121, 3.044802, 2.588081];
 const HELD: usize = 3;
 
+/// The plans of a fresh planner at `object`, `robot` holding [`HELD`] with `strategy`: with the
+/// default settings and with [`PlannerSettings::unstick_share`] 0, both executing the held leg; and the
+/// default share.
+fn with_and_without_unstick(object: &[f64; 6], robot: &[f64; 3], strategy: LegStrategy) -> (Plan, Plan, f64) {
+    let on = PlannerSettingsBuilder::new().strategy(strategy).build().unwrap();
+    let share = on.unstick_share;
+    let off = PlannerSettingsBuilder::new()
+        .strategy(strategy)
+        .unstick_share(0.0)
+        .build()
+        .unwrap();
+    let (with, without) = (plan_once(object, robot, HELD, on), plan_once(object, robot, HELD, off));
+    for p in [&with, &without] {
+        assert_eq!(p.status, PlanStatus::Ok, "{strategy:?}");
+        assert_eq!(p.leg, Some(HELD), "{strategy:?}");
+    }
+    (with, without, share)
+}
+
 fn first_share(plan: &Plan) -> f64 {
     let n = |f: &[f64; 2]| f[0].hypot(f[1]);
     let peak = plan.forces.iter().map(n).fold(0.0, f64::max);
@@ -44,20 +63,8 @@ fn first_share(plan: &Plan) -> f64 {
 /// ([`PlannerSettings::unstick_share`]) pushes now, and costs less.
 #[test]
 fn a_held_leg_beside_a_doorway_pushes_now_instead_of_deferring() {
-    let plan = |s: PlannerSettings| plan_once(&OBJECT, &ROBOT, HELD, s);
     for strategy in [LegStrategy::Enumerate, LegStrategy::Binaries] {
-        let on = PlannerSettingsBuilder::new().strategy(strategy).build().unwrap();
-        let share = on.unstick_share;
-        let off = PlannerSettingsBuilder::new()
-            .strategy(strategy)
-            .unstick_share(0.0)
-            .build()
-            .unwrap();
-        let (with, without) = (plan(on), plan(off));
-        for p in [&with, &without] {
-            assert_eq!(p.status, PlanStatus::Ok, "{strategy:?}");
-            assert_eq!(p.leg, Some(HELD), "{strategy:?}");
-        }
+        let (with, without, share) = with_and_without_unstick(&OBJECT, &ROBOT, strategy);
         // the state this test stands for: the rows hold the first step's force down
         assert!(
             first_share(&without) < share,
@@ -90,21 +97,7 @@ const ROBOT_44: [f64; 3] = [2.741, 2.985, 1.799];
 #[test]
 fn a_held_leg_that_pushes_now_is_not_replaced_by_a_re_solve_that_defers() {
     for strategy in [LegStrategy::Enumerate, LegStrategy::Binaries] {
-        let on = PlannerSettingsBuilder::new().strategy(strategy).build().unwrap();
-        let share = on.unstick_share;
-        let off = PlannerSettingsBuilder::new()
-            .strategy(strategy)
-            .unstick_share(0.0)
-            .build()
-            .unwrap();
-        let (with, without) = (
-            plan_once(&OBJECT_44, &ROBOT_44, HELD, on),
-            plan_once(&OBJECT_44, &ROBOT_44, HELD, off),
-        );
-        for p in [&with, &without] {
-            assert_eq!(p.status, PlanStatus::Ok, "{strategy:?}");
-            assert_eq!(p.leg, Some(HELD), "{strategy:?}");
-        }
+        let (with, without, share) = with_and_without_unstick(&OBJECT_44, &ROBOT_44, strategy);
         assert!(
             first_share(&without) < share,
             "{strategy:?}: the re-solve no longer defers here: {:?}",

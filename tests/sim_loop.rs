@@ -522,8 +522,7 @@ impl Controller for StayPut {
 #[test]
 fn the_noise_spreads_the_turn_rate_by_the_same_amount_per_second_at_any_fine_step() {
     // unheld and with the noise on it at rest too, nothing damps the walker's turn: its rate after T s
-    // is a random walk of variance
-    // noise_w^2 noise_hz T, whatever the fine step
+    // is a random walk of variance noise_w^2 noise_hz T, whatever the fine step
     let f = fixture();
     let sc = SceneDesc::from_yaml_str(OPEN, "open.yaml").unwrap();
     let (runs, t) = (200, 10.0);

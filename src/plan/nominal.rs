@@ -223,6 +223,16 @@ mod tests {
         SceneDesc::from_yaml_str(&y, "t.yaml").unwrap()
     }
 
+    /// Points along `path`, `n + 1` per segment, ends included.
+    fn along(path: &[Point], n: usize) -> impl Iterator<Item = Point> + '_ {
+        path.windows(2).flat_map(move |w| {
+            (0..=n).map(move |k| {
+                let t = k as f64 / n as f64;
+                [w[0][0] + t * (w[1][0] - w[0][0]), w[0][1] + t * (w[1][1] - w[0][1])]
+            })
+        })
+    }
+
     #[test]
     fn goes_around_a_wall_the_short_way() {
         let s = scene(
@@ -237,15 +247,11 @@ mod tests {
         let best = 2.0 * 1.6f64.hypot(2.3) + 0.8;
         let len = path_length(&path);
         assert!(len >= best - 1e-6 && len < best + 0.05, "{len} vs {best}");
-        for w in path.windows(2) {
-            for k in 0..=50 {
-                let t = k as f64 / 50.0;
-                let p = [w[0][0] + t * (w[1][0] - w[0][0]), w[0][1] + t * (w[1][1] - w[0][1])];
-                assert!(
-                    ws.parts.iter().all(|(_, hp, _)| hp.signed_distance(p) >= -1e-6),
-                    "{p:?} collides"
-                );
-            }
+        for p in along(&path, 50) {
+            assert!(
+                ws.parts.iter().all(|(_, hp, _)| hp.signed_distance(p) >= -1e-6),
+                "{p:?} collides"
+            );
         }
     }
 
@@ -268,12 +274,8 @@ mod tests {
         let path = ws.shortest_path(start, goal).unwrap();
         // round a corner of the box: the box's own depth of the start is never exceeded
         let d0 = hp.signed_distance(start);
-        for w in path.windows(2) {
-            for k in 0..=100 {
-                let t = k as f64 / 100.0;
-                let p = [w[0][0] + t * (w[1][0] - w[0][0]), w[0][1] + t * (w[1][1] - w[0][1])];
-                assert!(hp.signed_distance(p) >= d0 - 1e-9, "{p:?} deeper than the start");
-            }
+        for p in along(&path, 100) {
+            assert!(hp.signed_distance(p) >= d0 - 1e-9, "{p:?} deeper than the start");
         }
         assert!(path_length(&path) > 2.0 + 1.0, "{path:?}");
     }
