@@ -33,6 +33,11 @@
 //!   With [`Settings::early_termination`] a node's interior-point solve stops as soon as an iterate
 //!   certifies a bound at that threshold ([`dual_bound`](super::dual_bound)): the node is closed with
 //!   the certified bound, before its relaxation has converged.
+//! * **Threads** ([`Settings::threads`] 2, [`speculate`](super::speculate)): a helper thread solves
+//!   ahead the relaxation the search will most likely need next (a binary warm start's problem beside
+//!   the root relaxation, the next open node beside the current one); the search takes its outcome
+//!   when it comes to that solve with the threshold unchanged, so the nodes and the result are those
+//!   of one thread.
 //! * **Failures**: a node whose relaxation cannot be solved (after the retries of `relax`) is branched on
 //!   with its parent's bound if it still has free binaries; a leaf that fails is lost, and the search then
 //!   ends with [`Status::NumericalFailure`] instead of claiming optimality or infeasibility.
@@ -53,6 +58,7 @@ use super::node_prop::NodePropagator;
 use super::problem::MiqpProblem;
 use super::relax::{RelaxOutcome, Relaxation};
 use super::settings::{Branching, NodeSelection, Settings};
+use super::speculate::{Setup, Speculator, Work};
 use super::status::{Limit, MiqpResult, Status};
 use super::tighten::{propagate_bounds, tighten_rows};
 use super::tree::{branch, branch_cover, Node, Open};
@@ -132,6 +138,8 @@ impl<'a> MiqpSolver<'a> {
             relaxations: 0,
             iterations: 0,
             early_stops: 0,
+            ahead_taken: 0,
+            ahead_wasted: 0,
             propagated: 0,
             time_s: 0.0,
             warm_start: warm_start::not_examined(&self.warm_start),
@@ -183,6 +191,25 @@ impl<'a> MiqpSolver<'a> {
                 fixed[j] = Some(root_lo[k]);
             }
         }
+        // the helper thread builds its relaxation while this one builds its own; with every binary
+        // fixed at the root the search is one convex solve, and there is nothing to solve ahead
+        let free = (0..nb).any(|k| root_lo[k] < root_hi[k]);
+        let points = self.warm_start.iter().any(|w| matches!(w, WarmStart::Point(_)));
+        let eager = !points && !self.warm_start.is_empty();
+        let mut ahead = (s.threads > 1 && free).then(|| {
+            Speculator::start(
+                Setup {
+                    problem: prob,
+                    rows: &rows,
+                    bins: &bins,
+                    fixed: &fixed,
+                    tol: s.relaxation_tol,
+                    feas_tol: s.feasibility_tol,
+                    refine: s.iterative_refinement,
+                },
+                eager,
+            )
+        });
         let mut relax = Relaxation::new(
             prob,
             &rows,
@@ -193,7 +220,6 @@ impl<'a> MiqpSolver<'a> {
             s.feasibility_tol,
             s.iterative_refinement,
         )?;
-
         let node_prop = NodePropagator::new(&rows, &lower, &upper, &is_bin, &bins);
         let repair = Repair::new(prob.num_vars(), prob.rows(), &bins);
         let covers = s.cover_branching.then(|| {
@@ -212,6 +238,7 @@ impl<'a> MiqpSolver<'a> {
             &root_lo,
             &root_hi,
             start,
+            ahead.as_mut(),
         );
         result.warm_start = outcome;
         let mut open = Open {
@@ -256,11 +283,24 @@ impl<'a> MiqpSolver<'a> {
             let mut node = node;
             let outcome = match root_outcome.take() {
                 Some(o) if node.depth == 0 => o,
-                _ if s.propagate_bounds && !node_prop.apply(&mut node.lo, &mut node.hi) => {
-                    result.propagated += 1;
-                    RelaxOutcome::Infeasible
+                _ => {
+                    let cut = cand.early_stop_at();
+                    // solved ahead by the second thread (as popped, before propagation: the
+                    // propagation below is the same function of the same bounds)
+                    let taken = ahead.as_mut().and_then(|a| a.take_node(&node, cut));
+                    if s.propagate_bounds && !node_prop.apply(&mut node.lo, &mut node.hi) {
+                        result.propagated += 1;
+                        RelaxOutcome::Infeasible
+                    } else if let Some(o) = taken {
+                        o
+                    } else {
+                        if let Some(a) = ahead.as_mut() {
+                            let prop = s.propagate_bounds.then_some(&node_prop);
+                            a.node_ahead(open.peek(), cut, cand.prune_at(), prop);
+                        }
+                        relax.solve_below(&node.lo, &node.hi, cut)
+                    }
                 }
-                _ => relax.solve_below(&node.lo, &node.hi, cand.early_stop_at()),
             };
             if s.verbosity >= 2 {
                 eprintln!(
@@ -389,9 +429,12 @@ impl<'a> MiqpSolver<'a> {
         }
 
         let inc = cand.best;
-        result.relaxations = relax.solves;
-        result.iterations = relax.iterations;
-        result.early_stops = relax.early_stops;
+        let (used, taken, wasted) = ahead.map_or((Work::default(), 0, 0), Speculator::finish);
+        result.relaxations = relax.solves + used.solves;
+        result.iterations = relax.iterations + used.iterations;
+        result.early_stops = relax.early_stops + used.early_stops;
+        result.ahead_taken = taken;
+        result.ahead_wasted = wasted;
         result.time_s = start.elapsed().as_secs_f64();
         if unbounded {
             result.status = Status::Unbounded;
@@ -424,7 +467,7 @@ impl<'a> MiqpSolver<'a> {
         }
         if s.verbosity >= 1 {
             eprintln!(
-                "miqp: {} objective {:?} bound {:.10e} gap {:.2e} nodes {} ({} pruned by propagation) relaxations {} time {:.3} ms",
+                "miqp: {} objective {:?} bound {:.10e} gap {:.2e} nodes {} ({} pruned by propagation) relaxations {} (ahead: {} taken, {} wasted) time {:.3} ms",
                 result.status,
                 result.objective,
                 result.bound,
@@ -432,6 +475,8 @@ impl<'a> MiqpSolver<'a> {
                 result.nodes,
                 result.propagated,
                 result.relaxations,
+                result.ahead_taken,
+                result.ahead_wasted,
                 result.time_s * 1e3
             );
         }

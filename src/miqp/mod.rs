@@ -37,6 +37,7 @@ mod node_prop;
 mod problem;
 mod relax;
 mod settings;
+mod speculate;
 mod status;
 mod tighten;
 mod tree;

@@ -47,7 +47,7 @@
 //! more iterations and stronger regularisation). Only a confirmed verdict prunes; a node that still
 //! fails is reported as [`RelaxOutcome::Failed`] and is never treated as infeasible.
 
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::Arc;
 
 use clarabel::algebra::CscMatrix;
@@ -101,6 +101,9 @@ pub(crate) struct Relaxation {
     /// The cutoff of the solve under way in clarabel's objective (bits of an `f64`, `inf` for none),
     /// read by the solver's termination callback ([`stop_for_cutoff`]).
     cut: Arc<AtomicU64>,
+    /// Set from another thread to stop the solve under way at its next iteration
+    /// ([`Relaxation::set_abort`]).
+    abort: Arc<AtomicBool>,
     /// The box every feasible point of the node lies in, per column in clarabel's variables
     /// (binary columns take the node's bounds), for the certified bound of an early stop.
     col_lo: Vec<f64>,
@@ -128,6 +131,16 @@ fn stop_for_cutoff(info: &DefaultInfo<f64>, cut: f64) -> bool {
             && info.res_dual <= EARLY_RESIDUAL
             && info.res_primal <= EARLY_RESIDUAL)
             || (info.ktratio >= EARLY_KTRATIO && info.cost_dual >= cut + margin))
+}
+
+/// Installs the termination callback of `solver`: stop when `abort` is set, or for the cutoff in `cut`
+/// ([`stop_for_cutoff`]; `inf` for none).
+fn install_callback(solver: &mut DefaultSolver<f64>, cut: &Arc<AtomicU64>, abort: &Arc<AtomicBool>) {
+    let (seen, stop) = (Arc::clone(cut), Arc::clone(abort));
+    solver.set_termination_callback(move |info: &DefaultInfo<f64>| {
+        let c = f64::from_bits(seen.load(Ordering::Relaxed));
+        stop.load(Ordering::Relaxed) || (c.is_finite() && stop_for_cutoff(info, c))
+    });
 }
 
 /// The homogeneous embedding's `kappa / tau` from which an iterate whose dual cost is above the
@@ -426,11 +439,8 @@ impl Relaxation {
         let mut solver = DefaultSolver::new(&p, &q, &a, &b, &cones, first_settings)
             .map_err(|e| MiqpError::Relaxation(e.to_string()))?;
         let cut = Arc::new(AtomicU64::new(f64::INFINITY.to_bits()));
-        let seen = Arc::clone(&cut);
-        solver.set_termination_callback(move |info: &DefaultInfo<f64>| {
-            let c = f64::from_bits(seen.load(Ordering::Relaxed));
-            c.is_finite() && stop_for_cutoff(info, c)
-        });
+        let abort = Arc::new(AtomicBool::new(false));
+        install_callback(&mut solver, &cut, &abort);
         // the box of every feasible point of the node, in clarabel's variables: continuous columns
         // within their bounds less the centre (implied bounds included: they hold at every feasible
         // point, with or without their rows), binaries within the node's bounds (set per solve), the
@@ -467,6 +477,7 @@ impl Relaxation {
             lb_row,
             trivially_infeasible,
             cut,
+            abort,
             col_lo,
             col_hi,
             bin_col,
@@ -475,6 +486,15 @@ impl Relaxation {
             iterations: 0,
             early_stops: 0,
         })
+    }
+
+    /// Makes `flag` this relaxation's abort flag: once it is set (from any thread), the solve under
+    /// way stops at its next interior-point iteration, and it and every later one end with
+    /// [`RelaxOutcome::Failed`]. For solves made ahead whose results are no longer wanted
+    /// ([`super::speculate`]).
+    pub(crate) fn set_abort(&mut self, flag: Arc<AtomicBool>) {
+        self.abort = flag;
+        install_callback(&mut self.solver, &self.cut, &self.abort);
     }
 
     /// Solves the relaxation with binary slot `k` bounded to `[lo[k], hi[k]]`.
@@ -511,6 +531,9 @@ impl Relaxation {
             Err(_) => SolverStatus::Unsolved,
         };
         self.cut.store(f64::INFINITY.to_bits(), Ordering::Relaxed);
+        if self.abort.load(Ordering::Relaxed) {
+            return RelaxOutcome::Failed(first);
+        }
         if first == SolverStatus::CallbackTerminated {
             if let Some(bound) = self.certified(lo, hi).filter(|&v| v >= cut) {
                 self.early_stops += 1;

@@ -83,6 +83,11 @@ pub struct Settings {
     /// search ends with [`Status::Infeasible`](super::Status::Infeasible), which then means "nothing
     /// better than the cutoff". Default `None`.
     pub cutoff: Option<f64>,
+    /// Threads of the search: 1, or 2 to have a second thread solve the relaxation of the open set's
+    /// next node while the search solves the current one (module `speculate`). The nodes, their
+    /// order and the result are the same with either (only the wall-clock time differs, and with it
+    /// what a time limit cuts off). Default 1.
+    pub threads: usize,
 }
 
 impl Default for Settings {
@@ -106,6 +111,7 @@ impl Default for Settings {
             strong_branching: 8,
             cover_branching: false,
             cutoff: None,
+            threads: 1,
         }
     }
 }
@@ -143,6 +149,13 @@ impl Settings {
                 name: "node_limit",
                 value: "0".into(),
                 reason: "must be >= 1".into(),
+            });
+        }
+        if !(1..=2).contains(&self.threads) {
+            return Err(MiqpError::InvalidSetting {
+                name: "threads",
+                value: self.threads.to_string(),
+                reason: "must be 1 or 2 (the search and at most one thread solving ahead)".into(),
             });
         }
         if self.verbosity > 3 {
@@ -252,11 +265,18 @@ impl SettingsBuilder {
         self.s.cover_branching = v;
         self
     }
+    /// Sets [`Settings::threads`].
+    pub fn threads(mut self, v: usize) -> Self {
+        self.s.threads = v;
+        self
+    }
+
     /// Sets [`Settings::cutoff`].
     pub fn cutoff(mut self, v: f64) -> Self {
         self.s.cutoff = Some(v);
         self
     }
+
     /// Validates and returns the settings.
     pub fn build(self) -> Result<Settings> {
         self.s.validate()?;
@@ -279,6 +299,7 @@ mod tests {
         assert_eq!(s.node_selection, NodeSelection::DepthFirstThenBestBound);
         assert_eq!(s.branching, Branching::PseudoCost);
         assert_eq!(s.strong_branching, 8);
+        assert_eq!(s.threads, 1);
         assert_eq!(s.cutoff, None);
         assert!(!s.iterative_refinement);
     }
@@ -291,6 +312,10 @@ mod tests {
         assert!(SettingsBuilder::new().node_limit(0).build().is_err());
         assert!(SettingsBuilder::new().verbosity(9).build().is_err());
         assert!(SettingsBuilder::new().cutoff(f64::NAN).build().is_err());
+        for bad in [0, 3] {
+            let err = SettingsBuilder::new().threads(bad).build().unwrap_err();
+            assert!(err.to_string().contains("threads"), "{err}");
+        }
         let e = SettingsBuilder::new().relaxation_tol(1.0).build().unwrap_err();
         assert!(e.to_string().contains("relaxation_tol"));
     }

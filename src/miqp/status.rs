@@ -100,6 +100,13 @@ pub struct MiqpResult {
     /// Node solves stopped early, their node closed by a certified bound
     /// ([`Settings::early_termination`](super::Settings::early_termination)).
     pub early_stops: u64,
+    /// Node relaxations solved ahead by the second thread and taken by the search
+    /// ([`Settings::threads`](super::Settings::threads) 2; counted in `relaxations` and `iterations`
+    /// as if the search had solved them).
+    pub ahead_taken: u64,
+    /// Node relaxations solved (or started) ahead and not taken: the second thread's wasted work, not
+    /// counted in `relaxations`.
+    pub ahead_wasted: u64,
     /// Wall-clock time of the solve in seconds.
     pub time_s: f64,
     /// What happened to the warm start.

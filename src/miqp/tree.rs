@@ -61,6 +61,14 @@ impl Open {
             self.stack.pop()
         }
     }
+    /// The node [`Open::pop`] returns next, if any.
+    pub(crate) fn peek(&self) -> Option<&Node> {
+        if self.best_bound_mode {
+            self.heap.peek().map(|b| &b.0)
+        } else {
+            self.stack.last()
+        }
+    }
     pub(crate) fn switch_to_best_bound(&mut self) {
         if !self.best_bound_mode {
             self.best_bound_mode = true;

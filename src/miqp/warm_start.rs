@@ -15,6 +15,7 @@ use super::heuristic::Repair;
 #[cfg(doc)]
 use super::problem::MiqpProblem;
 use super::relax::{RelaxOutcome, Relaxation};
+use super::speculate::Speculator;
 use super::status::WarmStartOutcome;
 
 /// A caller-supplied starting incumbent.
@@ -58,9 +59,16 @@ pub(crate) fn not_examined(warm: &[WarmStart]) -> WarmStartOutcome {
     }
 }
 
+/// The binaries `fixed_solve` fixes for the assignment `v`.
+fn rounded_fix(v: &[f64]) -> Vec<f64> {
+    v.iter().map(|b| b.round().clamp(0.0, 1.0)).collect()
+}
+
 /// Tries the warm starts (validated) against the root's binary bounds `root_lo`/`root_hi`; an accepted
 /// one becomes `cand.best`. Returns the root relaxation's outcome if it was solved (for the root node)
-/// and what became of the warm starts.
+/// and what became of the warm starts. `ahead`, with two threads, solves the first binary warm
+/// start's problem beside the root relaxation ([`super::speculate`]).
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn try_warm_starts(
     warm: &[WarmStart],
     cand: &mut Candidates,
@@ -69,6 +77,7 @@ pub(crate) fn try_warm_starts(
     root_lo: &[f64],
     root_hi: &[f64],
     start: Instant,
+    mut ahead: Option<&mut Speculator>,
 ) -> (Option<RelaxOutcome>, WarmStartOutcome) {
     if warm.is_empty() {
         return (None, WarmStartOutcome::None);
@@ -97,6 +106,11 @@ pub(crate) fn try_warm_starts(
             && root_outcome.is_none()
             && s.time_limit.is_none_or(|t| start.elapsed() < t)
         {
+            // the helper thread solves this assignment's convex problem meanwhile, needed unless the
+            // root ends the search
+            if let (Some(a), WarmStart::Binaries(v)) = (ahead.as_deref_mut(), ws) {
+                a.fixed_ahead(&rounded_fix(v));
+            }
             let out = relax.solve_below(root_lo, root_hi, cand.early_stop_at());
             root_closes = match &out {
                 RelaxOutcome::Infeasible | RelaxOutcome::AboveCutoff { .. } => true,
@@ -137,7 +151,12 @@ pub(crate) fn try_warm_starts(
                     Err("the same assignment as an earlier warm start")
                 } else {
                     tried.push(rounded);
-                    match fixed_solve(v, relax) {
+                    let solved = match ahead.as_deref_mut().and_then(|a| a.take_fixed(&rounded_fix(v))) {
+                        Some(RelaxOutcome::Solved { x, .. }) => Some(x),
+                        Some(_) => None,
+                        None => fixed_solve(v, relax),
+                    };
+                    match solved {
                         Some(x) => cand
                             .consider(&x)
                             .ok_or("the fixed convex solution violates the constraints"),

@@ -38,6 +38,10 @@ pub enum MiqpCommand {
         /// Multiway branching on cover rows (the engine's default otherwise).
         #[arg(long)]
         cover_branching: Option<bool>,
+        /// Threads of the search, 1 or 2 (a helper thread solving relaxations ahead; the same
+        /// nodes and result).
+        #[arg(long, default_value_t = 1)]
+        threads: usize,
     },
     /// Write MPC-like instances (the planner's OptTraj shape) as MPS files.
     GenMpc {
@@ -90,6 +94,7 @@ pub fn run(cmd: MiqpCommand) -> anyhow::Result<ExitCode> {
             abs_gap,
             strong_branching,
             cover_branching,
+            threads,
         } => {
             let model = mps::read_file(&file).with_context(|| format!("reading {}", file.display()))?;
             let d = Settings::default();
@@ -99,6 +104,7 @@ pub fn run(cmd: MiqpCommand) -> anyhow::Result<ExitCode> {
                 abs_gap: abs_gap.unwrap_or(d.abs_gap),
                 strong_branching: strong_branching.unwrap_or(d.strong_branching),
                 cover_branching: cover_branching.unwrap_or(d.cover_branching),
+                threads,
                 ..d
             };
             settings.validate()?;
@@ -132,6 +138,9 @@ pub fn run(cmd: MiqpCommand) -> anyhow::Result<ExitCode> {
                 println!("bound      {bound:.12e}");
                 println!("gap        {:.3e}", r.gap);
                 println!("nodes      {} ({} convex solves)", r.nodes, r.relaxations);
+                if threads > 1 {
+                    println!("ahead      {} solves taken, {} not", r.ahead_taken, r.ahead_wasted);
+                }
                 println!("time       {:.3} ms", r.time_s * 1e3);
             }
             Ok(ExitCode::SUCCESS)
