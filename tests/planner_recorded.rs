@@ -304,3 +304,54 @@ fn a_held_leg_plan_that_brakes_to_push_again_is_solved_once_more_without_the_row
         assert!(on.cost.total() <= off.cost.total() + 1e-9, "{st:?}");
     }
 }
+
+/// `PlannerSettings::miqp_threads` 2 (a second thread solving node relaxations ahead) plans exactly
+/// as 1 on the recorded doorway states, whose MIQPs branch: the same plan, bit for bit, from MIQPs
+/// with the same nodes and interior-point iterations. The time limits are long, so that only the
+/// search decides.
+#[test]
+fn a_second_miqp_thread_gives_the_same_plans() {
+    let f = fixture();
+    let limit = Duration::from_secs(20);
+    let states = [
+        (OBJECT, ROBOT),
+        (OBJECT_44, ROBOT_44),
+        (SEED2_OBJECT, SEED2_ROBOT),
+        (SEED9_OBJECT, SEED9_ROBOT),
+        (SEED12_OBJECT, SEED12_ROBOT),
+    ];
+    let mut branched = 0;
+    for strategy in [LegStrategy::Enumerate, LegStrategy::Binaries] {
+        for (object, robot) in &states {
+            let run = |t: usize| {
+                let s = PlannerSettingsBuilder::new()
+                    .strategy(strategy)
+                    .miqp_threads(t)
+                    .time_limit(limit)
+                    .joint_time_limit(limit)
+                    .build()
+                    .unwrap();
+                plan_with(&f, object, robot, HELD, s)
+            };
+            let (one, two) = (run(1), run(2));
+            let what = format!("{strategy:?} at {object:?}");
+            let bits = |v: &[[f64; 2]]| v.iter().flatten().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(one.status, two.status, "{what}");
+            assert_eq!((one.leg, one.legs.clone()), (two.leg, two.legs.clone()), "{what}");
+            assert_eq!(bits(&one.forces), bits(&two.forces), "{what}");
+            assert_eq!(one.cost.total().to_bits(), two.cost.total().to_bits(), "{what}");
+            let work = |p: &Plan| {
+                p.stats
+                    .iter()
+                    .map(|s| (s.leg, s.status, s.nodes, s.iterations))
+                    .collect::<Vec<_>>()
+            };
+            assert_eq!(work(&one), work(&two), "{what}");
+            branched += one.stats.iter().filter(|s| s.nodes > 1).count();
+        }
+    }
+    assert!(
+        branched >= 5,
+        "only {branched} MIQPs branched: the comparison says little"
+    );
+}

@@ -168,6 +168,8 @@ fn bad_flags_and_files_are_named_in_the_error() {
         (vec!["--noise-hz", "0"], "--noise-hz"),
         (vec!["--replan-travel", "sometimes"], "--replan-travel"),
         (vec!["--hold-at-rest", "maybe"], "--hold-at-rest"),
+        (vec!["--miqp-threads", "3"], "--miqp-threads"),
+        (vec!["--miqp-threads", "0"], "--miqp-threads"),
     ];
     for (extra, want) in cases {
         let o = sim(&scene, out.to_str().unwrap(), &extra);

@@ -82,6 +82,13 @@ pub struct PlannerSettings {
     /// closed-loop seeds per scene the heuristic's convex solves (12-14% of the interior-point
     /// iterations) closed no node: the node counts were the same without them (BENCHMARKS.md, issue 6).
     pub rounding_frequency: u64,
+    /// Threads of each MIQP search ([`crate::miqp::Settings::threads`]), 1 or 2: with 2 a helper
+    /// thread solves ahead the relaxation the search will most likely need next (a warm start's
+    /// convex problem beside the root, the next open node beside the current one). The plans are the
+    /// same with 1 or 2, bit for bit; only the time per MIQP differs. Default 2: one planner on a
+    /// machine with two cores or more (the robot's case); use 1 when other work keeps the cores busy,
+    /// as `pamkit sim --jobs 2` does (BENCHMARKS.md, issue 6).
+    pub miqp_threads: usize,
     /// `Binaries` only: first solve the single-leg problem of the held leg (or, holding none, of the
     /// leg cheapest to reach) and give its solution to the joint search as a starting incumbent, so the
     /// joint problem always has one when that leg's problem is feasible. Default true.
@@ -201,6 +208,7 @@ impl Default for PlannerSettings {
             cover_branching: true,
             relaxation_tol: 1e-8,
             rounding_frequency: 0,
+            miqp_threads: 2,
             seed_binaries: true,
             robot_check_steps: 1,
             robot_clearance: true,
@@ -379,6 +387,11 @@ impl PlannerSettingsBuilder {
         self.s.rounding_frequency = v;
         self
     }
+    /// Sets [`PlannerSettings::miqp_threads`].
+    pub fn miqp_threads(mut self, v: usize) -> Self {
+        self.s.miqp_threads = v;
+        self
+    }
     /// Sets [`PlannerSettings::relaxation_tol`].
     pub fn relaxation_tol(mut self, v: f64) -> Self {
         self.s.relaxation_tol = v;
@@ -464,6 +477,12 @@ impl PlannerSettings {
                 s.relaxation_tol
             ));
         }
+        if !(1..=2).contains(&s.miqp_threads) {
+            return Err(format!(
+                "miqp_threads = {} must be 1 or 2 (the search and at most one thread solving ahead)",
+                s.miqp_threads
+            ));
+        }
         if !(s.force_cone_share > 0.0 && s.force_cone_share <= 1.0) {
             return Err(format!("force_cone_share = {} must be in (0, 1]", s.force_cone_share));
         }
@@ -531,6 +550,11 @@ mod tests {
             );
         }
         assert!(PlannerSettingsBuilder::new().relaxation_tol(1e-9).build().is_ok());
+        for bad in [0, 3] {
+            let err = PlannerSettingsBuilder::new().miqp_threads(bad).build().unwrap_err();
+            assert!(err.contains("miqp_threads") && err.contains("1 or 2"), "{bad}: {err}");
+        }
+        assert!(PlannerSettingsBuilder::new().miqp_threads(2).build().is_ok());
         for bad in [0.0, -0.5, 1.5, f64::NAN] {
             let err = PlannerSettingsBuilder::new().force_cone_share(bad).build().unwrap_err();
             assert!(

@@ -192,6 +192,7 @@ impl Planner {
             cover_branching: self.settings.cover_branching,
             relaxation_tol: self.settings.relaxation_tol,
             rounding_frequency: self.settings.rounding_frequency,
+            threads: self.settings.miqp_threads,
             ..Settings::default()
         };
         let warm = |ot: &OptTraj| {

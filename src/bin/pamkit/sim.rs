@@ -102,6 +102,11 @@ pub struct Common {
     /// (`PlannerSettings::intercept`). `false`: at where the leg is now.
     #[arg(long, default_value_t = true, action = clap::ArgAction::Set)]
     pub intercept: bool,
+    /// Threads of each MIQP search, 1 or 2 (`PlannerSettings::miqp_threads`): with 2 a helper thread
+    /// solves relaxations ahead. The plans are the same; only the MIQP times differ. Default 2 with
+    /// `--jobs 1`, else 1 (the jobs keep the cores busy).
+    #[arg(long)]
+    pub miqp_threads: Option<usize>,
     /// Holding nothing, drive the way to a grasp for at most one MPC step and plan it again from there
     /// (`SimSettings::replan_travel`). `false`: drive the whole way first.
     #[arg(long, default_value_t = true, action = clap::ArgAction::Set)]
@@ -134,6 +139,11 @@ impl Common {
             "--horizon must be in 1..=200, not {horizon}"
         );
         positive("--time-limit-ms", self.time_limit_ms)?;
+        let threads = self.miqp_threads.unwrap_or(2);
+        ensure!(
+            (1..=2).contains(&threads),
+            "--miqp-threads must be 1 or 2 (the search and at most one helper thread), not {threads}"
+        );
         positive("--max-time", self.max_time)?;
         positive("--fine-hz", self.fine_hz)?;
         positive("--noise-hz", self.noise_hz)?;
@@ -176,6 +186,7 @@ impl Common {
             .robot_clearance(self.robot_clearance)
             .force_cone(self.force_cone)
             .intercept(self.intercept)
+            .miqp_threads(threads)
             .robot_check_steps(usize::from(self.robot_clearance))
             .build()
             .map_err(|e| anyhow::anyhow!("planner settings: {e}"))?;
@@ -260,7 +271,7 @@ fn parse_horizons(s: &str) -> anyhow::Result<Vec<usize>> {
 }
 
 /// Run the command.
-pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+pub fn run(mut args: Args) -> anyhow::Result<ExitCode> {
     ensure!(args.seeds >= 1, "--seeds must be at least 1");
     ensure!(
         (1..=64).contains(&args.jobs),
@@ -268,6 +279,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         args.jobs
     );
     let choice = ModelChoice::parse(&args.common.model);
+    if args.jobs > 1 {
+        // the jobs keep the cores busy: a helper thread per search would only take turns with them
+        args.common.miqp_threads.get_or_insert(1);
+    }
     let seeds: Vec<u64> = (args.first_seed..args.first_seed + args.seeds).collect();
     if let Some(list) = &args.sweep_horizon {
         let hs = parse_horizons(list)?;
