@@ -83,6 +83,10 @@ pub struct Args {
     /// `planner`: override every how many nodes the rounding heuristic runs (0 never)
     #[arg(long)]
     rounding_frequency: Option<u64>,
+
+    /// `planner`: override the threads of each MIQP search, 1 or 2
+    #[arg(long)]
+    miqp_threads: Option<usize>,
 }
 
 /// Run the command.
@@ -167,6 +171,7 @@ fn run_planner(args: &Args) -> anyhow::Result<ExitCode> {
             lazy_reach: args.lazy_reach,
             cover_branching: args.cover_branching,
             rounding_frequency: args.rounding_frequency,
+            miqp_threads: args.miqp_threads,
         },
     )?;
     Ok(ExitCode::SUCCESS)

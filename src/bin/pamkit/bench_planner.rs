@@ -22,6 +22,8 @@ pub struct Tune {
     pub cover_branching: Option<bool>,
     /// [`pamkit::plan::PlannerSettings::rounding_frequency`].
     pub rounding_frequency: Option<u64>,
+    /// [`pamkit::plan::PlannerSettings::miqp_threads`].
+    pub miqp_threads: Option<usize>,
 }
 
 /// One closed-loop run's record.
@@ -82,6 +84,9 @@ pub fn closed_loop(
     }
     if let Some(v) = tune.rounding_frequency {
         b = b.rounding_frequency(v);
+    }
+    if let Some(v) = tune.miqp_threads {
+        b = b.miqp_threads(v);
     }
     let settings = b.build().map_err(anyhow::Error::msg)?;
     let dt = settings.dt;
