@@ -97,6 +97,23 @@ pub struct MiqpProblem {
 }
 
 impl MiqpProblem {
+    /// A copy without the rows and the variable names: what a relaxation built from rows of its own
+    /// (the search's tightened ones) reads, for a helper thread ([`super::speculate`]).
+    pub(crate) fn copy_without_rows(&self) -> Self {
+        MiqpProblem {
+            p_upper: self.p_upper.clone(),
+            q: self.q.clone(),
+            constant: self.constant,
+            rows: Vec::new(),
+            cones: self.cones.clone(),
+            lower: self.lower.clone(),
+            upper: self.upper.clone(),
+            is_binary: self.is_binary.clone(),
+            implied: self.implied.clone(),
+            var_names: Vec::new(),
+        }
+    }
+
     /// Number of variables.
     pub fn num_vars(&self) -> usize {
         self.q.len()

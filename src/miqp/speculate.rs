@@ -205,7 +205,7 @@ impl<'a> Speculator<'a> {
             None
         };
         let msg = Msg::Build(Box::new(Build {
-            problem: setup.problem.clone(),
+            problem: setup.problem.copy_without_rows(),
             rows: setup.rows.to_vec(),
             bins: setup.bins.to_vec(),
             fixed: setup.fixed.to_vec(),
