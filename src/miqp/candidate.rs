@@ -41,10 +41,20 @@ pub(crate) struct Candidates<'a> {
     pub(crate) best: Option<Incumbent>,
 }
 
-/// Fixes every binary to `vals` (rounded) and solves the convex problem.
+/// The binaries' values [`fixed_solve`] fixes for `vals`: each rounded into `{0, 1}`.
+pub(crate) fn fixed_binaries(vals: &[f64]) -> Vec<f64> {
+    vals.iter().map(|v| v.round().clamp(0.0, 1.0)).collect()
+}
+
+/// Fixes every binary to `vals` (rounded, [`fixed_binaries`]) and solves the convex problem.
 pub(crate) fn fixed_solve(vals: &[f64], relax: &mut Relaxation) -> Option<Vec<f64>> {
-    let fix: Vec<f64> = vals.iter().map(|v| v.round().clamp(0.0, 1.0)).collect();
-    match relax.solve(&fix, &fix) {
+    let fix = fixed_binaries(vals);
+    fixed_point(relax.solve(&fix, &fix))
+}
+
+/// The point of a fixed-binary solve's outcome, if it was solved.
+pub(crate) fn fixed_point(outcome: RelaxOutcome) -> Option<Vec<f64>> {
+    match outcome {
         RelaxOutcome::Solved { x, .. } => Some(x),
         _ => None,
     }

@@ -9,7 +9,7 @@
 
 use std::time::Instant;
 
-use super::candidate::{fixed_solve, Candidates};
+use super::candidate::{fixed_binaries, fixed_point, fixed_solve, Candidates};
 use super::error::{MiqpError, Result};
 use super::heuristic::Repair;
 #[cfg(doc)]
@@ -59,11 +59,6 @@ pub(crate) fn not_examined(warm: &[WarmStart]) -> WarmStartOutcome {
     }
 }
 
-/// The binaries `fixed_solve` fixes for the assignment `v`.
-fn rounded_fix(v: &[f64]) -> Vec<f64> {
-    v.iter().map(|b| b.round().clamp(0.0, 1.0)).collect()
-}
-
 /// Tries the warm starts (validated) against the root's binary bounds `root_lo`/`root_hi`; an accepted
 /// one becomes `cand.best`. Returns the root relaxation's outcome if it was solved (for the root node)
 /// and what became of the warm starts. `ahead`, with two threads, solves the first binary warm
@@ -109,7 +104,7 @@ pub(crate) fn try_warm_starts(
             // the helper thread solves this assignment's convex problem meanwhile, needed unless the
             // root ends the search
             if let (Some(a), WarmStart::Binaries(v)) = (ahead.as_deref_mut(), ws) {
-                a.fixed_ahead(&rounded_fix(v));
+                a.fixed_ahead(&fixed_binaries(v));
             }
             let out = relax.solve_below(root_lo, root_hi, cand.early_stop_at());
             root_closes = match &out {
@@ -151,9 +146,9 @@ pub(crate) fn try_warm_starts(
                     Err("the same assignment as an earlier warm start")
                 } else {
                     tried.push(rounded);
-                    let solved = match ahead.as_deref_mut().and_then(|a| a.take_fixed(&rounded_fix(v))) {
-                        Some(RelaxOutcome::Solved { x, .. }) => Some(x),
-                        Some(_) => None,
+                    let taken = ahead.as_deref_mut().and_then(|a| a.take_fixed(&fixed_binaries(v)));
+                    let solved = match taken {
+                        Some(outcome) => fixed_point(outcome),
                         None => fixed_solve(v, relax),
                     };
                     match solved {

@@ -9,7 +9,7 @@ use anyhow::{bail, ensure, Context};
 use clap::{Args as ClapArgs, ValueEnum};
 use pamkit::describe::{ObjectDesc, RobotDesc, SceneDesc};
 use pamkit::model::{compile, CompileOptions, Truth};
-use pamkit::plan::{LegStrategy, Planner, PlannerSettingsBuilder};
+use pamkit::plan::{LegStrategy, Planner, PlannerSettings, PlannerSettingsBuilder};
 use pamkit::sim::{
     path_r2, run_seeds, run_svg, shortest_path_length, ModelChoice, Report, SeedReport, SimRun, SimSettings, Simulator,
 };
@@ -139,7 +139,7 @@ impl Common {
             "--horizon must be in 1..=200, not {horizon}"
         );
         positive("--time-limit-ms", self.time_limit_ms)?;
-        let threads = self.miqp_threads.unwrap_or(2);
+        let threads = self.miqp_threads.unwrap_or(PlannerSettings::default().miqp_threads);
         ensure!(
             (1..=2).contains(&threads),
             "--miqp-threads must be 1 or 2 (the search and at most one helper thread), not {threads}"
