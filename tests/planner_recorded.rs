@@ -34,9 +34,10 @@ const ROBOT: [f64; 3] = [2.737121, 3.044802, 2.588081];
 const HELD: usize = 3;
 
 /// The plans of a fresh planner at `object`, `robot` holding [`HELD`] with `strategy`: with the
-/// default settings and with [`PlannerSettings::unstick_share`] 0, both executing the held leg; and the
-/// default share.
-fn with_and_without_unstick(object: &[f64; 6], robot: &[f64; 3], strategy: LegStrategy) -> (Plan, Plan, f64) {
+/// default settings and with [`PlannerSettings::unstick_share`] 0, both executing the held leg; the
+/// one without the rule defers its first force (under the default share of its largest), the one with
+/// it does not.
+fn with_and_without_unstick(object: &[f64; 6], robot: &[f64; 3], strategy: LegStrategy) -> (Plan, Plan) {
     let on = PlannerSettingsBuilder::new().strategy(strategy).build().unwrap();
     let share = on.unstick_share;
     let off = PlannerSettingsBuilder::new()
@@ -49,7 +50,18 @@ fn with_and_without_unstick(object: &[f64; 6], robot: &[f64; 3], strategy: LegSt
         assert_eq!(p.status, PlanStatus::Ok, "{strategy:?}");
         assert_eq!(p.leg, Some(HELD), "{strategy:?}");
     }
-    (with, without, share)
+    // the state the caller stands for: without the rule the plan defers its force
+    assert!(
+        first_share(&without) < share,
+        "{strategy:?}: without the rule the plan no longer defers here: {:?}",
+        without.forces
+    );
+    assert!(
+        first_share(&with) >= share,
+        "{strategy:?}: the plan still defers: {:?}",
+        with.forces
+    );
+    (with, without)
 }
 
 fn first_share(plan: &Plan) -> f64 {
@@ -64,18 +76,8 @@ fn first_share(plan: &Plan) -> f64 {
 #[test]
 fn a_held_leg_beside_a_doorway_pushes_now_instead_of_deferring() {
     for strategy in [LegStrategy::Enumerate, LegStrategy::Binaries] {
-        let (with, without, share) = with_and_without_unstick(&OBJECT, &ROBOT, strategy);
-        // the state this test stands for: the rows hold the first step's force down
-        assert!(
-            first_share(&without) < share,
-            "{strategy:?}: without the re-solve the plan no longer defers: {:?}",
-            without.forces
-        );
-        assert!(
-            first_share(&with) >= share,
-            "{strategy:?}: the plan still defers: {:?}",
-            with.forces
-        );
+        // the rows hold the first step's force down without the re-solve; with it the plan pushes now
+        let (with, without) = with_and_without_unstick(&OBJECT, &ROBOT, strategy);
         assert!(
             with.cost.total() < without.cost.total(),
             "{strategy:?}: {:?} against {:?}",
@@ -97,17 +99,8 @@ const ROBOT_44: [f64; 3] = [2.741, 2.985, 1.799];
 #[test]
 fn a_held_leg_that_pushes_now_is_not_replaced_by_a_re_solve_that_defers() {
     for strategy in [LegStrategy::Enumerate, LegStrategy::Binaries] {
-        let (with, without, share) = with_and_without_unstick(&OBJECT_44, &ROBOT_44, strategy);
-        assert!(
-            first_share(&without) < share,
-            "{strategy:?}: the re-solve no longer defers here: {:?}",
-            without.forces
-        );
-        assert!(
-            first_share(&with) >= share,
-            "{strategy:?}: the plan defers: {:?}",
-            with.forces
-        );
+        // the re-solve's plan defers without the rule; with it the first solution, pushing now, stands
+        with_and_without_unstick(&OBJECT_44, &ROBOT_44, strategy);
     }
 }
 
