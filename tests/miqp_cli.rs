@@ -78,6 +78,31 @@ fn infeasible_files_and_bad_files() {
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("line 5") && err.contains("nosuchrow"), "{err}");
+
+    // two threads give the same verdict; a thread count out of range is a clear error
+    let out = pamkit()
+        .args(["miqp", "solve"])
+        .arg(&path)
+        .args(["--json", "--threads", "2"])
+        .output()
+        .unwrap();
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["status"], "infeasible");
+    for bad in ["0", "3"] {
+        let out = pamkit()
+            .args(["miqp", "solve"])
+            .arg(&path)
+            .args(["--threads", bad])
+            .output()
+            .unwrap();
+        assert!(!out.status.success(), "--threads {bad} succeeded");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            err.contains("threads") && err.contains("1 or 2"),
+            "--threads {bad}: {err}"
+        );
+        assert!(!err.contains("panicked"), "{err}");
+    }
 }
 
 #[test]
