@@ -11,7 +11,9 @@
 //! and plans the way to the pre-grasp pose of that state, around the scene and the object's footprints
 //! now and then. The arrival time depends on the way, so the time is found by the secant method on the
 //! miss between the robot's arrival along the way and the time the way's pose was predicted for (to
-//! [`TIME_TOL`]). An object whose pose moves less than [`SETTLED`] keeps its way.
+//! [`TIME_TOL`]), kept inside a bracket by bisection once it has one (the way can jump round the
+//! object as the pose moves, and the turn at the start of the way's straight approach changes with
+//! it). An object whose pose moves less than [`SETTLED`] keeps its way.
 //!
 //! Only a grasp made holding nothing is aimed so. A change from a held leg first brakes the object
 //! (`change.rs`), and the model's prediction of how a braked object pivots about the held leg is too
@@ -27,8 +29,8 @@ use super::planner::Planner;
 use super::reference::wrap;
 use crate::geometry::Point;
 
-/// At most this many secant steps on the arrival time.
-const ROUNDS: usize = 6;
+/// At most this many secant (or bisection) steps on the arrival time.
+const ROUNDS: usize = 10;
 
 /// An object whose pre-grasp pose at the robot's arrival is within this distance (m) of its pose now
 /// keeps the way to its pose now.
@@ -55,6 +57,31 @@ pub fn travel_time(path: &[Point], heading: f64, speed: f64, turn_rate: f64) -> 
         h = seg;
     }
     t
+}
+
+/// The latest time the robot arrives after (miss > 0) and the earliest it arrives before (miss <= 0).
+#[derive(Default)]
+struct Bracket {
+    after: Option<f64>,
+    before: Option<f64>,
+}
+
+impl Bracket {
+    fn note(&mut self, t: f64, miss: f64) {
+        if miss > 0.0 {
+            self.after = Some(self.after.map_or(t, |a| a.max(t)));
+        } else {
+            self.before = Some(self.before.map_or(t, |b| b.min(t)));
+        }
+    }
+
+    /// `t`, or the bracket's midpoint when there is one and `t` is not strictly inside it.
+    fn keep(&self, t: f64) -> f64 {
+        match (self.after, self.before) {
+            (Some(a), Some(b)) if !(t > a.min(b) && t < a.max(b)) => 0.5 * (a + b),
+            _ => t,
+        }
+    }
 }
 
 impl Planner {
@@ -115,27 +142,37 @@ impl Planner {
         if (p[0] - approach.pose[0]).hypot(p[1] - approach.pose[1]) < SETTLED {
             return Some(approach);
         }
-        // the secant method on the arrival time's miss, from the time of the way to the pose now
-        let (mut a0, mut g0) = aim(then, t0)?;
+        // the secant method on the arrival time's miss, from the time of the way to the pose now,
+        // kept between a time the robot arrives after and one it arrives before once it has both (a
+        // bisection where the secant step leaves them: the way jumps round the object as the pose
+        // moves); the way that misses least is kept
+        let (a0, mut g0) = aim(then, t0)?;
         let mut t_prev = t0;
         let mut t = (t0 + g0).clamp(0.0, MAX_COAST);
+        let mut bracket = Bracket::default();
+        bracket.note(t0, g0);
+        let mut best = (g0.abs(), a0);
         for _ in 0..ROUNDS {
-            if g0.abs() < TIME_TOL {
+            if best.0 < TIME_TOL {
                 break;
             }
             let Some(then) = self.coast(s0, t) else {
                 break;
             };
             let (a1, g1) = aim(then, t)?;
-            let next = if (g1 - g0).abs() > 1e-12 {
+            bracket.note(t, g1);
+            let secant = if (g1 - g0).abs() > 1e-12 {
                 t - g1 * (t - t_prev) / (g1 - g0)
             } else {
                 t + g1
             };
-            (a0, g0, t_prev) = (a1, g1, t);
-            t = next.clamp(0.0, MAX_COAST);
+            if g1.abs() < best.0 {
+                best = (g1.abs(), a1);
+            }
+            (g0, t_prev) = (g1, t);
+            t = bracket.keep(secant).clamp(0.0, MAX_COAST);
         }
-        Some(a0)
+        Some(best.1)
     }
 }
 
