@@ -63,8 +63,7 @@ impl Planner {
             let leg = legs[seed_slot].leg;
             let own = self.prev_leg[leg].as_ref();
             let guesses = self.guesses(step, own, leg, object_state);
-            let reference = self.robot_ref(step, leg, own, object_state);
-            let (sol, st, why, rows) = self.solve_leg(step, seed_slot, &guesses, None, reference);
+            let (sol, st, why, rows) = self.solve_leg_about(step, seed_slot, &guesses, None, own, object_state);
             joint_rows[seed_slot] = rows;
             if let Some(Solved { sol, .. }) = &sol {
                 // the joint problem takes the push/pull side of the seed (so the embedded seed is feasible)

@@ -33,8 +33,7 @@ impl Planner {
             }
             let own = self.prev_leg[leg].as_ref();
             let guesses = self.guesses(step, own, leg, object_state);
-            let reference = self.robot_ref(step, leg, own, object_state);
-            let (sol, st, why, _) = self.solve_leg(step, slot, &guesses, cutoff, reference);
+            let (sol, st, why, _) = self.solve_leg_about(step, slot, &guesses, cutoff, own, object_state);
             stats.push(st);
             match sol {
                 Some(Solved { sol, .. }) => {

@@ -218,6 +218,39 @@ impl Planner {
     /// the second solution if there is one, else the first if the grasp-pose check accepted it. Returns the
     /// solution, the statistics (both solves together), why not, and the rows of the kept solution.
     #[allow(clippy::too_many_arguments)]
+    /// [`Self::solve_leg`] with the robot rows about the leg's last plan `own`
+    /// ([`Self::robot_ref`]). For the leg the robot is on its way to grasp, should that be proven
+    /// infeasible without a cutoff, the leg is solved once more about the step's nominal path, as it
+    /// is when it has no last plan: the rows are a linearisation about a reference, and the last
+    /// plan's can rule out what the nominal's allows. Without this, a base at the leg it was about to
+    /// grasp saw that leg infeasible and feasible on alternate steps (its last plan kept and dropped in
+    /// turn) and turned back and forth between two legs' ways (posterior 2, cluttered seed 32).
+    pub(super) fn solve_leg_about(
+        &self,
+        step: &StepProblem,
+        slot: usize,
+        guesses: &[Guess],
+        cutoff: Option<f64>,
+        own: Option<&Guess>,
+        object_state: &[f64; 6],
+    ) -> (Option<Solved>, MiqpStats, String, Corridor) {
+        let leg = step.spec.legs[slot].leg;
+        let reference = self.robot_ref(step, leg, own, object_state);
+        let first = self.solve_leg(step, slot, guesses, cutoff, reference);
+        let retry = first.0.is_none()
+            && cutoff.is_none()
+            && own.is_some()
+            && self.approaching == Some(leg)
+            && first.1.status == Status::Infeasible;
+        if !retry {
+            return first;
+        }
+        let reference = self.robot_ref(step, leg, None, object_state);
+        let mut again = self.solve_leg(step, slot, guesses, cutoff, reference);
+        again.1.add_work(&first.1);
+        again
+    }
+
     pub(super) fn solve_leg(
         &self,
         step: &StepProblem,
