@@ -7,13 +7,27 @@
 //! point through the leg, facing the leg. The cost of action of a leg is zero when the robot already
 //! holds it; otherwise it is `travel_weight` times the length of the robot's shortest path to the
 //! pre-grasp pose (around the scene's obstacles and the object's current footprint, grown by the robot's
-//! radius) plus `regrasp_cost`. Because it does not depend on the force, both leg strategies of the
+//! radius) plus `regrasp_cost`. The path ends with a straight approach along the outward ray into the
+//! pose ([`APPROACH`] long where the scene leaves room), so the robot faces the leg before its
+//! gripper comes near it, as `pamkit run` drives it and the simulator models it. Because it does not depend on the force, both leg strategies of the
 //! planner see the same number (one a constant, the other a linear cost on the leg's first binary).
 
 use super::nominal::{path_length, Workspace};
 use crate::describe::{Leg, RobotDesc, SceneDesc};
 use crate::geometry::{norm, sub, Point, Polygon};
 use crate::model::grasp_world;
+
+/// The straight stretch (m) along which the base drives into a pre-grasp pose, facing the leg: its path
+/// ([`cost_of_action`]) reaches the pose from this far out on the outward ray where the workspace
+/// leaves room (from as far out as it does where it leaves less), so it turns toward the leg with the
+/// gripper clear of it. `pamkit run` drives to the start of this stretch, turns, and drives in
+/// ([`crate::robot::collect::STANDOFF`] is the same distance).
+pub const APPROACH: f64 = 0.12;
+
+/// How much farther out (m) than the approach's start a base still counts as within its approach (the
+/// tracker's noise and the wheels' tracking error), so that a re-plan on the way in does not send it
+/// back out.
+const ON_APPROACH: f64 = 0.02;
 
 /// Whether the robot pushes (force toward the object's reference point) or pulls.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -31,7 +45,8 @@ pub struct GraspApproach {
     pub leg: usize,
     /// The pre-grasp pose `(x, y, heading)` of the robot's base.
     pub pose: [f64; 3],
-    /// The robot's path from its position to the pre-grasp pose (one point when it already holds the leg).
+    /// The robot's path from its position to the pre-grasp pose (one point when it already holds the leg);
+    /// its last segment is the straight approach ([`APPROACH`]) along the pose's heading.
     pub path: Vec<Point>,
     /// Length of that path (m).
     pub travel: f64,
@@ -205,8 +220,30 @@ pub fn cost_of_action(
         }
     }
     let entry = entry?;
-    let mut path = ws.shortest_path(robot_pos, entry)?;
-    if norm(sub(entry, p)) > 1e-12 {
+    let ray = [o[0] / on, o[1] / on];
+    let at = |d: f64| [p[0] + ray[0] * d, p[1] + ray[1] * d];
+    // the straight approach: from APPROACH out along the ray, or as far out as the workspace leaves
+    // room for, but never nearer than the first free point
+    let de = norm(sub(entry, p));
+    let steps = (APPROACH / 0.01).round() as usize;
+    let from = (0..=steps)
+        .rev()
+        .map(|k| 0.01 * k as f64)
+        .take_while(|&d| d > de + 1e-9)
+        .map(at)
+        .find(|&q| ws.is_free(q) && ws.segment_free(q, entry))
+        .unwrap_or(entry);
+    // a base already as near the pose as the approach's start, on its outer side, drives straight on
+    // into it (sending it back out would undo the last step's drive in)
+    let r = sub(robot_pos, p);
+    let along = r[0] * ray[0] + r[1] * ray[1];
+    let on_approach = along >= -ON_APPROACH && norm(r) <= norm(sub(from, p)) + ON_APPROACH;
+    let mut path = if on_approach {
+        vec![robot_pos]
+    } else {
+        ws.shortest_path(robot_pos, from)?
+    };
+    if path.last().is_some_and(|&q| norm(sub(q, p)) > 1e-12) {
         path.push(p);
     }
     let travel = path_length(&path);

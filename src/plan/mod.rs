@@ -29,7 +29,7 @@ mod step_problem;
 mod test_room;
 
 pub use export::{step_models, write_step_mps};
-pub use legs::{cost_of_action, grasp_pose, pregrasp_pose, push_or_pull, GraspApproach, PushPull};
+pub use legs::{cost_of_action, grasp_pose, pregrasp_pose, push_or_pull, GraspApproach, PushPull, APPROACH};
 pub use opt_traj::{
     trajectory_cost, BinaryRole, ForceLimit, LegTerm, ObstaclePart, OptTraj, OptTrajSolution, OptTrajSpec, Weights,
 };

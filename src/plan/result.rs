@@ -89,7 +89,8 @@ pub struct Plan {
     pub legs: Vec<usize>,
     /// The predicted object states `xi(0..=h)`.
     pub trajectory: Vec<[f64; 6]>,
-    /// The robot's path to the leg's pre-grasp pose.
+    /// The robot's path to the leg's pre-grasp pose, ending with the straight approach into it
+    /// ([`APPROACH`](super::APPROACH)) for a new grasp.
     pub robot_path: Vec<Point>,
     /// The robot's base pose while applying `force`; for a new grasp without force, the pre-grasp
     /// pose at the end of `robot_path` (where the leg will be when the robot gets there,

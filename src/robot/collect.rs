@@ -25,8 +25,9 @@ use crate::data::{LogRow, Trial, TrialLog};
 use crate::describe::{Leg, ObjectDesc};
 use crate::plan::legs::grasp_pose;
 
-/// How far behind the grasp pose the approach starts (m).
-pub const STANDOFF: f64 = 0.12;
+/// How far behind the grasp pose the approach starts (m): the planner's straight approach into a
+/// pre-grasp pose ([`crate::plan::APPROACH`]).
+pub const STANDOFF: f64 = crate::plan::APPROACH;
 
 /// Collection settings.
 #[derive(Debug, Clone)]

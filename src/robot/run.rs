@@ -35,6 +35,7 @@ use super::error::Result;
 use super::force_law::{at_rest, ForceLaw};
 use super::session::{Pam, PERIOD};
 use crate::describe::{Leg, ObjectDesc, SceneDesc};
+use crate::geometry::Point;
 use crate::model::grasp_world;
 use crate::plan::geometry::distance_to_polygon;
 use crate::plan::Planner;
@@ -128,6 +129,24 @@ pub fn disc_clearance(scene: &SceneDesc, radius: f64, p: [f64; 2]) -> f64 {
         .map(|ob| distance_to_polygon(p, ob))
         .fold(wall, f64::min)
         - radius
+}
+
+/// The way and the pose `pamkit run` drives to before its straight drive into the grasp pose `gp`.
+/// A plan's way to a new grasp ends with its straight approach into `gp`
+/// ([`crate::plan::APPROACH`], [`crate::plan::cost_of_action`]): the base drives the way up to the
+/// approach's start and turns there to `gp`'s heading, so its gripper comes to the leg head on. A `gp`
+/// that is not the way's end (a grasp that pushes at once, without
+/// [`PlannerSettings::hold_on_grasp`](crate::plan::PlannerSettings::hold_on_grasp)) is approached from
+/// [`STANDOFF`] behind it, at the end of the whole way.
+pub fn approach(path: &[Point], gp: [f64; 3]) -> (Vec<Point>, [f64; 3]) {
+    let ends_at_gp = path.last().is_some_and(|e| (e[0] - gp[0]).hypot(e[1] - gp[1]) < 1e-6);
+    match path {
+        [way @ .., from, _] if ends_at_gp => (way.to_vec(), [from[0], from[1], gp[2]]),
+        _ => (
+            path.to_vec(),
+            [gp[0] - STANDOFF * gp[2].cos(), gp[1] - STANDOFF * gp[2].sin(), gp[2]],
+        ),
+    }
 }
 
 /// How far the robot backs off after letting go of a leg: [`STANDOFF`], or less where backing the
@@ -274,18 +293,10 @@ pub fn deliver<D: BaseDriver>(
                 };
                 (leg, gp) = (l, g);
             }
-            let pre = [gp[0] - STANDOFF * gp[2].cos(), gp[1] - STANDOFF * gp[2].sin(), gp[2]];
+            let (way, pre) = approach(&plan.robot_path, gp);
             // holding nothing, with `replan_travel`, the base drives its way for one MPC step and the
             // next step plans the way again from where it got to
             let budget = replan_travel.then(|| Duration::from_secs_f64(dt));
-            // the plan's way ends at its pre-grasp point, near `pre`: a base already nearer `pre` than
-            // that point is past it (it drove there in the last step) and does not go back for it
-            let mut way = plan.robot_path.clone();
-            let here = pam.robot_pose()?;
-            let to_pre = |p: [f64; 2]| (p[0] - pre[0]).hypot(p[1] - pre[1]);
-            if way.last().is_some_and(|&w| to_pre([here[0], here[1]]) < to_pre(w)) {
-                way.pop();
-            }
             if !pam.drive_within(&way, pre, Duration::from_secs(90), budget)? {
                 report.steps += 1;
                 report.replanned_travels += 1;
@@ -358,6 +369,28 @@ mod tests {
         assert!(disc_clearance(&s, 0.17, [3.1, 2.1]) < 0.0);
         // outside the room
         assert!(disc_clearance(&s, 0.17, [-1.0, 3.0]) <= -0.17);
+    }
+
+    #[test]
+    fn the_drive_stops_where_the_plans_approach_starts() {
+        let gp = [2.0, 3.0, std::f64::consts::FRAC_PI_2];
+        // the plan's way: from the robot round a corner to the approach's start, then straight in
+        let path = [[4.0, 1.0], [3.0, 2.0], [2.0, 2.88], [2.0, 3.0]];
+        let (way, pre) = approach(&path, gp);
+        assert_eq!(way, vec![[4.0, 1.0], [3.0, 2.0]]);
+        assert_eq!(pre, [2.0, 2.88, gp[2]]);
+        // a base already within the approach: turn where it stands and drive in
+        let (way, pre) = approach(&[[2.0, 2.95], [2.0, 3.0]], gp);
+        assert!(way.is_empty());
+        assert_eq!(pre, [2.0, 2.95, gp[2]]);
+        // a grasp pose that is not the way's end (a grasp that pushes at once): STANDOFF behind it
+        let (way, pre) = approach(&path[..3], gp);
+        assert_eq!(way, path[..3].to_vec());
+        assert!((pre[0] - 2.0).abs() < 1e-12 && (pre[1] - (3.0 - STANDOFF)).abs() < 1e-12 && pre[2] == gp[2]);
+        // no way at all
+        let (way, pre) = approach(&[], gp);
+        assert!(way.is_empty());
+        assert!((pre[1] - (3.0 - STANDOFF)).abs() < 1e-12);
     }
 
     #[test]
