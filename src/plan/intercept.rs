@@ -219,6 +219,53 @@ mod tests {
     }
 
     #[test]
+    fn the_way_ends_with_a_straight_approach_along_the_grasp_heading() {
+        use crate::plan::legs::APPROACH;
+        let p = planner();
+        let s = [2.5, 3.0, 0.3, 0.0, 0.0, 0.0];
+        for (leg, robot) in [(0, [1.0, 1.0, 0.0]), (2, [4.5, 5.5, 2.0])] {
+            let a = plain(&p, &s, &robot, leg);
+            let n = a.path.len();
+            assert!(n >= 3, "leg {leg}: {:?}", a.path);
+            let (from, end) = (a.path[n - 2], a.path[n - 1]);
+            assert!((end[0] - a.pose[0]).hypot(end[1] - a.pose[1]) < 1e-12);
+            // APPROACH long in an open room, along the pose's heading
+            let d = [end[0] - from[0], end[1] - from[1]];
+            assert!((d[0].hypot(d[1]) - APPROACH).abs() < 1e-9, "leg {leg}: {d:?}");
+            let h = d[1].atan2(d[0]);
+            assert!(
+                crate::plan::reference::wrap(h - a.pose[2]).abs() < 1e-9,
+                "leg {leg}: {h} vs {}",
+                a.pose[2]
+            );
+            assert!((a.travel - crate::plan::nominal::path_length(&a.path)).abs() < 1e-9);
+            // a base within the approach (here 5 cm out, 3 cm off its line) drives straight in
+            let (c, sn) = (a.pose[2].cos(), a.pose[2].sin());
+            let near = [
+                a.pose[0] - 0.05 * c - 0.03 * sn,
+                a.pose[1] - 0.05 * sn + 0.03 * c,
+                a.pose[2],
+            ];
+            let b = plain(&p, &s, &near, leg);
+            assert_eq!(b.path, vec![[near[0], near[1]], end], "leg {leg}");
+        }
+    }
+
+    #[test]
+    fn the_bracket_keeps_the_secant_step_between_an_early_and_a_late_arrival() {
+        let mut b = Bracket::default();
+        b.note(2.0, 9.0); // arrives 9 s after the 2 s the way was aimed for
+        assert_eq!(b.keep(12.0), 12.0); // no bracket yet: the secant step as it is
+        b.note(8.5, -1.5);
+        assert_eq!(b.keep(5.0), 5.0); // inside (2, 8.5)
+        assert_eq!(b.keep(11.0), 5.25); // outside: the midpoint
+        assert_eq!(b.keep(8.5), 5.25);
+        b.note(4.0, 3.0);
+        b.note(9.7, -1.9); // a later early arrival does not widen it
+        assert_eq!(b.keep(1.0), 6.25);
+    }
+
+    #[test]
     fn a_turning_object_is_met_where_its_leg_will_be() {
         let p = planner();
         // unheld and turning at 0.4 rad/s: the robot needs seconds to get to any leg
