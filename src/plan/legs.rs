@@ -9,8 +9,9 @@
 //! pre-grasp pose (around the scene's obstacles and the object's current footprint, grown by the robot's
 //! radius) plus `regrasp_cost`. The path ends with a straight approach along the outward ray into the
 //! pose ([`APPROACH`] long where the scene leaves room), so the robot faces the leg before its
-//! gripper comes near it, as `pamkit run` drives it and the simulator models it. Because it does not depend on the force, both leg strategies of the
-//! planner see the same number (one a constant, the other a linear cost on the leg's first binary).
+//! gripper comes near it, as `pamkit run` drives it and the simulator models it. Because it does not
+//! depend on the force, both leg strategies of the planner see the same number (one a constant, the
+//! other a linear cost on the leg's first binary).
 
 use super::nominal::{path_length, Workspace};
 use crate::describe::{Leg, RobotDesc, SceneDesc};

@@ -212,12 +212,6 @@ impl Planner {
         lazy::solve(full, rows, kept, &settings, &warm).map_err(|e| format!("the MIQP solve failed: {e}"))
     }
 
-    /// Solves the single-leg problem of `step.spec.legs[slot]` with its robot-clearance rows about
-    /// `reference`; when the solution's grasp poses leave the robot's free space somewhere in the horizon
-    /// (its force lines differ from the reference's), solves once more about that solution and keeps
-    /// the second solution if there is one, else the first if the grasp-pose check accepted it. Returns the
-    /// solution, the statistics (both solves together), why not, and the rows of the kept solution.
-    #[allow(clippy::too_many_arguments)]
     /// [`Self::solve_leg`] with the robot rows about the leg's last plan `own`
     /// ([`Self::robot_ref`]). For the leg the robot is on its way to grasp, should that be proven
     /// infeasible without a cutoff, the leg is solved once more about the step's nominal path, as it
@@ -225,6 +219,7 @@ impl Planner {
     /// plan's can rule out what the nominal's allows. Without this, a base at the leg it was about to
     /// grasp saw that leg infeasible and feasible on alternate steps (its last plan kept and dropped in
     /// turn) and turned back and forth between two legs' ways (posterior 2, cluttered seed 32).
+    #[allow(clippy::too_many_arguments)]
     pub(super) fn solve_leg_about(
         &self,
         step: &StepProblem,
@@ -251,6 +246,12 @@ impl Planner {
         again
     }
 
+    /// Solves the single-leg problem of `step.spec.legs[slot]` with its robot-clearance rows about
+    /// `reference`; when the solution's grasp poses leave the robot's free space somewhere in the horizon
+    /// (its force lines differ from the reference's), solves once more about that solution and keeps
+    /// the second solution if there is one, else the first if the grasp-pose check accepted it. Returns the
+    /// solution, the statistics (both solves together), why not, and the rows of the kept solution.
+    #[allow(clippy::too_many_arguments)]
     pub(super) fn solve_leg(
         &self,
         step: &StepProblem,
