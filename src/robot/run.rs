@@ -137,16 +137,20 @@ pub fn disc_clearance(scene: &SceneDesc, radius: f64, p: [f64; 2]) -> f64 {
 /// approach's start and turns there to `gp`'s heading, so its gripper comes to the leg head on. A `gp`
 /// that is not the way's end (a grasp that pushes at once, without
 /// [`PlannerSettings::hold_on_grasp`](crate::plan::PlannerSettings::hold_on_grasp)) is approached from
-/// [`STANDOFF`] behind it, at the end of the whole way.
-pub fn approach(path: &[Point], gp: [f64; 3]) -> (Vec<Point>, [f64; 3]) {
+/// [`STANDOFF`] behind it, at the end of the whole way; a base at `here`, already nearer that point
+/// than the way's end (it drove there in the last step), does not go back for the way's end.
+pub fn approach(path: &[Point], gp: [f64; 3], here: Point) -> (Vec<Point>, [f64; 3]) {
     let ends_at_gp = path.last().is_some_and(|e| (e[0] - gp[0]).hypot(e[1] - gp[1]) < 1e-6);
-    match path {
-        [way @ .., from, _] if ends_at_gp => (way.to_vec(), [from[0], from[1], gp[2]]),
-        _ => (
-            path.to_vec(),
-            [gp[0] - STANDOFF * gp[2].cos(), gp[1] - STANDOFF * gp[2].sin(), gp[2]],
-        ),
+    if let ([way @ .., from, _], true) = (path, ends_at_gp) {
+        return (way.to_vec(), [from[0], from[1], gp[2]]);
     }
+    let pre = [gp[0] - STANDOFF * gp[2].cos(), gp[1] - STANDOFF * gp[2].sin(), gp[2]];
+    let to_pre = |p: Point| (p[0] - pre[0]).hypot(p[1] - pre[1]);
+    let mut way = path.to_vec();
+    if way.last().is_some_and(|&w| to_pre(here) < to_pre(w)) {
+        way.pop();
+    }
+    (way, pre)
 }
 
 /// How far the robot backs off after letting go of a leg: [`STANDOFF`], or less where backing the
@@ -293,7 +297,8 @@ pub fn deliver<D: BaseDriver>(
                 };
                 (leg, gp) = (l, g);
             }
-            let (way, pre) = approach(&plan.robot_path, gp);
+            let here = pam.robot_pose()?;
+            let (way, pre) = approach(&plan.robot_path, gp, [here[0], here[1]]);
             // holding nothing, with `replan_travel`, the base drives its way for one MPC step and the
             // next step plans the way again from where it got to
             let budget = replan_travel.then(|| Duration::from_secs_f64(dt));
@@ -376,19 +381,23 @@ mod tests {
         let gp = [2.0, 3.0, std::f64::consts::FRAC_PI_2];
         // the plan's way: from the robot round a corner to the approach's start, then straight in
         let path = [[4.0, 1.0], [3.0, 2.0], [2.0, 2.88], [2.0, 3.0]];
-        let (way, pre) = approach(&path, gp);
+        let far = [4.0, 1.0];
+        let (way, pre) = approach(&path, gp, far);
         assert_eq!(way, vec![[4.0, 1.0], [3.0, 2.0]]);
         assert_eq!(pre, [2.0, 2.88, gp[2]]);
         // a base already within the approach: turn where it stands and drive in
-        let (way, pre) = approach(&[[2.0, 2.95], [2.0, 3.0]], gp);
+        let (way, pre) = approach(&[[2.0, 2.95], [2.0, 3.0]], gp, [2.0, 2.95]);
         assert!(way.is_empty());
         assert_eq!(pre, [2.0, 2.95, gp[2]]);
         // a grasp pose that is not the way's end (a grasp that pushes at once): STANDOFF behind it
-        let (way, pre) = approach(&path[..3], gp);
+        let (way, pre) = approach(&path[..3], gp, far);
         assert_eq!(way, path[..3].to_vec());
         assert!((pre[0] - 2.0).abs() < 1e-12 && (pre[1] - (3.0 - STANDOFF)).abs() < 1e-12 && pre[2] == gp[2]);
+        // ... and a base already past that way's end does not go back for it
+        let (way, _) = approach(&path[..2], gp, [2.0, 2.9]);
+        assert_eq!(way, path[..1].to_vec());
         // no way at all
-        let (way, pre) = approach(&[], gp);
+        let (way, pre) = approach(&[], gp, far);
         assert!(way.is_empty());
         assert!((pre[1] - (3.0 - STANDOFF)).abs() < 1e-12);
     }
