@@ -392,6 +392,46 @@ mod tests {
     }
 
     #[test]
+    fn the_approached_leg_is_solved_again_about_the_nominal_when_its_last_plan_rules_it_out() {
+        // a wall north of the object (y 3.9 to 4.0, x 1 to 4); the goal east of the object
+        let wall = "[{name: wall, box: {center: [2.5, 3.95], size: [3.0, 0.1]}}]";
+        let mut p = crate::plan::test_room::room_with(PlannerSettings::default(), 4.0, wall);
+        let s = [2.5, 3.0, 0.0, 0.0, 0.0, 0.0];
+        let leg = 0; // front left
+                     // the robot away from the object: it is on its way to a leg, it holds none
+        let step = p.step_problem(&s, &[1.0, 1.0, 0.0], None).unwrap();
+        let slot = step.spec.legs.iter().position(|l| l.leg == leg).unwrap();
+        // the leg's last plan lies north of the wall, pulling north: the rows laid about its grasp poses
+        // ask the base to be north of the wall from the first step on, which the object cannot follow
+        let h = p.settings.horizon;
+        let own = Guess {
+            states: vec![[2.5, 4.5, 0.0, 0.0, 0.0, 0.0]; h + 1],
+            legs: vec![leg; h],
+            forces: vec![[0.0, 1.0]; h],
+        };
+        // a leg the robot is not on its way to is not solved again: infeasible
+        let (sol, first, _, _) = p.solve_leg_about(&step, slot, &[], None, Some(&own), &s);
+        assert!(sol.is_none());
+        assert_eq!(first.status, Status::Infeasible);
+        assert!(first.time_s > 0.0);
+        // a cutoff means "nothing cheaper", no retry either
+        p.infeasible.clear();
+        p.approaching = Some(leg);
+        let (sol, _, _, _) = p.solve_leg_about(&step, slot, &[], Some(1e9), Some(&own), &s);
+        assert!(sol.is_none());
+        // the leg it is on its way to is solved once more about the nominal path, which has a plan,
+        // with the rows laid about the nominal path
+        p.infeasible.clear();
+        let (sol, again, why, rows) = p.solve_leg_about(&step, slot, &[], None, Some(&own), &s);
+        assert!(sol.is_some(), "{why}");
+        assert_eq!(again.status, Status::Optimal);
+        let nominal = p.robot_ref(&step, leg, None, &s);
+        assert_eq!(rows, p.clearance(&step, slot, &nominal));
+        // the work of both solves is counted
+        assert!(again.nodes > first.nodes && again.time_s > first.time_s);
+    }
+
+    #[test]
     fn only_the_same_problem_and_no_cutoff_count() {
         let (p, spec) = fixture();
         let rows = Corridor::default();
