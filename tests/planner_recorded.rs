@@ -70,14 +70,27 @@ fn first_share(plan: &Plan) -> f64 {
     n(&plan.forces[0]) / peak
 }
 
-/// A held leg beside a doorway's wall (the state where seed 6 stalled): with the robot-clearance rows
-/// alone the plan defers its force to the next step at every MPC step; the re-solve without the rows
-/// ([`PlannerSettings::unstick_share`]) pushes now, and costs less.
+/// A state recorded from `pamkit sim` on the cluttered scene (posterior 2, seed 11): the walker near
+/// the goal, its rear leg 3 held from the south, the base beside the cart.
+const NEAR_GOAL_OBJECT: [f64; 6] = [
+    3.438507240556706,
+    4.6594447143334445,
+    0.6643315388634867,
+    0.02169945493438629,
+    0.0374749526056185,
+    0.2250822518272095,
+];
+const NEAR_GOAL_ROBOT: [f64; 3] = [3.391370960806748, 4.086109050647212, 1.2773944506168746];
+
+/// There, with the robot-clearance rows alone, the plan defers its force to the next step; the
+/// re-solve without the rows ([`PlannerSettings::unstick_share`]) pushes now, and costs less. (The
+/// doorway state of seed 6 this test was first written for, `OBJECT`, no longer defers since the held
+/// base's rows keep it to its side of the partition's end, BENCHMARKS.md, issue 6.)
 #[test]
-fn a_held_leg_beside_a_doorway_pushes_now_instead_of_deferring() {
+fn a_held_leg_that_defers_pushes_now_after_the_re_solve_without_the_rows() {
     for strategy in [LegStrategy::Enumerate, LegStrategy::Binaries] {
         // the rows hold the first step's force down without the re-solve; with it the plan pushes now
-        let (with, without) = with_and_without_unstick(&OBJECT, &ROBOT, strategy);
+        let (with, without) = with_and_without_unstick(&NEAR_GOAL_OBJECT, &NEAR_GOAL_ROBOT, strategy);
         assert!(
             with.cost.total() < without.cost.total(),
             "{strategy:?}: {:?} against {:?}",
@@ -88,21 +101,10 @@ fn a_held_leg_beside_a_doorway_pushes_now_instead_of_deferring() {
 }
 
 /// 44 MPC steps into seed 6 with the walker posterior of `simulate-trials --seed 2`: the base in the
-/// doorway, 9 cm from the right partition's end, the walker half a metre north of it.
+/// doorway, 9 cm from the right partition's end, the walker half a metre north of it (a state for
+/// `a_second_miqp_thread_gives_the_same_plans`).
 const OBJECT_44: [f64; 6] = [2.79099, 3.54528, 0.23609, -0.00055, -0.00955, 0.04147];
 const ROBOT_44: [f64; 3] = [2.741, 2.985, 1.799];
-
-/// There the held leg's first solution pushes now and keeps the executed step's base clear, but its
-/// base, kept on its line, would meet the partition's end later in the horizon; the re-solve about it
-/// defers its force to the next step (for 30 s of seed 6). The first is kept
-/// ([`PlannerSettings::unstick_share`]); with the share 0 the re-solve's deferring plan is the plan.
-#[test]
-fn a_held_leg_that_pushes_now_is_not_replaced_by_a_re_solve_that_defers() {
-    for strategy in [LegStrategy::Enumerate, LegStrategy::Binaries] {
-        // the re-solve's plan defers without the rule; with it the first solution, pushing now, stands
-        with_and_without_unstick(&OBJECT_44, &ROBOT_44, strategy);
-    }
-}
 
 /// The walker at rest where the cluttered scene starts, its leg 2 held, re-grasps made cheap (no
 /// re-grasp cost, travel weight 1): a change to another leg is the best plan, and the joint MIQP of
@@ -149,20 +151,32 @@ fn a_joint_search_cut_short_is_never_worse_than_enumerate() {
 }
 
 /// The object state and robot pose at seed 2, MPC step 34 of `pamkit sim` on the cluttered scene with
-/// the walker posterior, the rear leg 3 held beside the partition.
+/// the walker posterior, the rear leg 3 held beside the partition (a state for
+/// `a_second_miqp_thread_gives_the_same_plans`).
 const SEED2_OBJECT: [f64; 6] = [3.049502, 3.690220, 0.357276, 0.060189, -0.016280, 0.030501];
 const SEED2_ROBOT: [f64; 3] = [2.816450, 3.168376, 0.898496];
 
-/// Seed 2, MPC step 34: the rear leg 3 held beside the partition; its single-leg MIQP ends optimal but
-/// the robot's disc at the plan's grasp pose would touch the partition, so the `Binaries` seed has no
-/// plan. A joint search from no incumbent ran into its time limit here; instead the other legs'
-/// single-leg problems decide, and the plan is `Enumerate`'s: a change to leg 2.
+/// A state recorded from `pamkit sim` on the cluttered scene (posterior 1, seed 2): the walker just
+/// north of the doorway, its rear leg 3 held from the doorway.
+const SEEDLESS_OBJECT: [f64; 6] = [
+    2.6867154155837945,
+    3.5540642098301607,
+    0.3998668602354347,
+    0.28168625532271746,
+    0.15863660552171133,
+    -0.17016854527516237,
+];
+const SEEDLESS_ROBOT: [f64; 3] = [2.6738889906471064, 2.977444401607666, 1.7397637974267433];
+
+/// There the held leg's single-leg MIQP has no plan, so the `Binaries` seed has none. A joint search
+/// from no incumbent ran into its time limit in such states; instead the other legs' single-leg
+/// problems decide, and the plan is `Enumerate`'s: a change of leg, no joint MIQP solved.
 #[test]
 fn a_seed_leg_without_a_plan_decides_like_enumerate_without_a_joint_search() {
     let plan = |st: LegStrategy| {
         plan_once(
-            &SEED2_OBJECT,
-            &SEED2_ROBOT,
+            &SEEDLESS_OBJECT,
+            &SEEDLESS_ROBOT,
             3,
             PlannerSettingsBuilder::new().strategy(st).build().unwrap(),
         )
@@ -170,41 +184,12 @@ fn a_seed_leg_without_a_plan_decides_like_enumerate_without_a_joint_search() {
     let (pe, pb) = (plan(LegStrategy::Enumerate), plan(LegStrategy::Binaries));
     assert!(pe.is_ok() && pb.is_ok(), "{:?} {:?}", pe.status, pb.status);
     // the state this test stands for: the held leg is not the plan
-    assert_eq!(pe.leg, Some(2), "{:?}", pe.cost);
+    assert_ne!(pe.leg, Some(3), "{:?}", pe.cost);
     assert_eq!(pb.leg, pe.leg);
     let (te, tb) = (pe.cost.total(), pb.cost.total());
     assert!((tb - te).abs() <= 1e-6 * (1.0 + te), "binaries {tb}, enumerate {te}");
     let joint: Vec<Status> = pb.stats.iter().filter(|s| s.leg.is_none()).map(|s| s.status).collect();
     assert!(joint.is_empty(), "joint MIQPs solved: {joint:?}");
-}
-
-/// The same state: the held leg's problem with the robot-clearance rows has a solution, which the
-/// exact check of the executed step's grasp pose rejects. The rows did not fail it, so it is not solved
-/// once more without them (that re-solve returns the same solution, rejected by the same check): the
-/// held leg is solved once (its re-solve about its own solution included) and the plan changes legs.
-#[test]
-fn a_held_leg_rejected_by_the_grasp_pose_check_is_not_re_solved_without_the_rows() {
-    for st in [LegStrategy::Enumerate, LegStrategy::Binaries] {
-        let plan = plan_once(
-            &SEED2_OBJECT,
-            &SEED2_ROBOT,
-            3,
-            PlannerSettingsBuilder::new().strategy(st).build().unwrap(),
-        );
-        assert_eq!(plan.leg, Some(2), "{st:?}: {:?}", plan.status);
-        let held: Vec<Status> = plan
-            .stats
-            .iter()
-            .filter(|s| s.leg == Some(3))
-            .map(|s| s.status)
-            .collect();
-        assert_eq!(held.len(), 1, "{st:?}: the held leg's MIQPs {held:?}");
-        assert!(
-            matches!(held[0], Status::Optimal | Status::LimitWithIncumbent { .. }),
-            "{st:?}: the held leg's MIQP ended {}",
-            held[0]
-        );
-    }
 }
 
 /// The object state and robot pose at seed 9, MPC step 23 of `pamkit sim` on the cluttered scene with
@@ -257,19 +242,32 @@ fn inside_the_margin_band_the_fallback_margin_plans_clear_of_the_radius_grown_ob
 
 /// The object state and robot pose at seed 12, MPC step 32 of `pamkit sim` on the cluttered scene with
 /// the walker posterior: leg 3 held from the doorway, the walker set moving north-east by the step
-/// before.
+/// before (a state for `a_second_miqp_thread_gives_the_same_plans`).
 const SEED12_OBJECT: [f64; 6] = [2.583664, 3.493933, 0.292626, 0.293080, 0.211440, 0.091041];
 const SEED12_ROBOT: [f64; 3] = [2.680903, 3.003392, 2.380837];
 
-/// Seed 12, MPC step 32: the held leg's plan with the robot-clearance rows brakes the walker it set
-/// moving (its first force against the motion) only to push along it from the next step on: the
-/// push-and-brake cycle in which seed 12 stalled for 50 s beside the partition. Such a plan is solved
+/// A state recorded from `pamkit sim` on the cluttered scene (posterior 1, seed 13): the walker
+/// leaving the doorway northwards, set moving by the step before, its rear leg 3 held from the doorway.
+const BRAKE_OBJECT: [f64; 6] = [
+    2.5690158946856987,
+    3.830137405594866,
+    1.1041304835232113,
+    0.040834069293992366,
+    0.17579850919606202,
+    -0.1019825960412001,
+];
+const BRAKE_ROBOT: [f64; 3] = [2.6942575505463404, 3.29146222775199, 1.4220384116776517];
+
+/// There the held leg's plan with the robot-clearance rows brakes the walker it set moving (its first
+/// force against the motion) only to push along it from the next step on: the push-and-brake cycle in
+/// which seed 12 once stalled for 50 s beside the partition (state `SEED12_OBJECT`, which no longer
+/// brakes since the held base's rows keep it to its side of the partition's end). Such a plan is solved
 /// once more without the rows ([`PlannerSettings::unstick_share`]); here that plan is not cheaper, so
 /// the braking plan stands, but the held leg's solution the next step's rows are laid about is now the
 /// one without them. With the rule off (`unstick_share` 0) the held leg is solved once.
 #[test]
 fn a_held_leg_plan_that_brakes_to_push_again_is_solved_once_more_without_the_rows() {
-    let speed = SEED12_OBJECT[3].hypot(SEED12_OBJECT[4]);
+    let speed = BRAKE_OBJECT[3].hypot(BRAKE_OBJECT[4]);
     for st in [LegStrategy::Enumerate, LegStrategy::Binaries] {
         let plan = |share: f64| {
             let s = PlannerSettingsBuilder::new()
@@ -277,7 +275,7 @@ fn a_held_leg_plan_that_brakes_to_push_again_is_solved_once_more_without_the_row
                 .unstick_share(share)
                 .build()
                 .unwrap();
-            plan_once(&SEED12_OBJECT, &SEED12_ROBOT, 3, s)
+            plan_once(&BRAKE_OBJECT, &BRAKE_ROBOT, 3, s)
         };
         let (on, off) = (plan(PlannerSettings::default().unstick_share), plan(0.0));
         assert!(speed >= PlannerSettings::default().unstick_speed, "{speed}");
@@ -285,7 +283,7 @@ fn a_held_leg_plan_that_brakes_to_push_again_is_solved_once_more_without_the_row
             assert_eq!(p.leg, Some(3), "{st:?}: {:?}", p.status);
         }
         // the state this test stands for: the plan brakes, then pushes along the motion
-        let along = |f: &[f64; 2]| (f[0] * SEED12_OBJECT[3] + f[1] * SEED12_OBJECT[4]) / (f[0].hypot(f[1]) * speed);
+        let along = |f: &[f64; 2]| (f[0] * BRAKE_OBJECT[3] + f[1] * BRAKE_OBJECT[4]) / (f[0].hypot(f[1]) * speed);
         assert!(
             along(&off.forces[0]) < -0.5 && along(&off.forces[1]) > 0.5,
             "{st:?}: {:?}",

@@ -18,6 +18,14 @@
 //! state `xi(t)` carries the rows of the force line of step `t - 1` (the base at the end of that step)
 //! and of step `t` (at the start of the next).
 //!
+//! A held leg's base ([`RobotRef::line`]) is where it is now and moves with the leg, so its face is
+//! the one that separates both the reference's position and the base's position now best (the worse of
+//! the two), or where the reference's position is inside the part, the base's now: the base keeps to
+//! the side of a part it is on until it is clear of the part's corner. Faces chosen by the reference
+//! alone let the base pass through a partition's end whenever the reference (the previous plan,
+//! itself planned with such rows) cut the corner, and each plan then braked and pushed by turns beside
+//! it (posterior 1, cluttered seed 2: 14 steps of little progress; BENCHMARKS.md, issue 6).
+//!
 //! The rows are exact only for the reference lines and to first order in the heading; the planner
 //! therefore checks the solution's true grasp poses ([`super::planner::Planner::robot_collision`]) and,
 //! when a step's base leaves the free space, re-solves once about the solution with that step's force
@@ -107,7 +115,8 @@ pub struct RobotRef {
     pub forces: Vec<[f64; 2]>,
     /// The base's fixed unit direction from the leg, in place of the force lines: the held leg's base
     /// keeps its line (`pamkit run`'s force tracking does not swing it, [`crate::sim::base`]). A held
-    /// base already inside a part's margin at `states[0]` is kept from going deeper rather than out.
+    /// base already inside a part's margin at `states[0]` (behind every face of the part, or beyond a
+    /// wall) is kept from going deeper rather than out.
     pub line: Option<Point>,
 }
 
@@ -178,8 +187,12 @@ pub fn clearance_rows(
             ];
             let r_ref = [s[0] + k0[0] + k1[0] * s[2], s[1] + k0[1] + k1[1] * s[2]];
             let leg_ref = Some((slot, step));
-            let mut push = |n: [f64; 2], b: f64| {
-                let bound = now.map_or(b + slack, |r| (b + slack).min(n[0] * r[0] + n[1] * r[1]));
+            // `inside`: the held base is now inside the part (or beyond the wall) whose face this is
+            let mut push = |n: [f64; 2], b: f64, inside: bool| {
+                let bound = match now {
+                    Some(r) if inside => (b + slack).min(n[0] * r[0] + n[1] * r[1]),
+                    _ => b + slack,
+                };
                 rows.push(StateRow {
                     t,
                     coef: [n[0], n[1], n[0] * k1[0] + n[1] * k1[1]],
@@ -188,22 +201,38 @@ pub fn clearance_rows(
                 });
             };
             // the room, shrunk: x >= min, -x >= -max, ...
-            push([1.0, 0.0], space.min[0]);
-            push([0.0, 1.0], space.min[1]);
-            push([-1.0, 0.0], -space.max[0]);
-            push([0.0, -1.0], -space.max[1]);
+            let beyond = |n: [f64; 2], b: f64| now.is_some_and(|r| n[0] * r[0] + n[1] * r[1] < b + slack);
+            for (n, b) in [
+                ([1.0, 0.0], space.min[0]),
+                ([0.0, 1.0], space.min[1]),
+                ([-1.0, 0.0], -space.max[0]),
+                ([0.0, -1.0], -space.max[1]),
+            ] {
+                push(n, b, beyond(n, b));
+            }
             for (poly, hp, _) in &space.parts {
                 if distance_to_polygon(r_ref, poly) > reach(t) {
                     continue;
                 }
-                // the face separating the reference position best; outward normal a: free when a . r >= b
-                let best = (0..hp.a.len()).max_by(|&i, &j| {
-                    let di = hp.a[i][0] * r_ref[0] + hp.a[i][1] * r_ref[1] - hp.b[i];
-                    let dj = hp.a[j][0] * r_ref[0] + hp.a[j][1] * r_ref[1] - hp.b[j];
-                    di.total_cmp(&dj)
-                });
+                // the face separating the reference position best (outward normal a: free when
+                // a . r >= b); for a held base, the one separating both the reference's base and the base
+                // now best (the worse of the two), and where the reference's base is inside the part, the
+                // one separating the base now best: the base keeps to its side of the part until it is
+                // clear of the part's corner, instead of taking the reference's face through the part
+                let d = |i: usize, r: Point| hp.a[i][0] * r[0] + hp.a[i][1] * r[1] - hp.b[i];
+                let ref_inside = (0..hp.a.len()).all(|i| d(i, r_ref) < 0.0);
+                let score = |i: usize| match now {
+                    Some(r) if ref_inside => d(i, r),
+                    Some(r) => d(i, r_ref).min(d(i, r)),
+                    None => d(i, r_ref),
+                };
+                let best = (0..hp.a.len()).max_by(|&i, &j| score(i).total_cmp(&score(j)));
                 if let Some(j) = best {
-                    push(hp.a[j], hp.b[j]);
+                    // inside only when behind every face: a base now clear of the part by another face
+                    // may not take this face's line through where it is now as its bound (that let the
+                    // base slide along a partition into its end, posterior 1 seed 2)
+                    let inside = (0..hp.a.len()).all(|i| beyond(hp.a[i], hp.b[i]));
+                    push(hp.a[j], hp.b[j], inside);
                 }
             }
         }
@@ -339,6 +368,42 @@ mod tests {
             space.min[0] - (s[0] + 0.178 - 0.26) > 0.09,
             "the base is inside the margin"
         );
+    }
+
+    #[test]
+    fn a_held_base_goes_around_a_part_not_through_it() {
+        // a bar from x = 1.5 to 2.5 at y = 2; grown by 0.2 it spans x 1.3..2.7, y 1.7..2.3
+        let y = "name: t\nroom: {min: [0.0, 0.0], max: [4.0, 4.0]}\nobstacles:\n  - {name: bar, box: {center: [2.0, 2.0], size: [1.0, 0.2]}}\nobject: {start: [0.5, 0.5, 0.0]}\nrobot: {start: [0.3, 3.5, 0.0]}\ngoal: {pose: [3.5, 3.5, 0.0], tolerance: {position: 0.2, heading: 0.3}}\n";
+        let space = Workspace::new(&SceneDesc::from_yaml_str(y, "t.yaml").unwrap(), 0.2);
+        let l = leg([0.178, 0.273]);
+        // the held base 0.26 m west of the leg; the object state that puts it at `b`
+        let at = |b: [f64; 2]| [b[0] + 0.26 - 0.178, b[1] - 0.273, 0.0, 0.0, 0.0, 0.0];
+        // the rows of steps 1 and 2 with the base now at `now` and the reference's above the bar, east
+        // of its west end (a reference that cut the bar's corner)
+        let rows = |now: [f64; 2]| {
+            let reference = RobotRef {
+                states: vec![at(now), at([1.5, 2.4]), at([1.5, 2.5])],
+                forces: vec![[1.0, 0.0]; 2],
+                line: Some([-1.0, 0.0]),
+            };
+            clearance_rows(&space, &l, 0.26, &reference, |_| 10.0, 0.0, 0)
+        };
+        let holds = |rows: &[StateRow], base: [f64; 2]| {
+            let s = at(base);
+            rows.iter()
+                .all(|r| r.coef[0] * s[0] + r.coef[1] * s[1] + r.coef[2] * s[2] >= r.lower - 1e-9)
+        };
+        // now west of the bar: it may stay or go north along the bar's west side, not east into it (the
+        // rows once let it slide east along y = 2 into the bar's end)
+        let west = rows([1.2, 2.0]);
+        assert!(holds(&west, [1.2, 2.0]) && holds(&west, [1.25, 2.5]));
+        for inside in [[1.5, 2.0], [2.0, 2.0], [1.4, 2.2]] {
+            assert!(!holds(&west, inside), "{inside:?}");
+        }
+        // now inside the bar's margin, 0.1 m into it from the west: it may stay, and go no deeper
+        let margin = rows([1.4, 2.0]);
+        assert!(holds(&margin, [1.4, 2.0]) && holds(&margin, [1.35, 2.0]));
+        assert!(!holds(&margin, [1.45, 2.0]));
     }
 
     #[test]
