@@ -1,13 +1,17 @@
 //! The planner's loop on PAM: every MPC step, plan from the tracked object and robot
-//! ([`Planner::plan`]); re-grasp when the plan holds another leg or needs the base on the other side of
-//! it (release, back off, drive along the plan's robot path to the new grasp pose, grasp); then apply
-//! the plan's force at the held leg for one MPC step under force control; stop at the goal.
+//! ([`Planner::plan`]); re-grasp when the plan holds another leg (release, back off, drive along the
+//! plan's robot path to the new grasp pose, grasp); then apply the plan's force at the held leg for
+//! one MPC step under force control; stop at the goal.
 //!
 //! The force is applied in both components (see [`Pam::force_track`]): along the base's heading (the
 //! load cell's axis) by admittance on the measured force, across it by making the gripper point follow
 //! the plan's predicted leg motion ([`predicted_leg`]), except on the step of a grasp, whose plan was
-//! made before the travel: then by the measured force alone. The base re-grasps when the plan changes legs
-//! (or the heading is more than [`REGRASP_HEADING`] off the plan's grasp heading). On
+//! made before the travel: then by the measured force alone. The base re-grasps only when the plan
+//! changes legs: the planner plans a held leg with its base kept on its line, whatever the force's
+//! direction (as the simulator runs it), so a force far off the base's heading is no reason to let go.
+//! (Re-grasping the same leg when the base's heading was more than 2 rad off the plan's grasp heading
+//! braked the turning walker about the held leg into the bin on `scenes/cluttered.yaml`; BENCHMARKS.md,
+//! issue 6.) On
 //! `scenes/bedside.yaml` (`pamkit run --emulate`) it delivers the walker with no collision, with the
 //! true parameters and with a learned posterior (BENCHMARKS.md, "Manipulation runs on the emulators").
 //!
@@ -39,9 +43,6 @@ use crate::geometry::Point;
 use crate::model::grasp_world;
 use crate::plan::geometry::distance_to_polygon;
 use crate::plan::Planner;
-
-/// How far the base's heading may be from the plan's grasp heading before it re-grasps (rad).
-pub const REGRASP_HEADING: f64 = 2.0;
 
 /// While it pushes or pulls, the robot's disc keeps at least this clearance to the scene's obstacles
 /// and walls (m): closer, the MPC step ends at once (the base holds still) and the robot re-grasps at
@@ -271,9 +272,8 @@ pub fn deliver<D: BaseDriver>(
         stay_run = 0;
         progress(step, &s, Some(leg));
         let r = pam.robot_pose()?;
-        let turned = held.is_some() && wrap_angle(r[2] - gp[2]).abs() > REGRASP_HEADING;
         let (mut plan, mut leg, mut gp) = (plan, leg, gp);
-        let regrasp = held != Some(leg) || turned || (held.is_some() && crowded);
+        let regrasp = held != Some(leg) || (held.is_some() && crowded);
         if regrasp {
             if let Some(h) = held {
                 brake(pam, &object.legs[h], scene, radius)?;
