@@ -220,7 +220,7 @@ pub fn clearance_rows(
                 // one separating the base now best: the base keeps to its side of the part until it is
                 // clear of the part's corner, instead of taking the reference's face through the part
                 let d = |i: usize, r: Point| hp.a[i][0] * r[0] + hp.a[i][1] * r[1] - hp.b[i];
-                let ref_inside = (0..hp.a.len()).all(|i| d(i, r_ref) < 0.0);
+                let ref_inside = hp.signed_distance(r_ref) < 0.0;
                 let score = |i: usize| match now {
                     Some(r) if ref_inside => d(i, r),
                     Some(r) => d(i, r_ref).min(d(i, r)),
@@ -231,7 +231,7 @@ pub fn clearance_rows(
                     // inside only when behind every face: a base now clear of the part by another face
                     // may not take this face's line through where it is now as its bound (that let the
                     // base slide along a partition into its end, posterior 1 seed 2)
-                    let inside = (0..hp.a.len()).all(|i| beyond(hp.a[i], hp.b[i]));
+                    let inside = now.is_some_and(|r| hp.signed_distance(r) < slack);
                     push(hp.a[j], hp.b[j], inside);
                 }
             }

@@ -397,8 +397,8 @@ mod tests {
         let wall = "[{name: wall, box: {center: [2.5, 3.95], size: [3.0, 0.1]}}]";
         let mut p = crate::plan::test_room::room_with(PlannerSettings::default(), 4.0, wall);
         let s = [2.5, 3.0, 0.0, 0.0, 0.0, 0.0];
-        let leg = 0; // front left
-                     // the robot away from the object: it is on its way to a leg, it holds none
+        // the front-left leg; the robot away from the object: it is on its way to a leg, it holds none
+        let leg = 0;
         let step = p.step_problem(&s, &[1.0, 1.0, 0.0], None).unwrap();
         let slot = step.spec.legs.iter().position(|l| l.leg == leg).unwrap();
         // the leg's last plan lies north of the wall, pulling north: the rows laid about its grasp poses
