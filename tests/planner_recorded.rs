@@ -33,73 +33,6 @@ const OBJECT: [f64; 6] = [2.631245, 3.486326, 0.215521, -0.023032, 0.018422, -0.
 const ROBOT: [f64; 3] = [2.737121, 3.044802, 2.588081];
 const HELD: usize = 3;
 
-/// The plans of a fresh planner at `object`, `robot` holding [`HELD`] with `strategy`: with the
-/// default settings and with [`PlannerSettings::unstick_share`] 0, both executing the held leg; the
-/// one without the rule defers its first force (under the default share of its largest), the one with
-/// it does not.
-fn with_and_without_unstick(object: &[f64; 6], robot: &[f64; 3], strategy: LegStrategy) -> (Plan, Plan) {
-    let on = PlannerSettingsBuilder::new().strategy(strategy).build().unwrap();
-    let share = on.unstick_share;
-    let off = PlannerSettingsBuilder::new()
-        .strategy(strategy)
-        .unstick_share(0.0)
-        .build()
-        .unwrap();
-    let (with, without) = (plan_once(object, robot, HELD, on), plan_once(object, robot, HELD, off));
-    for p in [&with, &without] {
-        assert_eq!(p.status, PlanStatus::Ok, "{strategy:?}");
-        assert_eq!(p.leg, Some(HELD), "{strategy:?}");
-    }
-    // the state the caller stands for: without the rule the plan defers its force
-    assert!(
-        first_share(&without) < share,
-        "{strategy:?}: without the rule the plan no longer defers here: {:?}",
-        without.forces
-    );
-    assert!(
-        first_share(&with) >= share,
-        "{strategy:?}: the plan still defers: {:?}",
-        with.forces
-    );
-    (with, without)
-}
-
-fn first_share(plan: &Plan) -> f64 {
-    let n = |f: &[f64; 2]| f[0].hypot(f[1]);
-    let peak = plan.forces.iter().map(n).fold(0.0, f64::max);
-    n(&plan.forces[0]) / peak
-}
-
-/// A state recorded from `pamkit sim` on the cluttered scene (posterior 2, seed 11): the walker near
-/// the goal, its rear leg 3 held from the south, the base beside the cart.
-const NEAR_GOAL_OBJECT: [f64; 6] = [
-    3.438507240556706,
-    4.6594447143334445,
-    0.6643315388634867,
-    0.02169945493438629,
-    0.0374749526056185,
-    0.2250822518272095,
-];
-const NEAR_GOAL_ROBOT: [f64; 3] = [3.391370960806748, 4.086109050647212, 1.2773944506168746];
-
-/// There, with the robot-clearance rows alone, the plan defers its force to the next step; the
-/// re-solve without the rows ([`PlannerSettings::unstick_share`]) pushes now, and costs less. (The
-/// doorway state of seed 6 this test was first written for, `OBJECT`, no longer defers since the held
-/// base's rows keep it to its side of the partition's end, BENCHMARKS.md, issue 6.)
-#[test]
-fn a_held_leg_that_defers_pushes_now_after_the_re_solve_without_the_rows() {
-    for strategy in [LegStrategy::Enumerate, LegStrategy::Binaries] {
-        // the rows hold the first step's force down without the re-solve; with it the plan pushes now
-        let (with, without) = with_and_without_unstick(&NEAR_GOAL_OBJECT, &NEAR_GOAL_ROBOT, strategy);
-        assert!(
-            with.cost.total() < without.cost.total(),
-            "{strategy:?}: {:?} against {:?}",
-            with.cost,
-            without.cost
-        );
-    }
-}
-
 /// 44 MPC steps into seed 6 with the walker posterior of `simulate-trials --seed 2`: the base in the
 /// doorway, 9 cm from the right partition's end, the walker half a metre north of it (a state for
 /// `a_second_miqp_thread_gives_the_same_plans`).
@@ -258,41 +191,80 @@ const BRAKE_OBJECT: [f64; 6] = [
 ];
 const BRAKE_ROBOT: [f64; 3] = [2.6942575505463404, 3.29146222775199, 1.4220384116776517];
 
-/// There the held leg's plan with the robot-clearance rows brakes the walker it set moving (its first
-/// force against the motion) only to push along it from the next step on: the push-and-brake cycle in
-/// which seed 12 once stalled for 50 s beside the partition (state `SEED12_OBJECT`, which no longer
-/// brakes since the held base's rows keep it to its side of the partition's end). Such a plan is solved
-/// once more without the rows ([`PlannerSettings::unstick_share`]); here that plan is not cheaper, so
-/// the braking plan stands, but the held leg's solution the next step's rows are laid about is now the
-/// one without them. With the rule off (`unstick_share` 0) the held leg is solved once.
+/// A state recorded from `pamkit sim` on the cluttered scene (posterior 1, seed 3, MPC step 28): the
+/// walker turning north out of the doorway at 0.28 m/s, its rear leg 3 held from the doorway, the base
+/// beside the right partition's end.
+const DOORWAY_BRAKE_OBJECT: [f64; 6] = [
+    2.591979414640366,
+    3.484161954476425,
+    0.9048197710953733,
+    0.044644910224721605,
+    0.27438194264142024,
+    -0.493722218802191,
+];
+const DOORWAY_BRAKE_ROBOT: [f64; 3] = [2.7380888700610018, 2.919904357952692, 1.7334027255379967];
+
+/// The held leg's plans at `object`, `robot` with the default [`PlannerSettings::unstick_share`] and
+/// with the rule off (0), both executing leg 3 by `strategy`; the plan with the rule off brakes the
+/// walker (its first force within 60 degrees of against the motion) only to push along it from the
+/// next step on: the push-and-brake cycle in which seed 12 once stalled for 50 s beside the partition.
+fn braking(object: &[f64; 6], robot: &[f64; 3], st: LegStrategy) -> (Plan, Plan) {
+    let speed = object[3].hypot(object[4]);
+    assert!(speed >= PlannerSettings::default().unstick_speed, "{speed}");
+    let plan = |share: f64| {
+        let s = PlannerSettingsBuilder::new()
+            .strategy(st)
+            .unstick_share(share)
+            .build()
+            .unwrap();
+        plan_once(object, robot, 3, s)
+    };
+    let (on, off) = (plan(PlannerSettings::default().unstick_share), plan(0.0));
+    for p in [&on, &off] {
+        assert_eq!(p.leg, Some(3), "{st:?}: {:?}", p.status);
+    }
+    let along = |f: &[f64; 2]| (f[0] * object[3] + f[1] * object[4]) / (f[0].hypot(f[1]) * speed);
+    assert!(
+        along(&off.forces[0]) < -0.5 && along(&off.forces[1]) > 0.5,
+        "{st:?}: the plan no longer brakes here: {:?}",
+        &off.forces[..2]
+    );
+    (on, off)
+}
+
+/// How many MIQPs of the plan's step solved the held leg 3.
+fn held_solves(p: &Plan) -> usize {
+    p.stats.iter().filter(|s| s.leg == Some(3)).count()
+}
+
+/// Beside the partition's end the held leg's braking plan leans on its robot-clearance rows: it is
+/// solved once more without them ([`PlannerSettings::unstick_share`]), and that plan, which pushes on,
+/// costs less and is kept. With the rule off the held leg is solved once and brakes.
 #[test]
-fn a_held_leg_plan_that_brakes_to_push_again_is_solved_once_more_without_the_rows() {
-    let speed = BRAKE_OBJECT[3].hypot(BRAKE_OBJECT[4]);
+fn a_braking_plan_held_by_its_rows_is_solved_once_more_without_them() {
     for st in [LegStrategy::Enumerate, LegStrategy::Binaries] {
-        let plan = |share: f64| {
-            let s = PlannerSettingsBuilder::new()
-                .strategy(st)
-                .unstick_share(share)
-                .build()
-                .unwrap();
-            plan_once(&BRAKE_OBJECT, &BRAKE_ROBOT, 3, s)
-        };
-        let (on, off) = (plan(PlannerSettings::default().unstick_share), plan(0.0));
-        assert!(speed >= PlannerSettings::default().unstick_speed, "{speed}");
-        for p in [&on, &off] {
-            assert_eq!(p.leg, Some(3), "{st:?}: {:?}", p.status);
-        }
-        // the state this test stands for: the plan brakes, then pushes along the motion
-        let along = |f: &[f64; 2]| (f[0] * BRAKE_OBJECT[3] + f[1] * BRAKE_OBJECT[4]) / (f[0].hypot(f[1]) * speed);
+        let (on, off) = braking(&DOORWAY_BRAKE_OBJECT, &DOORWAY_BRAKE_ROBOT, st);
+        assert_eq!(held_solves(&off), 1, "{st:?}");
+        assert_eq!(held_solves(&on), 2, "{st:?}");
         assert!(
-            along(&off.forces[0]) < -0.5 && along(&off.forces[1]) > 0.5,
-            "{st:?}: {:?}",
-            &off.forces[..2]
+            on.cost.total() < off.cost.total() - 1e-3,
+            "{st:?}: {:?} against {:?}",
+            on.cost,
+            off.cost
         );
-        let held = |p: &Plan| p.stats.iter().filter(|s| s.leg == Some(3)).count();
-        assert_eq!(held(&off), 1, "{st:?}");
-        assert_eq!(held(&on), 2, "{st:?}");
-        assert!(on.cost.total() <= off.cost.total() + 1e-9, "{st:?}");
+    }
+}
+
+/// North of the doorway the held leg's plan brakes too, but none of its robot-clearance rows holds
+/// with equality: without them the same plan would come back (65 of 65 such re-solves found the same
+/// cost on the simple and cluttered scenes, BENCHMARKS.md, issue 6), so the held leg is solved once,
+/// and the plan is the one the rule off gives.
+#[test]
+fn a_braking_plan_its_rows_do_not_hold_is_not_solved_again() {
+    for st in [LegStrategy::Enumerate, LegStrategy::Binaries] {
+        let (on, off) = braking(&BRAKE_OBJECT, &BRAKE_ROBOT, st);
+        assert_eq!(held_solves(&on), 1, "{st:?}");
+        assert_eq!(on.forces, off.forces, "{st:?}");
     }
 }
 

@@ -174,6 +174,9 @@ pub struct OptTraj {
     /// The variables before the first face binary (states, forces, leg binaries, switches): the same
     /// in every problem built from specs that differ only in their obstacles.
     core: usize,
+    /// The extra state rows in the problem: `(t, coef, lower, leg binary)` (the binary that must be
+    /// set for the row to hold, in a one-hot problem).
+    state_rows: Vec<(usize, [f64; 3], f64, Option<usize>)>,
     spec: OptTrajSpec,
 }
 
@@ -192,7 +195,17 @@ pub struct OptTrajSolution {
     pub action_cost: f64,
     /// The switching cost paid inside the horizon.
     pub switching_cost: f64,
+    /// How many of the problem's extra state rows (the robot-clearance rows,
+    /// [`OptTraj::build_with_rows`]) hold with equality, within [`ACTIVE_ROW_TOL`], at the solution
+    /// (a row tied to a leg binary counts only while that leg is used). 0: none shapes this solution,
+    /// and the same problem without them has this solution as its optimum for the same binaries.
+    pub active_rows: usize,
 }
+
+/// How close to its bound (m) an extra state row must be at a solution to count as active
+/// ([`OptTrajSolution::active_rows`]): a hundred times the relaxations' tolerance scale, far below the
+/// centimetres that separate a row the solution leans on from one it does not.
+pub const ACTIVE_ROW_TOL: f64 = 1e-6;
 
 impl OptTrajSolution {
     /// Trajectory, action and switching costs together: the MIQP's objective.
@@ -491,8 +504,24 @@ impl OptTraj {
             }
         }
 
-        // extra state rows; in the joint problem tied to their leg binary by a big-M over the state's box
+        // extra state rows; in the joint problem tied to their leg binary by a big-M over the state's box.
+        // A single-leg problem ignores the ties, so a row equal to an earlier one is dropped (a held
+        // leg's base has one line: the rows of the lines of steps t - 1 and t at state t are the same)
+        let mut seen: Vec<&StateRow> = Vec::new();
+        let mut state_rows = Vec::new();
         for r in rows.iter().filter(|r| (1..=h).contains(&r.t)) {
+            if !spec.one_hot {
+                // the rows come step by step: only those of the same step are compared
+                if seen
+                    .iter()
+                    .rev()
+                    .take_while(|q| q.t == r.t)
+                    .any(|q| q.coef == r.coef && q.lower == r.lower)
+                {
+                    continue;
+                }
+                seen.push(r);
+            }
             let v = state[r.t];
             let mut row = vec![(v[0], r.coef[0]), (v[1], r.coef[1]), (v[2], r.coef[2])];
             let (lo, hi) = step_box(spec, r.t);
@@ -505,9 +534,11 @@ impl OptTraj {
                 Some((slot, step)) if slot < nl && step < h => {
                     row.push((leg_bin[slot][step], -m));
                     pb.ge(&row, r.lower - m);
+                    state_rows.push((r.t, r.coef, r.lower, Some(leg_bin[slot][step])));
                 }
                 _ => {
                     pb.ge(&row, r.lower);
+                    state_rows.push((r.t, r.coef, r.lower, None));
                 }
             }
         }
@@ -558,6 +589,7 @@ impl OptTraj {
             switch,
             binaries,
             core,
+            state_rows,
             spec: spec.clone(),
         })
     }
@@ -643,7 +675,16 @@ impl OptTraj {
         } else {
             (spec.legs[0].action_cost, 0.0)
         };
+        let active_rows = self
+            .state_rows
+            .iter()
+            .filter(|(t, c, lower, bin)| {
+                let v = states[*t];
+                bin.is_none_or(|b| x[b] > 0.5) && c[0] * v[0] + c[1] * v[1] + c[2] * v[2] - lower <= ACTIVE_ROW_TOL
+            })
+            .count();
         OptTrajSolution {
+            active_rows,
             trajectory_cost: trajectory_cost(spec, &states, &forces),
             states,
             forces,
@@ -748,6 +789,7 @@ pub(crate) mod tests {
     use super::*;
     use crate::geometry::Polygon;
     use crate::miqp::{solve, Settings, Status};
+    use crate::plan::robot_clearance::StateRow;
 
     /// A double integrator (unit mass, no friction) with force on x and y, exact at step `dt`.
     pub(crate) fn spec(h: usize, start: [f64; 6], target: [f64; 6], obstacles: Vec<ObstaclePart>) -> OptTrajSpec {
@@ -863,6 +905,60 @@ pub(crate) mod tests {
             let (fo, fj) = (o.problem.objective(&x), j.problem.objective(&e));
             assert!((fo - fj).abs() <= 1e-9 * (1.0 + fo.abs()), "slot {slot}: {fo} vs {fj}");
         }
+    }
+
+    #[test]
+    fn active_rows_count_the_extra_rows_a_solution_leans_on_and_repeats_are_dropped() {
+        // toward x = 1 from rest; a row x(t) <= cap at every step
+        let s = spec(6, [0.0; 6], [1.0, 0.0, 0.0, 0.0, 0.0, 0.0], vec![]);
+        let with_cap = |cap: f64, copies: usize| {
+            let rows = (1..=6)
+                .flat_map(|t| {
+                    std::iter::repeat_n(
+                        StateRow {
+                            t,
+                            coef: [-1.0, 0.0, 0.0],
+                            lower: -cap,
+                            leg: None,
+                        },
+                        copies,
+                    )
+                })
+                .collect();
+            let ot = OptTraj::build_with_rows(
+                &s,
+                &Corridor {
+                    rows,
+                    lines: Vec::new(),
+                },
+            )
+            .unwrap();
+            let r = solve(&ot.problem, Settings::default()).unwrap();
+            assert_eq!(r.status, Status::Optimal);
+            (ot.problem.rows().len(), ot.solution(r.x.as_ref().unwrap()))
+        };
+        // a cap the free optimum stays well inside: no row active, the same plan as without rows
+        let free = {
+            let ot = OptTraj::build(&s).unwrap();
+            ot.solution(solve(&ot.problem, Settings::default()).unwrap().x.as_ref().unwrap())
+        };
+        let (_, loose) = with_cap(2.0, 1);
+        assert_eq!(loose.active_rows, 0);
+        assert!(
+            (loose.total() - free.total()).abs() < 1e-7,
+            "{} vs {}",
+            loose.total(),
+            free.total()
+        );
+        // a cap the plan presses against: active (the last steps sit on it), and dearer
+        let (n1, tight) = with_cap(0.3, 1);
+        assert!(tight.active_rows >= 1, "{tight:?}");
+        assert!(tight.total() > free.total() + 1e-3);
+        // each row given twice (a held base's two lines at one state): the same problem
+        let (n2, twice) = with_cap(0.3, 2);
+        assert_eq!(n1, n2);
+        assert_eq!(twice.active_rows, tight.active_rows);
+        assert!((twice.total() - tight.total()).abs() < 1e-9);
     }
 
     #[test]

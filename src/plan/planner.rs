@@ -346,7 +346,10 @@ impl Planner {
                 && !slow
                 && b.forces.first().is_some_and(|f| along(f) < -0.5 * norm(f) * speed)
                 && b.forces.get(1).is_some_and(|f| along(f) > 0.5 * norm(f) * speed);
-            if self.settings.robot_clearance && ((defers && slow) || brakes) {
+            // only when some row holds with equality: with none active, the rows do not shape the plan,
+            // and the re-solve without them found the same cost every time (59 of 59 on the simple
+            // scene's 20 seeds, BENCHMARKS.md, issue 6)
+            if self.settings.robot_clearance && ((defers && slow) || brakes) && b.active_rows > 0 {
                 let total = b.total();
                 let kept = self.held_without_rows(step, slot, object_state, stats, reasons);
                 if let Some(k) = kept.filter(|(k, _)| k.total() < total) {

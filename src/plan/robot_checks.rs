@@ -107,12 +107,21 @@ impl Planner {
         let offset = self.robot.file.gripper.offset;
         let v0 = spec.start[3].hypot(spec.start[4]);
         let h = spec.a.len();
-        let reach = |t: usize| {
-            let r: f64 = (1..=t).map(|k| step_limit(spec.v_max, v0, k, h) * spec.dt).sum();
-            2.0 * std::f64::consts::SQRT_2 * r + 2.0 * offset + 0.1
-        };
+        // how far the object can move by step t (per axis), and how far the base can then be from the
+        // reference's
+        let travel = |t: usize| (1..=t).map(|k| step_limit(spec.v_max, v0, k, h) * spec.dt).sum::<f64>();
+        let reach = |t: usize| 2.0 * std::f64::consts::SQRT_2 * travel(t) + 2.0 * offset + 0.1;
         Corridor {
-            rows: clearance_rows(&self.robot_space, leg, offset, reference, reach, ROBOT_ROW_SLACK, slot),
+            rows: clearance_rows(
+                &self.robot_space,
+                leg,
+                offset,
+                reference,
+                reach,
+                travel,
+                ROBOT_ROW_SLACK,
+                slot,
+            ),
             lines: Vec::new(),
         }
     }

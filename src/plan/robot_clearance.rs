@@ -18,13 +18,16 @@
 //! state `xi(t)` carries the rows of the force line of step `t - 1` (the base at the end of that step)
 //! and of step `t` (at the start of the next).
 //!
-//! A held leg's base ([`RobotRef::line`]) is where it is now and moves with the leg, so its face is
-//! the one that separates both the reference's position and the base's position now best (the worse of
-//! the two), or where the reference's position is inside the part, the base's now: the base keeps to
-//! the side of a part it is on until it is clear of the part's corner. Faces chosen by the reference
-//! alone let the base pass through a partition's end whenever the reference (the previous plan,
-//! itself planned with such rows) cut the corner, and each plan then braked and pushed by turns beside
-//! it (posterior 1, cluttered seed 2: 14 steps of little progress; BENCHMARKS.md, issue 6).
+//! A held leg's base ([`RobotRef::line`]) is where it is now and moves with the leg, so its faces
+//! form a chain over the horizon: the face that separates the base now best, turning
+//! to a neighbouring face at the step where the reference's base is clear of the part by it (and the
+//! base now near enough to its line): the base keeps to the side of a part it is on and goes round
+//! the part's corner where the reference does. Faces chosen by the reference alone let the base pass
+//! through a partition's end whenever the reference (the previous plan, itself planned with such
+//! rows) cut the corner, and each plan then braked and pushed by turns beside it (posterior 1,
+//! cluttered seed 2: 14 steps of little progress); one face for the whole horizon (the one that
+//! separated both the base now and the reference's base best) held the base beside the simple
+//! scene's bed while the reference rounded its corner (BENCHMARKS.md, issue 6).
 //!
 //! The rows are exact only for the reference lines and to first order in the heading; the planner
 //! therefore checks the solution's true grasp poses ([`super::planner::Planner::robot_collision`]) and,
@@ -144,18 +147,68 @@ pub fn base_position(s: &[f64; 6], leg: &Leg, offset: f64, u: [f64; 2]) -> Point
     [g[0] + offset * e[0], g[1] + offset * e[1]]
 }
 
+/// The face of each grown part that a held base's rows use at each horizon step `1..=h` (entry 0: the
+/// face now): a chain that starts at the face separating the base `now` best and turns to a
+/// neighbouring face at step `t` when the reference's base there is clear of the part by it, better
+/// than by the current face, and the base now is at most half of `travel(t)` (how far the object can
+/// move by step `t`) behind it. The base keeps to the side of a part it is on and turns round the
+/// part's corner where the reference does, one face at a time: a face the base is not behind now
+/// cannot be reached through the part, and a corridor that kept the face of now for the whole horizon
+/// held the base off the way round the corner (the simple scene's bed, BENCHMARKS.md, issue 6). Where
+/// the reference's base is inside the part (it cut the corner), the chain stays on its face.
+fn held_faces(
+    space: &Workspace,
+    leg: &Leg,
+    offset: f64,
+    reference: &RobotRef,
+    now: Point,
+    travel: &impl Fn(usize) -> f64,
+) -> Vec<Vec<usize>> {
+    let e = reference.line.unwrap_or([0.0; 2]);
+    space
+        .parts
+        .iter()
+        .map(|(_, hp, _)| {
+            let n = hp.a.len();
+            let d = |i: usize, r: Point| hp.a[i][0] * r[0] + hp.a[i][1] * r[1] - hp.b[i];
+            let Some(mut face) = (0..n).max_by(|&i, &j| d(i, now).total_cmp(&d(j, now))) else {
+                return Vec::new();
+            };
+            let mut out = vec![face];
+            for t in 1..reference.states.len() {
+                let g = leg_world(&reference.states[t], leg);
+                let r = [g[0] + offset * e[0], g[1] + offset * e[1]];
+                // turn on while a neighbour separates the reference's base better (a bevelled corner
+                // takes two turns); each turn raises d(face, r), so this ends
+                while let Some(k) = [(face + 1) % n, (face + n - 1) % n]
+                    .into_iter()
+                    .filter(|&k| d(k, r) >= 0.0 && d(k, r) > d(face, r) && d(k, now) >= -0.5 * travel(t))
+                    .max_by(|&i, &j| d(i, r).total_cmp(&d(j, r)))
+                {
+                    face = k;
+                }
+                out.push(face);
+            }
+            out
+        })
+        .collect()
+}
+
 /// The rows that keep the robot's base out of `space` (obstacles grown and room shrunk by the robot's
 /// radius plus margin) while it holds `leg` along the reference's force lines. `reach(t)` bounds how far
 /// the solution's base can be from the reference's at step `t`: parts farther than that get no row.
-/// `slack` is added to every row's bound (allowance for the heading's linearisation). `slot`: the leg's
+/// `travel(t)` bounds how far the object can move by step `t`: a held base turns to a part's next face
+/// only where the base now is within half of it of that face's line (module docs). `slack` is added to every row's bound (allowance for the heading's linearisation). `slot`: the leg's
 /// index in the spec's legs, to tie the rows to its binaries in a one-hot problem (a single-leg problem
 /// ignores it).
+#[allow(clippy::too_many_arguments)]
 pub fn clearance_rows(
     space: &Workspace,
     leg: &Leg,
     offset: f64,
     reference: &RobotRef,
     reach: impl Fn(usize) -> f64,
+    travel: impl Fn(usize) -> f64,
     slack: f64,
     slot: usize,
 ) -> Vec<StateRow> {
@@ -170,6 +223,7 @@ pub fn clearance_rows(
         let g = leg_world(&reference.states[0], leg);
         [g[0] + offset * e[0], g[1] + offset * e[1]]
     });
+    let chain = now.map(|r| held_faces(space, leg, offset, reference, r, &travel));
     for t in 1..=h {
         let s = reference.states[t];
         let (sn, cs) = (s[2].sin(), s[2].cos());
@@ -210,23 +264,17 @@ pub fn clearance_rows(
             ] {
                 push(n, b, beyond(n, b));
             }
-            for (poly, hp, _) in &space.parts {
+            for (pi, (poly, hp, _)) in space.parts.iter().enumerate() {
                 if distance_to_polygon(r_ref, poly) > reach(t) {
                     continue;
                 }
                 // the face separating the reference position best (outward normal a: free when
-                // a . r >= b); for a held base, the one separating both the reference's base and the base
-                // now best (the worse of the two), and where the reference's base is inside the part, the
-                // one separating the base now best: the base keeps to its side of the part until it is
-                // clear of the part's corner, instead of taking the reference's face through the part
+                // a . r >= b); for a held base, its face of the chain ([`held_faces`])
                 let d = |i: usize, r: Point| hp.a[i][0] * r[0] + hp.a[i][1] * r[1] - hp.b[i];
-                let ref_inside = hp.signed_distance(r_ref) < 0.0;
-                let score = |i: usize| match now {
-                    Some(r) if ref_inside => d(i, r),
-                    Some(r) => d(i, r_ref).min(d(i, r)),
-                    None => d(i, r_ref),
+                let best = match &chain {
+                    Some(c) => c[pi].get(t).copied(),
+                    None => (0..hp.a.len()).max_by(|&i, &j| d(i, r_ref).total_cmp(&d(j, r_ref))),
                 };
-                let best = (0..hp.a.len()).max_by(|&i, &j| score(i).total_cmp(&score(j)));
                 if let Some(j) = best {
                     // inside only when behind every face: a base now clear of the part by another face
                     // may not take this face's line through where it is now as its bound (that let the
@@ -273,7 +321,7 @@ mod tests {
             states: states.clone(),
             forces: forces.clone(),
         };
-        let rows = clearance_rows(&space, &l, 0.26, &reference, |_| 10.0, 0.0, 0);
+        let rows = clearance_rows(&space, &l, 0.26, &reference, |_| 10.0, |t| 0.15 * t as f64, 0.0, 0);
         // steps 1, 2 carry two lines each, step 3 one; each line: 4 walls + the box
         assert_eq!(rows.len(), 5 * 5);
         let a_len = l.at[0].hypot(l.at[1]);
@@ -329,7 +377,7 @@ mod tests {
                 forces,
                 line: Some(e),
             };
-            clearance_rows(&space, &l, 0.26, &reference, |_| 10.0, 0.0, 0)
+            clearance_rows(&space, &l, 0.26, &reference, |_| 10.0, |t| 0.15 * t as f64, 0.0, 0)
         };
         let rows = with(vec![[0.0, 5.0], [0.0, -5.0]]);
         assert_eq!(rows, with(vec![[7.0, 1.0], [-2.0, 3.0]]));
@@ -355,7 +403,7 @@ mod tests {
             forces: vec![[1.0, 0.0]],
             line: Some([-1.0, 0.0]),
         };
-        let rows = clearance_rows(&space, &l, 0.26, &reference, |_| 10.0, 0.0, 0);
+        let rows = clearance_rows(&space, &l, 0.26, &reference, |_| 10.0, |t| 0.15 * t as f64, 0.0, 0);
         let west = rows.iter().find(|r| r.coef[0] == 1.0 && r.coef[1] == 0.0).unwrap();
         let s = states[1];
         let lhs = west.coef[0] * s[0] + west.coef[1] * s[1] + west.coef[2] * s[2];
@@ -386,7 +434,7 @@ mod tests {
                 forces: vec![[1.0, 0.0]; 2],
                 line: Some([-1.0, 0.0]),
             };
-            clearance_rows(&space, &l, 0.26, &reference, |_| 10.0, 0.0, 0)
+            clearance_rows(&space, &l, 0.26, &reference, |_| 10.0, |t| 0.15 * t as f64, 0.0, 0)
         };
         let holds = |rows: &[StateRow], base: [f64; 2]| {
             let s = at(base);
@@ -404,6 +452,50 @@ mod tests {
         let margin = rows([1.4, 2.0]);
         assert!(holds(&margin, [1.4, 2.0]) && holds(&margin, [1.35, 2.0]));
         assert!(!holds(&margin, [1.45, 2.0]));
+    }
+
+    #[test]
+    fn a_held_base_turns_round_a_corner_where_the_reference_does() {
+        // the bar of the test above, grown: x 1.3..2.7, y 1.7..2.3
+        let y = "name: t\nroom: {min: [0.0, 0.0], max: [4.0, 4.0]}\nobstacles:\n  - {name: bar, box: {center: [2.0, 2.0], size: [1.0, 0.2]}}\nobject: {start: [0.5, 0.5, 0.0]}\nrobot: {start: [0.3, 3.5, 0.0]}\ngoal: {pose: [3.5, 3.5, 0.0], tolerance: {position: 0.2, heading: 0.3}}\n";
+        let space = Workspace::new(&SceneDesc::from_yaml_str(y, "t.yaml").unwrap(), 0.2);
+        let l = leg([0.178, 0.273]);
+        let at = |b: [f64; 2]| [b[0] + 0.26 - 0.178, b[1] - 0.273, 0.0, 0.0, 0.0, 0.0];
+        // the reference's base rounds the bar's north-west corner: west of it, then above it
+        let path = [[1.25, 2.4], [1.5, 2.45], [1.8, 2.5]];
+        let rows = |now: [f64; 2], path: &[[f64; 2]]| {
+            let mut states = vec![at(now)];
+            states.extend(path.iter().map(|&b| at(b)));
+            let reference = RobotRef {
+                forces: vec![[1.0, 0.0]; path.len()],
+                states,
+                line: Some([-1.0, 0.0]),
+            };
+            // the object moves at most 0.15 m a step
+            clearance_rows(&space, &l, 0.26, &reference, |_| 10.0, |t| 0.15 * t as f64, 0.0, 0)
+        };
+        let holds = |rows: &[StateRow], t: usize, base: [f64; 2]| {
+            let s = at(base);
+            rows.iter()
+                .filter(|r| r.t == t)
+                .all(|r| r.coef[0] * s[0] + r.coef[1] * s[1] + r.coef[2] * s[2] >= r.lower - 1e-9)
+        };
+        // the base now 3 cm below the bar's north line, west of it: it may follow the reference round
+        // the corner (over the bar at step 3), and still not into the bar
+        let near = rows([1.2, 2.27], &path);
+        for (t, &b) in path.iter().enumerate() {
+            assert!(holds(&near, t + 1, b), "step {}: {b:?}", t + 1);
+        }
+        assert!(!holds(&near, 3, [1.8, 2.2]) && !holds(&near, 2, [1.5, 2.0]));
+        // the base now 0.4 m below that line: too far to be above it soon, so it keeps to the bar's
+        // west side (a face it is not behind is not reached through the bar)
+        let low = rows([1.2, 1.9], &path);
+        assert!(holds(&low, 1, [1.2, 2.0]) && holds(&low, 3, [1.25, 2.3]));
+        assert!(!holds(&low, 3, [1.8, 2.5]) && !holds(&low, 2, [1.5, 2.0]));
+        // a reference that cut the corner (its base inside the bar at step 2) does not turn the chain
+        // there
+        let cut = rows([1.2, 2.27], &[[1.25, 2.25], [1.4, 2.25], [1.8, 2.5]]);
+        assert!(holds(&cut, 2, [1.25, 2.0]) && !holds(&cut, 2, [1.4, 2.35]));
     }
 
     #[test]
