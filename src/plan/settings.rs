@@ -133,7 +133,10 @@ pub struct PlannerSettings {
     /// degrees of against the motion) only to push along it from the next step: kept when cheaper, and
     /// either way the held leg's solution the next step's rows are laid about, so the rows of the
     /// braking plan do not come back (seed 12: a 50 s push-and-brake cycle beside the partition, path
-    /// 1.67 times the shortest, then 1.27). And when the held leg's solution, its executed steps
+    /// 1.67 times the shortest, then 1.27). Either re-solve runs only when some row holds with
+    /// equality at the plan ([`OptTrajSolution::active_rows`](super::OptTrajSolution::active_rows)): with
+    /// none active the rows do not shape it, and the re-solve found the same cost every time (65 of 65
+    /// on the simple and cluttered scenes). And when the held leg's solution, its executed steps
     /// clear, is solved once more about itself because its base leaves the free space later in the
     /// horizon, and that re-solve defers while the first did not, the first is kept: the base keeps its
     /// line over the whole horizon in the re-solve's rows, which beside a wall's end held the force down
