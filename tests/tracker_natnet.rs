@@ -54,19 +54,30 @@ fn natnet_poses_arrive_and_map_to_robot_and_object() {
             close(o.x, 2.0) && close(o.y, 4.0) && close(o.theta, 0.7),
             "{version}: {o:?}"
         );
-        // the object moves: its velocity comes from the tracker's time stamps
-        server.set_pose(2, Some([2.1, 4.0, 0.7]));
-        let end = Instant::now() + WAIT;
+        // the object moves east at 0.5 m/s: its velocity comes from the tracker's time stamps. It keeps
+        // moving, as a pose that moved once and then stood still gives the velocity 0 to a poll that
+        // takes in two frames of the new pose (this thread held up for longer than a frame, as on a
+        // busy machine; a fresh-clone CI run failed so)
+        let start = Instant::now();
+        let end = start + WAIT;
         loop {
+            let x = 2.0 + 0.5 * start.elapsed().as_secs_f64();
+            server.set_pose(2, Some([x, 4.0, 0.7]));
             t.poll();
-            if t.object().unwrap().0.x > 2.05 {
+            let s = t.state(2).unwrap();
+            if s[0] > 2.005 && s[3] > 0.0 {
+                assert!(
+                    s[3].is_finite() && s[4].abs() < 1e-6 && s[5].abs() < 1e-6,
+                    "{version}: {s:?}"
+                );
                 break;
             }
-            assert!(Instant::now() < end, "the moved object never arrived");
+            assert!(
+                Instant::now() < end,
+                "{version}: the moving object's velocity never arrived: {s:?}"
+            );
             std::thread::sleep(Duration::from_millis(2));
         }
-        let s = t.state(2).unwrap();
-        assert!(s[3] > 0.0 && s[3].is_finite(), "{s:?}");
         assert!(server.state().frames_sent > 0);
     }
 }
