@@ -32,12 +32,15 @@ impl HalfPlanes {
         Self { a, b }
     }
 
+    /// How far `p` is on the outer side of face `j`, `a_j . p - b_j` (negative behind it).
+    pub fn face_distance(&self, j: usize, p: Point) -> f64 {
+        self.a[j][0] * p[0] + self.a[j][1] * p[1] - self.b[j]
+    }
+
     /// The largest violation `max_j (a_j . p - b_j)`: negative inside, positive outside.
     pub fn signed_distance(&self, p: Point) -> f64 {
-        self.a
-            .iter()
-            .zip(&self.b)
-            .map(|(a, b)| a[0] * p[0] + a[1] * p[1] - b)
+        (0..self.a.len())
+            .map(|j| self.face_distance(j, p))
             .fold(f64::NEG_INFINITY, f64::max)
     }
 }

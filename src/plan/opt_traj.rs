@@ -507,20 +507,19 @@ impl OptTraj {
         // extra state rows; in the joint problem tied to their leg binary by a big-M over the state's box.
         // A single-leg problem ignores the ties, so a row equal to an earlier one is dropped (a held
         // leg's base has one line: the rows of the lines of steps t - 1 and t at state t are the same)
-        let mut seen: Vec<&StateRow> = Vec::new();
-        let mut state_rows = Vec::new();
+        // (the rows come step by step: only the kept ones of the same step are compared; a repeat of a
+        // row dropped below as always holding is dropped there too)
+        let mut state_rows: Vec<(usize, [f64; 3], f64, Option<usize>)> = Vec::new();
         for r in rows.iter().filter(|r| (1..=h).contains(&r.t)) {
-            if !spec.one_hot {
-                // the rows come step by step: only those of the same step are compared
-                if seen
+            let repeat = || {
+                state_rows
                     .iter()
                     .rev()
-                    .take_while(|q| q.t == r.t)
-                    .any(|q| q.coef == r.coef && q.lower == r.lower)
-                {
-                    continue;
-                }
-                seen.push(r);
+                    .take_while(|q| q.0 == r.t)
+                    .any(|q| q.1 == r.coef && q.2 == r.lower)
+            };
+            if !spec.one_hot && repeat() {
+                continue;
             }
             let v = state[r.t];
             let mut row = vec![(v[0], r.coef[0]), (v[1], r.coef[1]), (v[2], r.coef[2])];
@@ -789,7 +788,6 @@ pub(crate) mod tests {
     use super::*;
     use crate::geometry::Polygon;
     use crate::miqp::{solve, Settings, Status};
-    use crate::plan::robot_clearance::StateRow;
 
     /// A double integrator (unit mass, no friction) with force on x and y, exact at step `dt`.
     pub(crate) fn spec(h: usize, start: [f64; 6], target: [f64; 6], obstacles: Vec<ObstaclePart>) -> OptTrajSpec {

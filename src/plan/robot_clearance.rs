@@ -148,36 +148,28 @@ pub fn base_position(s: &[f64; 6], leg: &Leg, offset: f64, u: [f64; 2]) -> Point
 }
 
 /// The face of each grown part that a held base's rows use at each horizon step `1..=h` (entry 0: the
-/// face now): a chain that starts at the face separating the base `now` best and turns to a
-/// neighbouring face at step `t` when the reference's base there is clear of the part by it, better
-/// than by the current face, and the base now is at most half of `travel(t)` (how far the object can
-/// move by step `t`) behind it. The base keeps to the side of a part it is on and turns round the
-/// part's corner where the reference does, one face at a time: a face the base is not behind now
-/// cannot be reached through the part, and a corridor that kept the face of now for the whole horizon
-/// held the base off the way round the corner (the simple scene's bed, BENCHMARKS.md, issue 6). Where
-/// the reference's base is inside the part (it cut the corner), the chain stays on its face.
-fn held_faces(
-    space: &Workspace,
-    leg: &Leg,
-    offset: f64,
-    reference: &RobotRef,
-    now: Point,
-    travel: &impl Fn(usize) -> f64,
-) -> Vec<Vec<usize>> {
-    let e = reference.line.unwrap_or([0.0; 2]);
+/// face now), from the base's positions `bases` (`bases[0]` now, then the reference's at each step): a
+/// chain that starts at the face separating the base now best and turns to a neighbouring face at
+/// step `t` when the reference's base there is clear of the part by it, better than by the current
+/// face, and the base now is at most half of `travel(t)` (how far the object can move by step `t`)
+/// behind it. The base keeps to the side of a part it is on and turns round the part's corner where
+/// the reference does, one face at a time: a face the base is not behind now cannot be reached through
+/// the part, and a corridor that kept the face of now for the whole horizon held the base off the way
+/// round the corner (the simple scene's bed, BENCHMARKS.md, issue 6). Where the reference's base is
+/// inside the part (it cut the corner), the chain stays on its face.
+fn held_faces(space: &Workspace, bases: &[Point], travel: &impl Fn(usize) -> f64) -> Vec<Vec<usize>> {
+    let now = bases[0];
     space
         .parts
         .iter()
         .map(|(_, hp, _)| {
             let n = hp.a.len();
-            let d = |i: usize, r: Point| hp.a[i][0] * r[0] + hp.a[i][1] * r[1] - hp.b[i];
+            let d = |i: usize, r: Point| hp.face_distance(i, r);
             let Some(mut face) = (0..n).max_by(|&i, &j| d(i, now).total_cmp(&d(j, now))) else {
                 return Vec::new();
             };
             let mut out = vec![face];
-            for t in 1..reference.states.len() {
-                let g = leg_world(&reference.states[t], leg);
-                let r = [g[0] + offset * e[0], g[1] + offset * e[1]];
+            for (t, &r) in bases.iter().enumerate().skip(1) {
                 // turn on while a neighbour separates the reference's base better (a bevelled corner
                 // takes two turns); each turn raises d(face, r), so this ends
                 while let Some(k) = [(face + 1) % n, (face + n - 1) % n]
@@ -219,11 +211,19 @@ pub fn clearance_rows(
     }
     // a held base stays where it is now: where that is already inside a part's margin, its rows ask
     // only that it go no deeper
-    let now = reference.line.map(|e| {
-        let g = leg_world(&reference.states[0], leg);
-        [g[0] + offset * e[0], g[1] + offset * e[1]]
+    // (the held base's positions, now and at the reference's states, for its chain of faces)
+    let bases: Option<Vec<Point>> = reference.line.map(|e| {
+        reference
+            .states
+            .iter()
+            .map(|s| {
+                let g = leg_world(s, leg);
+                [g[0] + offset * e[0], g[1] + offset * e[1]]
+            })
+            .collect()
     });
-    let chain = now.map(|r| held_faces(space, leg, offset, reference, r, &travel));
+    let now = bases.as_ref().map(|b| b[0]);
+    let chain = bases.as_ref().map(|b| held_faces(space, b, &travel));
     for t in 1..=h {
         let s = reference.states[t];
         let (sn, cs) = (s[2].sin(), s[2].cos());
@@ -270,10 +270,10 @@ pub fn clearance_rows(
                 }
                 // the face separating the reference position best (outward normal a: free when
                 // a . r >= b); for a held base, its face of the chain ([`held_faces`])
-                let d = |i: usize, r: Point| hp.a[i][0] * r[0] + hp.a[i][1] * r[1] - hp.b[i];
                 let best = match &chain {
                     Some(c) => c[pi].get(t).copied(),
-                    None => (0..hp.a.len()).max_by(|&i, &j| d(i, r_ref).total_cmp(&d(j, r_ref))),
+                    None => (0..hp.a.len())
+                        .max_by(|&i, &j| hp.face_distance(i, r_ref).total_cmp(&hp.face_distance(j, r_ref))),
                 };
                 if let Some(j) = best {
                     // inside only when behind every face: a base now clear of the part by another face
@@ -418,14 +418,20 @@ mod tests {
         );
     }
 
+    /// A 4 m room with a bar from x = 1.5 to 2.5 at y = 2; grown by 0.2 it spans x 1.3..2.7, y 1.7..2.3.
+    fn bar_room() -> Workspace {
+        let y = "name: t\nroom: {min: [0.0, 0.0], max: [4.0, 4.0]}\nobstacles:\n  - {name: bar, box: {center: [2.0, 2.0], size: [1.0, 0.2]}}\nobject: {start: [0.5, 0.5, 0.0]}\nrobot: {start: [0.3, 3.5, 0.0]}\ngoal: {pose: [3.5, 3.5, 0.0], tolerance: {position: 0.2, heading: 0.3}}\n";
+        Workspace::new(&SceneDesc::from_yaml_str(y, "t.yaml").unwrap(), 0.2)
+    }
+
+    /// The object state that puts the held base of leg `(0.178, 0.273)`, 0.26 m west of the leg, at `b`.
+    fn at(b: [f64; 2]) -> [f64; 6] {
+        [b[0] + 0.26 - 0.178, b[1] - 0.273, 0.0, 0.0, 0.0, 0.0]
+    }
+
     #[test]
     fn a_held_base_goes_around_a_part_not_through_it() {
-        // a bar from x = 1.5 to 2.5 at y = 2; grown by 0.2 it spans x 1.3..2.7, y 1.7..2.3
-        let y = "name: t\nroom: {min: [0.0, 0.0], max: [4.0, 4.0]}\nobstacles:\n  - {name: bar, box: {center: [2.0, 2.0], size: [1.0, 0.2]}}\nobject: {start: [0.5, 0.5, 0.0]}\nrobot: {start: [0.3, 3.5, 0.0]}\ngoal: {pose: [3.5, 3.5, 0.0], tolerance: {position: 0.2, heading: 0.3}}\n";
-        let space = Workspace::new(&SceneDesc::from_yaml_str(y, "t.yaml").unwrap(), 0.2);
-        let l = leg([0.178, 0.273]);
-        // the held base 0.26 m west of the leg; the object state that puts it at `b`
-        let at = |b: [f64; 2]| [b[0] + 0.26 - 0.178, b[1] - 0.273, 0.0, 0.0, 0.0, 0.0];
+        let (space, l) = (bar_room(), leg([0.178, 0.273]));
         // the rows of steps 1 and 2 with the base now at `now` and the reference's above the bar, east
         // of its west end (a reference that cut the bar's corner)
         let rows = |now: [f64; 2]| {
@@ -456,11 +462,7 @@ mod tests {
 
     #[test]
     fn a_held_base_turns_round_a_corner_where_the_reference_does() {
-        // the bar of the test above, grown: x 1.3..2.7, y 1.7..2.3
-        let y = "name: t\nroom: {min: [0.0, 0.0], max: [4.0, 4.0]}\nobstacles:\n  - {name: bar, box: {center: [2.0, 2.0], size: [1.0, 0.2]}}\nobject: {start: [0.5, 0.5, 0.0]}\nrobot: {start: [0.3, 3.5, 0.0]}\ngoal: {pose: [3.5, 3.5, 0.0], tolerance: {position: 0.2, heading: 0.3}}\n";
-        let space = Workspace::new(&SceneDesc::from_yaml_str(y, "t.yaml").unwrap(), 0.2);
-        let l = leg([0.178, 0.273]);
-        let at = |b: [f64; 2]| [b[0] + 0.26 - 0.178, b[1] - 0.273, 0.0, 0.0, 0.0, 0.0];
+        let (space, l) = (bar_room(), leg([0.178, 0.273]));
         // the reference's base rounds the bar's north-west corner: west of it, then above it
         let path = [[1.25, 2.4], [1.5, 2.45], [1.8, 2.5]];
         let rows = |now: [f64; 2], path: &[[f64; 2]]| {
