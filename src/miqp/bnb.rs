@@ -163,7 +163,9 @@ impl<'a> MiqpSolver<'a> {
             upper[j] = root_hi[k];
         }
         let is_bin: Vec<bool> = (0..prob.num_vars()).map(|j| prob.is_binary(j)).collect();
-        if s.propagate_bounds {
+        // without binaries there is nothing to fix or tighten: the one convex solve decides
+        let propagate = s.propagate_bounds && nb > 0;
+        if propagate {
             match propagate_bounds(prob.rows(), &lower, &upper, &is_bin, 20) {
                 None => {
                     result.time_s = start.elapsed().as_secs_f64();
@@ -288,14 +290,14 @@ impl<'a> MiqpSolver<'a> {
                     // solved ahead by the second thread (as popped, before propagation: the
                     // propagation below is the same function of the same bounds)
                     let taken = ahead.as_mut().and_then(|a| a.take_node(&node, cut));
-                    if s.propagate_bounds && !node_prop.apply(&mut node.lo, &mut node.hi) {
+                    if propagate && !node_prop.apply(&mut node.lo, &mut node.hi) {
                         result.propagated += 1;
                         RelaxOutcome::Infeasible
                     } else if let Some(o) = taken {
                         o
                     } else {
                         if let Some(a) = ahead.as_mut() {
-                            let prop = s.propagate_bounds.then_some(&node_prop);
+                            let prop = propagate.then_some(&node_prop);
                             a.node_ahead(open.peek(), cut, cand.prune_at(), prop);
                         }
                         relax.solve_below(&node.lo, &node.hi, cut)
@@ -413,7 +415,7 @@ impl<'a> MiqpSolver<'a> {
                             .unwrap_or(&free_frac[0]),
                         Branching::FirstFractional => free_frac[0],
                         Branching::PseudoCost => {
-                            let prop = s.propagate_bounds.then_some(&node_prop);
+                            let prop = propagate.then_some(&node_prop);
                             pseudo.select(&free_frac, &bx, &node.lo, &node.hi, nbound, &mut relax, prop)
                         }
                     };
@@ -606,5 +608,33 @@ pub(crate) mod tests {
         let r = solve(&p, Settings::default()).unwrap();
         assert_eq!(r.status, Status::Infeasible);
         assert_eq!(r.nodes, 0);
+    }
+
+    #[test]
+    fn a_problem_without_binaries_is_decided_by_its_one_convex_solve() {
+        // x + y >= 3 with x, y in [0, 1]: propagation would see it, the relaxation proves it
+        let mut pb = ProblemBuilder::new(0);
+        let x = pb.add_var("x", 0.0, 1.0);
+        let y = pb.add_var("y", 0.0, 1.0);
+        pb.ge(&[(x, 1.0), (y, 1.0)], 3.0);
+        pb.quadratic(x, x, 1.0);
+        let p = pb.build().unwrap();
+        let r = solve(&p, Settings::default()).unwrap();
+        assert_eq!(r.status, Status::Infeasible);
+        assert_eq!((r.nodes, r.propagated), (1, 0));
+        assert!(r.relaxations >= 1 && r.x.is_none() && r.bound == f64::INFINITY);
+        // feasible (x + y >= 1.5): the optimum x = y = 0.75, with or without the setting
+        let mut pb = ProblemBuilder::new(0);
+        let x = pb.add_var("x", 0.0, 1.0);
+        let y = pb.add_var("y", 0.0, 1.0);
+        pb.ge(&[(x, 1.0), (y, 1.0)], 1.5);
+        pb.quadratic(x, x, 1.0).quadratic(y, y, 1.0);
+        let p = pb.build().unwrap();
+        for prop in [true, false] {
+            let r = solve(&p, SettingsBuilder::new().propagate_bounds(prop).build().unwrap()).unwrap();
+            assert_eq!(r.status, Status::Optimal);
+            let v = r.x.unwrap();
+            assert!((v[x] - 0.75).abs() < 1e-6 && (v[y] - 0.75).abs() < 1e-6, "{v:?}");
+        }
     }
 }

@@ -28,6 +28,7 @@ mod bnb;
 mod branching;
 mod candidate;
 mod cover;
+mod csc;
 mod dual_bound;
 mod error;
 pub mod generate;

@@ -53,6 +53,7 @@ use std::sync::Arc;
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultInfo, DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
 
+use super::csc;
 use super::dual_bound::{lagrangian_bound, ConicData};
 
 use super::error::{MiqpError, Result};
@@ -420,8 +421,8 @@ impl Relaxation {
                 b[ai[k]] -= av[k] * shift[aj[k]];
             }
         }
-        let a = CscMatrix::new_from_triplets(m, ntot, ai, aj, av);
-        let p = CscMatrix::new_from_triplets(ntot, ntot, pi, pj, pv);
+        let a = csc::from_triplets(m, ntot, &ai, &aj, &av);
+        let p = csc::from_triplets(ntot, ntot, &pi, &pj, &pv);
 
         let settings = DefaultSettings {
             verbose,

@@ -62,6 +62,10 @@ pub struct Settings {
     /// Tighten big-M coefficients of binaries in inequality rows from the variable bounds. Default true.
     pub tighten_big_m: bool,
     /// Propagate bounds through the rows at the root (fixing binaries and shrinking big-M). Default true.
+    /// A problem without binaries is not propagated: it is one convex solve, and all propagation could
+    /// tell it (the rows contradict the bounds) that solve proves too. On the planner's MPC steps
+    /// (most have no binary left once the far obstacles are dropped) it was about a tenth of such a
+    /// step's time (BENCHMARKS.md, issue 6).
     pub propagate_bounds: bool,
     /// Node selection rule. Default [`NodeSelection::DepthFirstThenBestBound`].
     pub node_selection: NodeSelection,
