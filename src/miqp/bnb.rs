@@ -46,6 +46,7 @@
 //! original (untightened) constraints is at most `feasibility_tol`; its objective is evaluated on the
 //! original data.
 
+use std::borrow::Cow;
 use std::collections::BinaryHeap;
 use std::time::Instant;
 
@@ -55,7 +56,7 @@ use super::cover::Covers;
 use super::error::Result;
 use super::heuristic::Repair;
 use super::node_prop::NodePropagator;
-use super::problem::MiqpProblem;
+use super::problem::{LinearRow, MiqpProblem};
 use super::relax::{RelaxOutcome, Relaxation};
 use super::settings::{Branching, NodeSelection, Settings};
 use super::speculate::{Setup, Speculator, Work};
@@ -181,10 +182,11 @@ impl<'a> MiqpSolver<'a> {
                 }
             }
         }
-        let rows = if s.tighten_big_m {
-            tighten_rows(prob.rows(), &lower, &upper, &is_bin).0
+        // the problem's own rows unless big-M tightening has binaries to work on (no copy)
+        let rows: Cow<[LinearRow]> = if s.tighten_big_m && nb > 0 {
+            Cow::Owned(tighten_rows(prob.rows(), &lower, &upper, &is_bin).0)
         } else {
-            prob.rows().to_vec()
+            Cow::Borrowed(prob.rows())
         };
         // binaries fixed at the root are eliminated from the relaxation
         let mut fixed = vec![None; prob.num_vars()];
