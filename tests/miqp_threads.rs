@@ -16,6 +16,7 @@ fn same(a: &MiqpResult, b: &MiqpResult, what: &str) {
     assert_eq!(a.iterations, b.iterations, "{what}");
     assert_eq!(a.early_stops, b.early_stops, "{what}");
     assert_eq!(a.propagated, b.propagated, "{what}");
+    assert_eq!(a.reused, b.reused, "{what}");
     assert_eq!(a.warm_start, b.warm_start, "{what}");
 }
 
@@ -72,4 +73,37 @@ fn a_cutoff_and_an_infeasible_search_are_the_same_with_two_threads() {
             same(&one, &two, &format!("seed {seed}, cutoff {cut}"));
         }
     }
+}
+
+#[test]
+fn warm_started_searches_are_the_same_with_two_threads() {
+    use pamkit::miqp::{MiqpSolver, WarmStart};
+    // the planner's case: the previous plan's binaries as a warm start, whose convex solve a node may
+    // reuse (a node fixed, or completed by dual fixing, to that assignment)
+    let mut reused = 0;
+    for seed in 0..6u64 {
+        let p = mpc_instance(3 + (seed % 3) as usize, 320 + seed);
+        let opt = solve(&p, Settings::default()).unwrap();
+        let Some(x) = opt.x else { continue };
+        let bins = p.binaries();
+        // the optimum's assignment, and one with the first binary flipped
+        let best: Vec<f64> = bins.iter().map(|&j| x[j]).collect();
+        let mut other = best.clone();
+        other[0] = 1.0 - other[0];
+        for (name, b) in variants() {
+            let run = |t: usize| {
+                MiqpSolver::new(&p, b.clone().threads(t).build().unwrap())
+                    .unwrap()
+                    .with_warm_start(WarmStart::Binaries(other.clone()))
+                    .with_warm_start(WarmStart::Binaries(best.clone()))
+                    .solve()
+                    .unwrap()
+            };
+            let (one, two) = (run(1), run(2));
+            same(&one, &two, &format!("seed {seed}, {name}, warm started"));
+            reused += one.reused;
+        }
+    }
+    // the set exercises the reuse: some node took a warm start's outcome
+    assert!(reused > 0, "no node reused a warm start's convex solve");
 }

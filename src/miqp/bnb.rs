@@ -51,7 +51,7 @@ use std::collections::BinaryHeap;
 use std::time::Instant;
 
 use super::branching::PseudoCosts;
-use super::candidate::{fixed_solve, Candidates, Repaired};
+use super::candidate::{Candidates, Repaired};
 use super::cover::Covers;
 use super::error::Result;
 use super::heuristic::Repair;
@@ -142,6 +142,7 @@ impl<'a> MiqpSolver<'a> {
             ahead_taken: 0,
             ahead_wasted: 0,
             propagated: 0,
+            reused: 0,
             time_s: 0.0,
             warm_start: warm_start::not_examined(&self.warm_start),
         };
@@ -224,7 +225,7 @@ impl<'a> MiqpSolver<'a> {
             s.feasibility_tol,
             s.iterative_refinement,
         )?;
-        let node_prop = NodePropagator::new(&rows, &lower, &upper, &is_bin, &bins);
+        let node_prop = NodePropagator::new(&rows, &lower, &upper, &is_bin, &bins).with_dual_fixing(prob);
         let repair = Repair::new(prob.num_vars(), prob.rows(), &bins);
         let covers = s.cover_branching.then(|| {
             let mut slot = vec![None; prob.num_vars()];
@@ -289,13 +290,27 @@ impl<'a> MiqpSolver<'a> {
                 Some(o) if node.depth == 0 => o,
                 _ => {
                     let cut = cand.early_stop_at();
-                    // solved ahead by the second thread (as popped, before propagation: the
+                    // the node as popped: the second thread's solves ahead are keyed by it (the
                     // propagation below is the same function of the same bounds)
-                    let taken = ahead.as_mut().and_then(|a| a.take_node(&node, cut));
+                    let popped = ahead.is_some().then(|| node.clone());
                     if propagate && !node_prop.apply(&mut node.lo, &mut node.hi) {
                         result.propagated += 1;
                         RelaxOutcome::Infeasible
-                    } else if let Some(o) = taken {
+                    } else if let Some((hi, o)) = node_prop
+                        .completion(&node.lo, &node.hi)
+                        .and_then(|hi| cand.known(&node.lo, &hi).map(|o| (hi, o)))
+                    {
+                        // the node is (or dual fixing leaves) one assignment, solved already (a
+                        // warm start's): the node's optimum is its outcome (looked up before any
+                        // solve ahead is taken, so one and two threads agree, work counted too)
+                        node.hi = hi;
+                        result.reused += 1;
+                        o
+                    } else if let Some(o) = ahead
+                        .as_mut()
+                        .zip(popped.as_ref())
+                        .and_then(|(a, p)| a.take_node(p, cut))
+                    {
                         o
                     } else {
                         if let Some(a) = ahead.as_mut() {
@@ -393,7 +408,7 @@ impl<'a> MiqpSolver<'a> {
                     && s.rounding_frequency > 0
                     && (result.nodes == 1 || result.nodes.is_multiple_of(s.rounding_frequency))
                 {
-                    if let Some(xf) = fixed_solve(&vals, &mut relax) {
+                    if let Some(xf) = cand.fixed_solve(&vals, &mut relax) {
                         cand.consider(&xf);
                         closed = cand.prune_at().is_some_and(|c| nbound >= c);
                     }
@@ -471,13 +486,14 @@ impl<'a> MiqpSolver<'a> {
         }
         if s.verbosity >= 1 {
             eprintln!(
-                "miqp: {} objective {:?} bound {:.10e} gap {:.2e} nodes {} ({} pruned by propagation) relaxations {} (ahead: {} taken, {} wasted) time {:.3} ms",
+                "miqp: {} objective {:?} bound {:.10e} gap {:.2e} nodes {} ({} pruned by propagation, {} reused) relaxations {} (ahead: {} taken, {} wasted) time {:.3} ms",
                 result.status,
                 result.objective,
                 result.bound,
                 result.gap,
                 result.nodes,
                 result.propagated,
+                result.reused,
                 result.relaxations,
                 result.ahead_taken,
                 result.ahead_wasted,
@@ -610,6 +626,39 @@ pub(crate) mod tests {
         let r = solve(&p, Settings::default()).unwrap();
         assert_eq!(r.status, Status::Infeasible);
         assert_eq!(r.nodes, 0);
+    }
+
+    #[test]
+    fn a_node_dual_fixing_completes_to_a_solved_warm_start_is_not_solved_again() {
+        // p in [0, 3]; "faces" f1 (p >= 2) and f2 (p >= 2.5), f1 + f2 >= 1; min (p - 1.6)^2: f1 at
+        // p = 2 costs 0.16, f2 at p = 2.5 costs 0.81. The root is fractional; its child with f1 = 1
+        // leaves f2 free (p >= 2 allows it), and dual fixing completes it (f2 may fall to 0 at no
+        // cost) to the warm start's assignment [1, 0]
+        let mut pb = ProblemBuilder::new(0);
+        let p = pb.add_var("p", 0.0, 3.0);
+        let f1 = pb.add_binary("f1");
+        let f2 = pb.add_binary("f2");
+        pb.ge(&[(p, 1.0), (f1, -2.0)], 0.0);
+        pb.ge(&[(p, 1.0), (f2, -2.5)], 0.0);
+        pb.ge(&[(f1, 1.0), (f2, 1.0)], 1.0);
+        pb.quadratic(p, p, 2.0).linear(p, -3.2).constant(2.56);
+        let prob = pb.build().unwrap();
+        // no rounding heuristic (the planner's setting): its convex solve would be reused too
+        let s = SettingsBuilder::new().rounding_frequency(0).build().unwrap();
+        let cold = solve(&prob, s.clone()).unwrap();
+        let warm = MiqpSolver::new(&prob, s)
+            .unwrap()
+            .with_warm_start(WarmStart::Binaries(vec![1.0, 0.0]))
+            .solve()
+            .unwrap();
+        for r in [&cold, &warm] {
+            assert_eq!(r.status, Status::Optimal);
+            assert!((r.objective.unwrap() - 0.16).abs() < 1e-6, "{:?}", r.objective);
+            assert!((r.x.as_ref().unwrap()[p] - 2.0).abs() < 1e-5);
+        }
+        assert_eq!(cold.reused, 0, "nothing solved before to reuse");
+        assert_eq!(warm.reused, 1);
+        assert!(warm.nodes >= 2, "the child was visited: {} nodes", warm.nodes);
     }
 
     #[test]

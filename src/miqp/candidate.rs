@@ -39,17 +39,15 @@ pub(crate) struct Candidates<'a> {
     pub(crate) bins: &'a [usize],
     /// The incumbent, if any.
     pub(crate) best: Option<Incumbent>,
+    /// The outcomes of the convex problems solved with every binary fixed, by assignment
+    /// ([`fixed_binaries`]): a node whose bounds fix every binary to one of them has that outcome
+    /// ([`Candidates::known`]), and a candidate with that assignment is not polished again.
+    fixed: Vec<(Vec<f64>, RelaxOutcome)>,
 }
 
-/// The binaries' values [`fixed_solve`] fixes for `vals`: each rounded into `{0, 1}`.
+/// The binaries' values [`Candidates::fixed_solve`] fixes for `vals`: each rounded into `{0, 1}`.
 pub(crate) fn fixed_binaries(vals: &[f64]) -> Vec<f64> {
     vals.iter().map(|v| v.round().clamp(0.0, 1.0)).collect()
-}
-
-/// Fixes every binary to `vals` (rounded, [`fixed_binaries`]) and solves the convex problem.
-pub(crate) fn fixed_solve(vals: &[f64], relax: &mut Relaxation) -> Option<Vec<f64>> {
-    let fix = fixed_binaries(vals);
-    fixed_point(relax.solve(&fix, &fix))
 }
 
 /// The point of a fixed-binary solve's outcome, if it was solved.
@@ -68,7 +66,43 @@ impl<'a> Candidates<'a> {
             s,
             bins,
             best: None,
+            fixed: Vec::new(),
         }
+    }
+
+    /// Records the outcome of the convex problem with every binary fixed to `fix` (slot order, each 0
+    /// or 1).
+    pub(crate) fn remember(&mut self, fix: Vec<f64>, outcome: &RelaxOutcome) {
+        if !self.fixed.iter().any(|(f, _)| *f == fix) {
+            self.fixed.push((fix, outcome.clone()));
+        }
+    }
+
+    /// The recorded outcome of the convex problem of the node with binary bounds `lo`/`hi`, when
+    /// those fix every binary to an assignment solved already ([`Candidates::remember`]).
+    pub(crate) fn known(&self, lo: &[f64], hi: &[f64]) -> Option<RelaxOutcome> {
+        if lo != hi {
+            return None;
+        }
+        self.fixed
+            .iter()
+            .find(|(f, _)| f.as_slice() == lo)
+            .map(|(_, o)| o.clone())
+    }
+
+    /// Fixes every binary to `vals` (rounded, [`fixed_binaries`]) and solves the convex problem, unless
+    /// that assignment was solved already ([`Candidates::remember`]); the point, if it has one.
+    pub(crate) fn fixed_solve(&mut self, vals: &[f64], relax: &mut Relaxation) -> Option<Vec<f64>> {
+        let fix = fixed_binaries(vals);
+        let outcome = match self.known(&fix, &fix) {
+            Some(o) => o,
+            None => {
+                let o = relax.solve(&fix, &fix);
+                self.remember(fix, &o);
+                o
+            }
+        };
+        fixed_point(outcome)
     }
 
     /// `f` less the gaps, `f - max(abs_gap, rel_gap |f|)`: a bound at least this closes a node whose
@@ -144,7 +178,7 @@ impl<'a> Candidates<'a> {
         if feasible && !polish {
             return self.consider(&xs).is_some();
         }
-        if let Some(xf) = fixed_solve(&bvals, relax) {
+        if let Some(xf) = self.fixed_solve(&bvals, relax) {
             if self.consider(&xf).is_some() {
                 return true;
             }

@@ -9,7 +9,7 @@
 
 use std::time::Instant;
 
-use super::candidate::{fixed_binaries, fixed_point, fixed_solve, Candidates};
+use super::candidate::{fixed_binaries, fixed_point, Candidates};
 use super::error::{MiqpError, Result};
 use super::heuristic::Repair;
 #[cfg(doc)]
@@ -148,8 +148,11 @@ pub(crate) fn try_warm_starts(
                     tried.push(rounded);
                     let taken = ahead.as_deref_mut().and_then(|a| a.take_fixed(&fixed_binaries(v)));
                     let solved = match taken {
-                        Some(outcome) => fixed_point(outcome),
-                        None => fixed_solve(v, relax),
+                        Some(outcome) => {
+                            cand.remember(fixed_binaries(v), &outcome);
+                            fixed_point(outcome)
+                        }
+                        None => cand.fixed_solve(v, relax),
                     };
                     match solved {
                         Some(x) => cand
