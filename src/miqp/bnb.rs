@@ -296,8 +296,10 @@ impl<'a> MiqpSolver<'a> {
                     if propagate && !node_prop.apply(&mut node.lo, &mut node.hi) {
                         result.propagated += 1;
                         RelaxOutcome::Infeasible
-                    } else if let Some((hi, o)) = node_prop
-                        .completion(&node.lo, &node.hi)
+                    } else if let Some((hi, o)) = cand
+                        .any_known()
+                        .then(|| node_prop.completion(&node.lo, &node.hi))
+                        .flatten()
                         .and_then(|hi| cand.known(&node.lo, &hi).map(|o| (hi, o)))
                     {
                         // the node is (or dual fixing leaves) one assignment, solved already (a

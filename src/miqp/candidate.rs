@@ -78,6 +78,11 @@ impl<'a> Candidates<'a> {
         }
     }
 
+    /// Whether any convex problem with every binary fixed was recorded ([`Candidates::remember`]).
+    pub(crate) fn any_known(&self) -> bool {
+        !self.fixed.is_empty()
+    }
+
     /// The recorded outcome of the convex problem of the node with binary bounds `lo`/`hi`, when
     /// those fix every binary to an assignment solved already ([`Candidates::remember`]).
     pub(crate) fn known(&self, lo: &[f64], hi: &[f64]) -> Option<RelaxOutcome> {

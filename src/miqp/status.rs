@@ -97,9 +97,9 @@ pub struct MiqpResult {
     pub iterations: u64,
     /// Nodes (counted in `nodes`) pruned as infeasible by bound propagation, without a convex solve.
     pub propagated: u64,
-    /// Nodes (counted in `nodes`) whose bounds fixed every binary to an assignment whose convex
-    /// problem was solved already in this search (a warm start's, a polished candidate's), given its
-    /// outcome without a convex solve.
+    /// Nodes (counted in `nodes`) whose bounds fixed every binary, or came to one assignment once
+    /// dual fixing lowered the free ones, to an assignment whose convex problem was solved already in
+    /// this search (a warm start's, a polished candidate's), given its outcome without a convex solve.
     pub reused: u64,
     /// Node solves stopped early, their node closed by a certified bound
     /// ([`Settings::early_termination`](super::Settings::early_termination)).

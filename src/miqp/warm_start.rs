@@ -91,8 +91,6 @@ pub(crate) fn try_warm_starts(
     // skipped; otherwise its outcome is kept for the root node.
     let mut root_outcome: Option<RelaxOutcome> = None;
     let mut root_closes = false;
-    // the binary assignments solved so far (rounded), so a repeated one is not solved again
-    let mut tried: Vec<Vec<f64>> = Vec::new();
     for ws in order {
         if cand.best.is_some() && matches!(ws, WarmStart::Binaries(_)) {
             break;
@@ -141,15 +139,15 @@ pub(crate) fn try_warm_starts(
                     .all(|(k, &b)| b >= root_lo[k] && b <= root_hi[k]);
                 if !in_domain {
                     Err("assignment outside the binaries' bounds")
-                } else if tried.contains(&rounded) {
+                } else if cand.known(&rounded, &rounded).is_some() {
+                    // solved for an earlier warm start (nothing else is recorded before the search):
                     // the planner's guesses often agree (the held leg's own solution and the last plan)
                     Err("the same assignment as an earlier warm start")
                 } else {
-                    tried.push(rounded);
-                    let taken = ahead.as_deref_mut().and_then(|a| a.take_fixed(&fixed_binaries(v)));
-                    let solved = match taken {
+                    let fix = fixed_binaries(v);
+                    let solved = match ahead.as_deref_mut().and_then(|a| a.take_fixed(&fix)) {
                         Some(outcome) => {
-                            cand.remember(fixed_binaries(v), &outcome);
+                            cand.remember(fix, &outcome);
                             fixed_point(outcome)
                         }
                         None => cand.fixed_solve(v, relax),
