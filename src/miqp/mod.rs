@@ -27,6 +27,7 @@
 mod bnb;
 mod branching;
 mod candidate;
+mod convex;
 mod cover;
 mod csc;
 mod dual_bound;

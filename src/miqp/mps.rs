@@ -560,27 +560,25 @@ fn check_name(kind: &str, name: &str) -> Result<()> {
     Ok(())
 }
 
-/// Writes a model as free MPS text.
+/// Writes a model as free MPS text; a variable, row or cone block without a name is written with
+/// the name it is shown by ([`MiqpProblem::var_name`](super::MiqpProblem::var_name) and friends).
 pub fn write_str(model: &MpsModel) -> Result<String> {
     let p = &model.problem;
     let s = if model.maximize { -1.0 } else { 1.0 };
-    let names = p.var_names();
+    let names: Vec<_> = (0..p.num_vars()).map(|j| p.var_name(j)).collect();
+    let row_names: Vec<_> = (0..p.rows().len()).map(|r| p.row_name(r)).collect();
+    let cone_names: Vec<_> = (0..p.cones().len()).map(|k| p.cone_name(k)).collect();
     let mut seen = std::collections::HashSet::new();
-    for nm in names {
+    for nm in &names {
         check_name("variable", nm)?;
-        if !seen.insert(nm.as_str()) {
+        if !seen.insert(nm.as_ref()) {
             return Err(mps_err(0, format!("duplicate variable name `{nm}`")));
         }
     }
     let mut rseen = std::collections::HashSet::new();
-    for nm in p
-        .rows()
-        .iter()
-        .map(|r| &r.name)
-        .chain(p.cones().iter().map(|c| &c.name))
-    {
+    for nm in row_names.iter().chain(&cone_names) {
         check_name("row", nm)?;
-        if !rseen.insert(nm.as_str()) {
+        if !rseen.insert(nm.as_ref()) {
             return Err(mps_err(0, format!("duplicate row name `{nm}`")));
         }
     }
@@ -596,7 +594,7 @@ pub fn write_str(model: &MpsModel) -> Result<String> {
     }
     out.push_str("ROWS\n");
     let _ = writeln!(out, " N  {obj}");
-    for r in p.rows() {
+    for (r, rn) in p.rows().iter().zip(&row_names) {
         let kind = if r.is_equality() {
             "E"
         } else if r.upper.is_finite() {
@@ -606,16 +604,16 @@ pub fn write_str(model: &MpsModel) -> Result<String> {
         } else {
             "N"
         };
-        let _ = writeln!(out, " {kind}  {}", r.name);
+        let _ = writeln!(out, " {kind}  {rn}");
     }
-    for c in p.cones() {
-        let _ = writeln!(out, " L  {}", c.name);
+    for cn in &cone_names {
+        let _ = writeln!(out, " L  {cn}");
     }
     // column-wise entries
     let mut col_entries: Vec<Vec<(&str, f64)>> = vec![Vec::new(); p.num_vars()];
-    for r in p.rows() {
+    for (r, rn) in p.rows().iter().zip(&row_names) {
         for &(j, v) in &r.coeffs {
-            col_entries[j].push((&r.name, v));
+            col_entries[j].push((rn, v));
         }
     }
     out.push_str("COLUMNS\n");
@@ -642,19 +640,19 @@ pub fn write_str(model: &MpsModel) -> Result<String> {
         let _ = writeln!(out, "    RHS  {obj}  {}", fmt_num(-s * p.constant()));
     }
     let mut ranges = Vec::new();
-    for r in p.rows() {
+    for (r, rn) in p.rows().iter().zip(&row_names) {
         let rhs = if r.upper.is_finite() { r.upper } else { r.lower };
         if rhs.is_finite() && rhs != 0.0 {
-            let _ = writeln!(out, "    RHS  {}  {}", r.name, fmt_num(rhs));
+            let _ = writeln!(out, "    RHS  {rn}  {}", fmt_num(rhs));
         }
         if !r.is_equality() && r.upper.is_finite() && r.lower.is_finite() {
-            ranges.push((r.name.as_str(), r.upper - r.lower));
+            ranges.push((rn.as_ref(), r.upper - r.lower));
         }
     }
-    for c in p.cones() {
+    for (c, cn) in p.cones().iter().zip(&cone_names) {
         if let ConeHead::Constant(rad) = c.head {
             if rad != 0.0 {
-                let _ = writeln!(out, "    RHS  {}  {}", c.name, fmt_num(rad * rad));
+                let _ = writeln!(out, "    RHS  {cn}  {}", fmt_num(rad * rad));
             }
         }
     }
@@ -709,8 +707,8 @@ pub fn write_str(model: &MpsModel) -> Result<String> {
             let _ = writeln!(out, "    {}  {}  {}", names[i], names[j], fmt_num(s * v));
         }
     }
-    for c in p.cones() {
-        let _ = writeln!(out, "QCMATRIX   {}", c.name);
+    for (c, cn) in p.cones().iter().zip(&cone_names) {
+        let _ = writeln!(out, "QCMATRIX   {cn}");
         if let ConeHead::Var { var, coef } = c.head {
             let _ = writeln!(out, "    {}  {}  {}", names[var], names[var], fmt_num(-coef * coef));
         }
@@ -869,6 +867,37 @@ ENDATA
         // a general integer
         let gi = "NAME g\nROWS\n N obj\nCOLUMNS\n    MARKER 'MARKER' 'INTORG'\n    k obj 1\n    MARKER 'MARKER' 'INTEND'\nBOUNDS\n UP B k 5\nENDATA\n";
         assert!(read_str(gi).unwrap_err().to_string().contains("binary"));
+    }
+
+    #[test]
+    fn unnamed_entries_are_written_by_the_names_they_are_shown_by() {
+        let mut pb = ProblemBuilder::new(0);
+        let a = pb.add_var("", -1.0, 2.0);
+        let b = pb.add_var("b", 0.0, 1.0);
+        pb.le(&[(a, 1.0), (b, 1.0)], 1.5);
+        pb.named_row("named", &[(a, 1.0)], -0.5, f64::INFINITY);
+        pb.soc(ConeHead::Constant(2.0), &[(a, 1.0), (b, 1.0)]);
+        pb.quadratic(a, a, 2.0);
+        let p = pb.build().unwrap();
+        assert_eq!((p.var_names()[a].as_str(), p.rows()[0].name.as_str()), ("", ""));
+        let text = write_str(&MpsModel::new("u", p.clone())).unwrap();
+        let back = read_str(&text).unwrap().problem;
+        let shown = |q: &MiqpProblem| -> Vec<String> {
+            let vars = (0..q.num_vars()).map(|j| q.var_name(j).into_owned());
+            let rows = (0..q.rows().len()).map(|r| q.row_name(r).into_owned());
+            vars.chain(rows)
+                .chain((0..q.cones().len()).map(|k| q.cone_name(k).into_owned()))
+                .collect()
+        };
+        assert_eq!(shown(&p), ["x[0]", "b", "c[0]", "named", "soc[0]"]);
+        assert_eq!(shown(&back), shown(&p), "{text}");
+        assert_eq!(back.var_names()[a], "x[0]", "the file names every entry");
+        // a given name that clashes with a shown one is a duplicate
+        let mut pb = ProblemBuilder::new(0);
+        pb.add_var("", 0.0, 1.0);
+        pb.add_var("x[0]", 0.0, 1.0);
+        let e = write_str(&MpsModel::new("d", pb.build().unwrap())).unwrap_err();
+        assert!(e.to_string().contains("duplicate variable name `x[0]`"), "{e}");
     }
 
     #[test]

@@ -15,8 +15,24 @@
 //! `sum c_i^2 x_i^2 - c_t^2 x_t^2 <= 0`; an affine cone entry is modelled with an auxiliary variable and an
 //! equality row. Problems are only made through [`ProblemBuilder::build`], which validates everything it
 //! can: non-finite data, indices out of range, crossed bounds, and a non-convex objective.
+//!
+//! Names are optional: a variable, row or cone block without one (an empty name) is called by its
+//! index wherever a name is shown (`x[j]`, `c[r]`, `soc[k]`: [`MiqpProblem::var_name`],
+//! [`MiqpProblem::row_name`], [`MiqpProblem::cone_name`], error messages, MPS files). A problem rebuilt
+//! at every MPC step is cheaper to build without them.
 
+use super::convex::check_convex;
 use super::error::{MiqpError, Result};
+use std::borrow::Cow;
+
+/// `name`, or `{kind}[{index}]` when it is empty.
+pub(super) fn shown<'a>(name: &'a str, kind: &str, index: usize) -> Cow<'a, str> {
+    if name.is_empty() {
+        Cow::Owned(format!("{kind}[{index}]"))
+    } else {
+        Cow::Borrowed(name)
+    }
+}
 
 /// The head (right-hand side) of a second-order-cone block.
 #[derive(Clone, Debug, PartialEq)]
@@ -39,7 +55,7 @@ pub struct SocBlock {
     pub head: ConeHead,
     /// The tail entries `(variable, scale)`; at least one.
     pub tail: Vec<(usize, f64)>,
-    /// The block's name (used in MPS files).
+    /// The block's name (used in MPS files); empty for none ([`MiqpProblem::cone_name`]).
     pub name: String,
 }
 
@@ -52,7 +68,7 @@ pub struct LinearRow {
     pub lower: f64,
     /// Upper side, possibly `+inf`.
     pub upper: f64,
-    /// The row's name (used in MPS files).
+    /// The row's name (used in MPS files); empty for none ([`MiqpProblem::row_name`]).
     pub name: String,
 }
 
@@ -159,9 +175,35 @@ impl MiqpProblem {
     pub fn bound_implied(&self, j: usize) -> (bool, bool) {
         self.implied[j]
     }
-    /// Variable names.
+    /// Variable names as given, empty for a variable without one ([`MiqpProblem::var_name`]).
     pub fn var_names(&self) -> &[String] {
         &self.var_names
+    }
+    /// The name of variable `j`: its own, or `x[j]`.
+    ///
+    /// ```
+    /// use pamkit::miqp::ProblemBuilder;
+    ///
+    /// let mut pb = ProblemBuilder::new(0);
+    /// pb.add_var("speed", 0.0, 1.0);
+    /// pb.add_var("", 0.0, 1.0);
+    /// pb.le(&[(0, 1.0), (1, 1.0)], 1.0);
+    /// let p = pb.build()?;
+    /// assert_eq!(p.var_name(0), "speed");
+    /// assert_eq!(p.var_name(1), "x[1]");
+    /// assert_eq!(p.row_name(0), "c[0]");
+    /// # Ok::<(), pamkit::miqp::MiqpError>(())
+    /// ```
+    pub fn var_name(&self, j: usize) -> Cow<'_, str> {
+        shown(&self.var_names[j], "x", j)
+    }
+    /// The name of row `r`: its own, or `c[r]`.
+    pub fn row_name(&self, r: usize) -> Cow<'_, str> {
+        shown(&self.rows[r].name, "c", r)
+    }
+    /// The name of cone block `k`: its own, or `soc[k]`.
+    pub fn cone_name(&self, k: usize) -> Cow<'_, str> {
+        shown(&self.cones[k].name, "soc", k)
     }
 
     /// The objective `1/2 x'Px + q'x + constant` at `x` (which must have `num_vars` entries).
@@ -236,7 +278,7 @@ pub struct ProblemBuilder {
     lower: Vec<f64>,
     upper: Vec<f64>,
     is_binary: Vec<bool>,
-    names: Vec<Option<String>>,
+    names: Vec<String>,
     implied: Vec<(usize, bool, bool)>,
 }
 
@@ -247,7 +289,7 @@ impl ProblemBuilder {
             lower: vec![f64::NEG_INFINITY; num_vars],
             upper: vec![f64::INFINITY; num_vars],
             is_binary: vec![false; num_vars],
-            names: vec![None; num_vars],
+            names: vec![String::new(); num_vars],
             ..Default::default()
         }
     }
@@ -257,12 +299,17 @@ impl ProblemBuilder {
         self.lower.len()
     }
 
-    /// Adds a continuous variable with bounds and a name; returns its index.
+    /// Number of linear rows so far.
+    pub fn num_rows(&self) -> usize {
+        self.rows.len()
+    }
+
+    /// Adds a continuous variable with bounds and a name (`""` for none); returns its index.
     pub fn add_var(&mut self, name: impl Into<String>, lower: f64, upper: f64) -> usize {
         self.lower.push(lower);
         self.upper.push(upper);
         self.is_binary.push(false);
-        self.names.push(Some(name.into()));
+        self.names.push(name.into());
         self.lower.len() - 1
     }
 
@@ -345,7 +392,7 @@ impl ProblemBuilder {
     /// Names variable `j`.
     pub fn name(&mut self, j: usize, name: impl Into<String>) -> &mut Self {
         self.ensure(j);
-        self.names[j] = Some(name.into());
+        self.names[j] = name.into();
         self
     }
 
@@ -357,15 +404,14 @@ impl ProblemBuilder {
             self.lower.resize(n, f64::NEG_INFINITY);
             self.upper.resize(n, f64::INFINITY);
             self.is_binary.resize(n, false);
-            self.names.resize(n, None);
+            self.names.resize(n, String::new());
         }
     }
 
-    /// Adds the row `lower <= sum coef * x[var] <= upper`; returns its index. Repeated variables in
-    /// `coeffs` are summed.
+    /// Adds the row `lower <= sum coef * x[var] <= upper` without a name (shown as `c[r]`); returns
+    /// its index `r`. Repeated variables in `coeffs` are summed.
     pub fn row(&mut self, coeffs: &[(usize, f64)], lower: f64, upper: f64) -> usize {
-        let name = format!("c[{}]", self.rows.len());
-        self.named_row(name, coeffs, lower, upper)
+        self.named_row(String::new(), coeffs, lower, upper)
     }
 
     /// Like [`ProblemBuilder::row`] with an explicit name.
@@ -394,10 +440,10 @@ impl ProblemBuilder {
         self.row(coeffs, rhs, f64::INFINITY)
     }
 
-    /// Adds the cone block `|| (c_i x_i) || <= head`; returns its index.
+    /// Adds the cone block `|| (c_i x_i) || <= head` without a name (shown as `soc[k]`); returns its
+    /// index `k`.
     pub fn soc(&mut self, head: ConeHead, tail: &[(usize, f64)]) -> usize {
-        let name = format!("soc[{}]", self.cones.len());
-        self.named_soc(name, head, tail)
+        self.named_soc(String::new(), head, tail)
     }
 
     /// Like [`ProblemBuilder::soc`] with an explicit name.
@@ -432,24 +478,23 @@ impl ProblemBuilder {
             }
             Ok(())
         };
-        let names: Vec<String> = (0..n)
-            .map(|j| self.names[j].clone().unwrap_or_else(|| format!("x[{j}]")))
-            .collect();
+        let names = &self.names[..n];
+        let vname = |j: usize| shown(&names[j], "x", j);
 
         finite(&|| "objective constant".into(), self.constant)?;
         let mut q = vec![0.0; n];
         for &(j, v) in &self.q {
             check_index(&|| "linear objective".into(), j)?;
-            finite(&|| format!("q[{}]", names[j]), v)?;
+            finite(&|| format!("q[{}]", vname(j)), v)?;
             q[j] += v;
         }
         for &(i, j, v) in &self.quad {
             check_index(&|| "quadratic objective".into(), j)?;
-            finite(&|| format!("P[{}][{}]", names[i], names[j]), v)?;
+            finite(&|| format!("P[{}][{}]", vname(i), vname(j)), v)?;
         }
         // keyed by (column, row), so column-major
         let p_upper = merged(&self.quad, |&(i, j, _)| (j, i), |&(_, _, v)| v, |(j, i), v| (i, j, v));
-        check_convex(n, &p_upper, &names)?;
+        check_convex(n, &p_upper, names)?;
 
         let mut lower = self.lower.clone();
         let mut upper = self.upper.clone();
@@ -457,13 +502,13 @@ impl ProblemBuilder {
             let (l, u) = (lower[j], upper[j]);
             if l.is_nan() || u.is_nan() || l == f64::INFINITY || u == f64::NEG_INFINITY {
                 return Err(MiqpError::NonFinite {
-                    location: format!("bounds of variable {}", names[j]),
+                    location: format!("bounds of variable {}", vname(j)),
                     value: if l.is_nan() || l == f64::INFINITY { l } else { u },
                 });
             }
             if l > u {
                 return Err(MiqpError::BoundsCrossed {
-                    location: format!("variable {}", names[j]),
+                    location: format!("variable {}", vname(j)),
                     lower: l,
                     upper: u,
                 });
@@ -483,10 +528,10 @@ impl ProblemBuilder {
 
         let mut rows = Vec::with_capacity(self.rows.len());
         for (r, row) in self.rows.iter().enumerate() {
-            let loc = || format!("row {r} ({})", row.name);
+            let loc = || format!("row {r} ({})", shown(&row.name, "c", r));
             for &(j, v) in &row.coeffs {
                 check_index(&loc, j)?;
-                finite(&|| format!("{}, variable {}", loc(), names[j]), v)?;
+                finite(&|| format!("{}, variable {}", loc(), vname(j)), v)?;
             }
             let (l, u) = (row.lower, row.upper);
             if l.is_nan() || u.is_nan() || l == f64::INFINITY || u == f64::NEG_INFINITY {
@@ -517,26 +562,26 @@ impl ProblemBuilder {
             }
             let mut seen = Vec::new();
             for &(j, c) in &cone.tail {
-                check_index(&|| format!("cone {k} ({})", cone.name), j)?;
+                check_index(&|| format!("cone {k} ({})", shown(&cone.name, "soc", k)), j)?;
                 if !c.is_finite() || c == 0.0 {
                     return Err(bad(format!(
                         "tail scale {c} of {} must be finite and nonzero",
-                        names[j]
+                        vname(j)
                     )));
                 }
                 if seen.contains(&j) {
-                    return Err(bad(format!("variable {} repeats in the tail", names[j])));
+                    return Err(bad(format!("variable {} repeats in the tail", vname(j))));
                 }
                 seen.push(j);
             }
             match cone.head {
                 ConeHead::Var { var, coef } => {
-                    check_index(&|| format!("cone {k} ({}) head", cone.name), var)?;
+                    check_index(&|| format!("cone {k} ({}) head", shown(&cone.name, "soc", k)), var)?;
                     if !(coef.is_finite() && coef > 0.0) {
                         return Err(bad(format!("head scale {coef} must be finite and > 0")));
                     }
                     if seen.contains(&var) {
-                        return Err(bad(format!("head variable {} is also in the tail", names[var])));
+                        return Err(bad(format!("head variable {} is also in the tail", vname(var))));
                     }
                 }
                 ConeHead::Constant(r) => {
@@ -557,7 +602,7 @@ impl ProblemBuilder {
             upper,
             is_binary: self.is_binary.clone(),
             implied,
-            var_names: names,
+            var_names: names.to_vec(),
         })
     }
 }
@@ -586,78 +631,6 @@ fn merged<T, K: Ord + Copy, U>(
         }
     }
     out
-}
-
-/// Checks that `P` (upper triangle, merged) is positive semidefinite, on the variables that appear in it,
-/// with an unpivoted semidefinite Cholesky with relative tolerance.
-fn check_convex(n: usize, p_upper: &[(usize, usize, f64)], names: &[String]) -> Result<()> {
-    let mut idx: Vec<usize> = Vec::new();
-    let mut diag_only = true;
-    for &(i, j, v) in p_upper {
-        if i == j && v < 0.0 {
-            return Err(MiqpError::NonConvex {
-                reason: format!("negative diagonal P[{0}][{0}] = {v}", names[i]),
-            });
-        }
-        diag_only &= i == j;
-        idx.push(i);
-        idx.push(j);
-    }
-    if diag_only {
-        return Ok(());
-    }
-    idx.sort_unstable();
-    idx.dedup();
-    let k = idx.len();
-    let mut pos = vec![usize::MAX; n];
-    for (a, &j) in idx.iter().enumerate() {
-        pos[j] = a;
-    }
-    let mut m = vec![0.0; k * k];
-    let mut scale: f64 = 0.0;
-    for &(i, j, v) in p_upper {
-        let (a, b) = (pos[i], pos[j]);
-        m[a * k + b] = v;
-        m[b * k + a] = v;
-        scale = scale.max(v.abs());
-    }
-    let tol = 1e-10 * scale * (k as f64);
-    // Semidefinite Cholesky: L L' with zero pivots allowed when their column is (numerically) zero.
-    for c in 0..k {
-        let d = m[c * k + c];
-        if d < -tol {
-            return Err(MiqpError::NonConvex {
-                reason: format!("P is not positive semidefinite (pivot at {} is {d:.3e})", names[idx[c]]),
-            });
-        }
-        if d <= tol {
-            for r in (c + 1)..k {
-                if m[r * k + c].abs() > tol.max(1e-7 * scale) {
-                    return Err(MiqpError::NonConvex {
-                        reason: format!(
-                            "P is not positive semidefinite (zero pivot at {} with coupling to {})",
-                            names[idx[c]], names[idx[r]]
-                        ),
-                    });
-                }
-            }
-            continue;
-        }
-        let s = d.sqrt();
-        for r in c..k {
-            m[r * k + c] /= s;
-        }
-        for r in (c + 1)..k {
-            let lrc = m[r * k + c];
-            if lrc == 0.0 {
-                continue;
-            }
-            for cc in (c + 1)..=r {
-                m[r * k + cc] -= lrc * m[cc * k + c];
-            }
-        }
-    }
-    Ok(())
 }
 
 #[cfg(test)]

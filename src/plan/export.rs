@@ -40,7 +40,7 @@ pub fn step_models(
         .into_iter()
         .map(|(name, spec)| {
             let ot = OptTraj::build(&spec).map_err(|e| format!("building {name}: {e}"))?;
-            Ok(MpsModel::new(name, ot.problem))
+            Ok(MpsModel::new(name, ot.named_problem()))
         })
         .collect()
 }

@@ -174,6 +174,8 @@ pub struct OptTraj {
     /// The variables before the first face binary (states, forces, leg binaries, switches): the same
     /// in every problem built from specs that differ only in their obstacles.
     core: usize,
+    /// The first of the `6 h` dynamics rows (step-major).
+    dyn_rows: usize,
     /// The extra state rows in the problem: `(t, coef, lower, leg binary)` (the binary that must be
     /// set for the row to hold, in a one-hot problem).
     state_rows: Vec<(usize, [f64; 3], f64, Option<usize>)>,
@@ -334,8 +336,7 @@ impl OptTraj {
             let (vmax, wmax) = limits(spec, t);
             let lb = [lo[0], lo[1], th - turn, -vmax, -vmax, -wmax];
             let ub = [hi[0], hi[1], th + turn, vmax, vmax, wmax];
-            let names = ["x", "y", "th", "vx", "vy", "w"];
-            let xi: [usize; 6] = std::array::from_fn(|i| pb.add_var(format!("{}[{t}]", names[i]), lb[i], ub[i]));
+            let xi: [usize; 6] = std::array::from_fn(|i| pb.add_var("", lb[i], ub[i]));
             // the rate rows below chain these bounds from the start: a position side set by the
             // reach (not the room) is implied by the octagon rows, the heading after step 1 by the
             // heading-rate rows, so the relaxation needs no row for them
@@ -355,15 +356,15 @@ impl OptTraj {
             let mut fu = Vec::with_capacity(h);
             let mut zb = Vec::new();
             for t in 0..h {
-                let ux = pb.add_var(format!("ux{}[{t}]", leg.leg), -umax, umax);
-                let uy = pb.add_var(format!("uy{}[{t}]", leg.leg), -umax, umax);
+                let ux = pb.add_var("", -umax, umax);
+                let uy = pb.add_var("", -umax, umax);
                 fu.push([ux, uy]);
                 if spec.one_hot || spec.force_limit == ForceLimit::Round {
                     // the disc (or the leg binary's rows, with the binary at most 1) holds the box
                     pb.implied_bounds(ux, true, true).implied_bounds(uy, true, true);
                 }
                 if spec.one_hot {
-                    let z = pb.add_binary(format!("z{}[{t}]", leg.leg));
+                    let z = pb.add_binary("");
                     binaries.push((z, BinaryRole::Leg { slot, t }));
                     zb.push(z);
                     match spec.force_limit {
@@ -400,7 +401,7 @@ impl OptTraj {
             for (slot, leg) in spec.legs.iter().enumerate() {
                 pb.linear(leg_bin[slot][0], leg.action_cost);
                 for t in 1..h {
-                    let s = pb.add_var(format!("s{}[{t}]", leg.leg), 0.0, 1.0);
+                    let s = pb.add_var("", 0.0, 1.0);
                     pb.ge(&[(s, 1.0), (leg_bin[slot][t], -1.0), (leg_bin[slot][t - 1], 1.0)], 0.0);
                     pb.linear(s, spec.switch_cost);
                     switch[slot].push(s);
@@ -411,6 +412,7 @@ impl OptTraj {
         }
 
         // dynamics
+        let dyn_rows = pb.num_rows();
         for t in 0..h {
             let (a, d) = (&spec.a[t], &spec.d[t]);
             for i in 0..6 {
@@ -430,7 +432,7 @@ impl OptTraj {
                         }
                     }
                 }
-                pb.named_row(format!("dyn{i}[{t}]"), &row, rhs, rhs);
+                pb.row(&row, rhs, rhs);
             }
         }
 
@@ -478,7 +480,7 @@ impl OptTraj {
                 let (plo, phi) = step_box(spec, t - 1);
                 let mut sum = Vec::with_capacity(hp.a.len());
                 for (j, (&aj, &bj)) in hp.a.iter().zip(&hp.b).enumerate() {
-                    let v = pb.add_binary(format!("v{}_{j}[{t}]", part.id));
+                    let v = pb.add_binary("");
                     binaries.push((
                         v,
                         BinaryRole::Face {
@@ -588,6 +590,7 @@ impl OptTraj {
             switch,
             binaries,
             core,
+            dyn_rows,
             state_rows,
             spec: spec.clone(),
         })
@@ -596,6 +599,42 @@ impl OptTraj {
     /// The spec the problem was built from.
     pub fn spec(&self) -> &OptTrajSpec {
         &self.spec
+    }
+
+    /// [`OptTraj::problem`] with its variables named by their roles (`x[t]`, `y[t]`, `th[t]`,
+    /// `vx[t]`, `vy[t]`, `w[t]`, `ux{leg}[t]`, `uy{leg}[t]`, `z{leg}[t]`, `s{leg}[t]`,
+    /// `v{part}_{face}[t]`) and its dynamics rows `dyn{i}[t]`, for an MPS file a person reads. The
+    /// problem itself is built without names, which are only shown (as `x[j]`, `c[r]`): formatting
+    /// them was a third of every build, and the planner builds several problems per MPC step.
+    pub fn named_problem(&self) -> MiqpProblem {
+        let mut p = self.problem.clone();
+        let names = ["x", "y", "th", "vx", "vy", "w"];
+        for (t, xi) in self.state.iter().enumerate().skip(1) {
+            for (i, &j) in xi.iter().enumerate() {
+                p.var_names[j] = format!("{}[{t}]", names[i]);
+            }
+        }
+        for (slot, leg) in self.spec.legs.iter().enumerate() {
+            for (t, u) in self.force[slot].iter().enumerate() {
+                p.var_names[u[0]] = format!("ux{}[{t}]", leg.leg);
+                p.var_names[u[1]] = format!("uy{}[{t}]", leg.leg);
+            }
+            for (k, &s) in self.switch[slot].iter().enumerate() {
+                p.var_names[s] = format!("s{}[{}]", leg.leg, k + 1);
+            }
+        }
+        for &(j, role) in &self.binaries {
+            p.var_names[j] = match role {
+                BinaryRole::Face { part, face, t } => format!("v{part}_{face}[{t}]"),
+                BinaryRole::Leg { slot, t } => format!("z{}[{t}]", self.spec.legs[slot].leg),
+            };
+        }
+        for t in 0..self.horizon {
+            for i in 0..6 {
+                p.rows[self.dyn_rows + 6 * t + i].name = format!("dyn{i}[{t}]");
+            }
+        }
+        p
     }
 
     /// A point `x` of `from`, a problem built from a spec that differs from this one's only in its
@@ -903,6 +942,48 @@ pub(crate) mod tests {
             let (fo, fj) = (o.problem.objective(&x), j.problem.objective(&e));
             assert!((fo - fj).abs() <= 1e-9 * (1.0 + fo.abs()), "slot {slot}: {fo} vs {fj}");
         }
+    }
+
+    #[test]
+    fn the_named_problem_names_every_variable_by_its_role_and_changes_nothing_else() {
+        let wall = Polygon::oriented_box([1.0, 0.0], [0.4, 1.0], 0.0);
+        let mut joint = spec(
+            4,
+            [0.0; 6],
+            [2.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+            vec![ObstaclePart {
+                id: 7,
+                hp: HalfPlanes::from_convex(&wall),
+            }],
+        );
+        let mut other = joint.legs[0].clone();
+        other.leg = 3;
+        joint.legs.push(other);
+        joint.one_hot = true;
+        let ot = OptTraj::build(&joint).unwrap();
+        assert!(
+            ot.problem.var_names().iter().all(String::is_empty),
+            "built without names"
+        );
+        let named = ot.named_problem();
+        let names = named.var_names();
+        let unique: std::collections::HashSet<&String> = names.iter().collect();
+        assert_eq!(unique.len(), names.len(), "{names:?}");
+        for n in [
+            "x[1]", "w[4]", "ux0[0]", "uy3[3]", "z3[0]", "s0[1]", "s3[3]", "v7_0[4]", "v7_3[4]",
+        ] {
+            assert!(names.iter().any(|m| m == n), "{n} missing from {names:?}");
+        }
+        assert!(names.iter().all(|n| !n.is_empty()));
+        assert_eq!(named.row_name(ot.dyn_rows), "dyn0[0]");
+        assert_eq!(named.row_name(ot.dyn_rows + 6 * 3 + 5), "dyn5[3]");
+        // the same problem otherwise
+        let mut again = named.clone();
+        again.var_names = ot.problem.var_names.clone();
+        for r in &mut again.rows {
+            r.name.clear();
+        }
+        assert_eq!(again, ot.problem);
     }
 
     #[test]
