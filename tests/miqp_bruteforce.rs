@@ -455,6 +455,25 @@ fn other_search_rules_agree_too() {
 }
 
 #[test]
+fn relaxations_without_equilibration_match_brute_force() {
+    // the planner's first attempts skip clarabel's equilibration: every verdict must still be the truth
+    let (mut infeasible, mut optimal) = (0, 0);
+    for seed in 2000..2120u64 {
+        let p = random_problem(seed);
+        let s = SettingsBuilder::new().equilibrate(false).build().unwrap();
+        if check(&p, s, &format!("seed {seed} (not equilibrated)")) {
+            infeasible += 1;
+        } else {
+            optimal += 1;
+        }
+    }
+    assert!(
+        infeasible >= 10 && optimal >= 10,
+        "{infeasible} infeasible, {optimal} optimal"
+    );
+}
+
+#[test]
 fn cover_branching_on_and_off_match_brute_force() {
     use pamkit::miqp::NodeSelection;
     let (mut differ, mut feasible) = (0, 0);
@@ -667,16 +686,19 @@ fn time_limit_keeps_a_valid_bound_on_an_mpc_instance() {
 #[test]
 fn mpc_instances_match_gurobi_reference_optima() {
     // (horizon, seed, Gurobi's objective at IntFeasTol/FeasibilityTol 1e-9; BENCHMARKS.md)
+    // with clarabel's equilibration (the engine's default) and without it (the planner's)
     for (h, seed, reference) in [(10, 1009, 0.317_194_725), (7, 2, 1.469_497_22), (7, 23, 24.504_789_9)] {
         let p = pamkit::miqp::generate::mpc_instance(h, seed);
-        let r = solve(&p, Settings::default()).unwrap();
-        assert_eq!(r.status, Status::Optimal, "h{h} s{seed}");
-        let f = r.objective.unwrap();
-        // the references are printed to 9 significant digits
-        assert!(
-            (f - reference).abs() <= 1e-6 * reference.abs().max(1.0),
-            "h{h} s{seed}: {f} vs {reference}"
-        );
+        for eq in [true, false] {
+            let r = solve(&p, SettingsBuilder::new().equilibrate(eq).build().unwrap()).unwrap();
+            assert_eq!(r.status, Status::Optimal, "h{h} s{seed} equilibrate {eq}");
+            let f = r.objective.unwrap();
+            // the references are printed to 9 significant digits
+            assert!(
+                (f - reference).abs() <= 1e-6 * reference.abs().max(1.0),
+                "h{h} s{seed} equilibrate {eq}: {f} vs {reference}"
+            );
+        }
     }
 }
 

@@ -57,7 +57,7 @@ use super::error::Result;
 use super::heuristic::Repair;
 use super::node_prop::NodePropagator;
 use super::problem::{LinearRow, MiqpProblem};
-use super::relax::{RelaxOutcome, Relaxation};
+use super::relax::{FirstAttempt, RelaxOutcome, Relaxation};
 use super::settings::{Branching, NodeSelection, Settings};
 use super::speculate::{Setup, Speculator, Work};
 use super::status::{Limit, MiqpResult, Status};
@@ -210,7 +210,7 @@ impl<'a> MiqpSolver<'a> {
                     fixed: &fixed,
                     tol: s.relaxation_tol,
                     feas_tol: s.feasibility_tol,
-                    refine: s.iterative_refinement,
+                    first: FirstAttempt::of(s),
                 },
                 eager,
             )
@@ -223,7 +223,7 @@ impl<'a> MiqpSolver<'a> {
             s.relaxation_tol,
             s.verbosity >= 3,
             s.feasibility_tol,
-            s.iterative_refinement,
+            FirstAttempt::of(s),
         )?;
         let node_prop = NodePropagator::new(&rows, &lower, &upper, &is_bin, &bins).with_dual_fixing(prob);
         let repair = Repair::new(prob.num_vars(), prob.rows(), &bins);

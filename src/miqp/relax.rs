@@ -34,7 +34,9 @@
 //!
 //! The first attempt at every relaxation skips clarabel's iterative refinement unless
 //! [`Settings::iterative_refinement`](super::Settings::iterative_refinement) asks for it (it is about half of
-//! clarabel's time on the planner's problems); the retries always refine.
+//! clarabel's time on the planner's problems), and equilibrates the data only when
+//! [`Settings::equilibrate`](super::Settings::equilibrate) says so ([`FirstAttempt`]); the retries
+//! always refine and equilibrate.
 //!
 //! A node solve may be given the search's pruning threshold ([`Relaxation::solve_below`]): clarabel's
 //! termination callback then stops it once an iterate is above the threshold, and the node is closed
@@ -178,6 +180,25 @@ fn centre(q: f64, p: f64, lower: f64, upper: f64) -> f64 {
     }
 }
 
+/// How the first attempt at a relaxation runs clarabel (the retries use clarabel's defaults for both).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct FirstAttempt {
+    /// Iterative refinement of each KKT solve ([`super::Settings::iterative_refinement`]).
+    pub(crate) refine: bool,
+    /// Ruiz equilibration of the data ([`super::Settings::equilibrate`]).
+    pub(crate) equilibrate: bool,
+}
+
+impl FirstAttempt {
+    /// The first attempt of a search with settings `s`.
+    pub(crate) fn of(s: &super::Settings) -> Self {
+        FirstAttempt {
+            refine: s.iterative_refinement,
+            equilibrate: s.equilibrate,
+        }
+    }
+}
+
 impl Relaxation {
     /// Lays out the relaxation of `problem` with the given (possibly tightened) rows; `binaries` lists
     /// the binary variables in slot order. `fixed[j] = Some(v)` eliminates variable `j` at the value
@@ -193,7 +214,7 @@ impl Relaxation {
         tol: f64,
         verbose: bool,
         feas_tol: f64,
-        refine: bool,
+        first: FirstAttempt,
     ) -> Result<Self> {
         let n = problem.num_vars();
         let mut in_cone = vec![false; n];
@@ -434,7 +455,8 @@ impl Relaxation {
             ..DefaultSettings::default()
         };
         let first_settings = DefaultSettings {
-            iterative_refinement_enable: refine,
+            iterative_refinement_enable: first.refine,
+            equilibrate_enable: first.equilibrate,
             ..settings.clone()
         };
         let mut solver = DefaultSolver::new(&p, &q, &a, &b, &cones, first_settings)
@@ -657,9 +679,15 @@ mod tests {
     use super::*;
     use crate::miqp::problem::ProblemBuilder;
 
+    /// No refinement, equilibrated: the engine's default first attempt.
+    const PLAIN: FirstAttempt = FirstAttempt {
+        refine: false,
+        equilibrate: true,
+    };
+
     fn relax(p: &MiqpProblem) -> Relaxation {
         let bins = p.binaries();
-        Relaxation::new(p, p.rows(), &bins, &[], 1e-9, false, 1e-6, false).unwrap()
+        Relaxation::new(p, p.rows(), &bins, &[], 1e-9, false, 1e-6, PLAIN).unwrap()
     }
 
     #[test]
@@ -705,7 +733,7 @@ mod tests {
         let mut full = relax(&p);
         let mut fixed = vec![None; 3];
         fixed[2] = Some(1.0);
-        let mut elim = Relaxation::new(&p, p.rows(), &bins, &fixed, 1e-9, false, 1e-6, false).unwrap();
+        let mut elim = Relaxation::new(&p, p.rows(), &bins, &fixed, 1e-9, false, 1e-6, PLAIN).unwrap();
         assert!(
             elim.a.m < full.a.m && elim.a.n < full.a.n,
             "{} x {}",
@@ -736,7 +764,7 @@ mod tests {
         // relaxation infeasible without a solve
         let mut bad = vec![None; 3];
         bad[2] = Some(3.0);
-        let mut r = Relaxation::new(&p, p.rows(), &bins, &bad, 1e-9, false, 1e-6, false).unwrap();
+        let mut r = Relaxation::new(&p, p.rows(), &bins, &bad, 1e-9, false, 1e-6, PLAIN).unwrap();
         assert!(matches!(r.solve(&[0.0, 1.0], &[1.0, 1.0]), RelaxOutcome::Infeasible));
         assert_eq!(r.solves, 0);
     }

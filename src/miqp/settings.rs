@@ -53,6 +53,12 @@ pub struct Settings {
     /// (BENCHMARKS.md, issue 6); a relaxation that does not end `Solved` or infeasible is retried with a
     /// fresh solver that always refines.
     pub iterative_refinement: bool,
+    /// Clarabel's Ruiz equilibration of each relaxation's data in the first attempt. Default true
+    /// (clarabel's default). The planner turns it off: its problems are centred and scaled by
+    /// construction, and without it their relaxations take about 6% fewer interior-point iterations
+    /// besides the setup saved (BENCHMARKS.md, issue 6). A relaxation whose first attempt does not end
+    /// `Solved` or infeasible is retried equilibrated.
+    pub equilibrate: bool,
     /// Stop a node's interior-point solve as soon as an iterate certifies that the node's bound reaches
     /// the incumbent less the gaps (a Lagrangian bound from the iterate, module `dual_bound`); the node
     /// is closed by that bound. Default true.
@@ -105,6 +111,7 @@ impl Default for Settings {
             feasibility_tol: 1e-6,
             relaxation_tol: 1e-9,
             iterative_refinement: false,
+            equilibrate: true,
             early_termination: true,
             rounding_frequency: 10,
             tighten_big_m: true,
@@ -224,6 +231,11 @@ impl SettingsBuilder {
         self.s.iterative_refinement = v;
         self
     }
+    /// Sets [`Settings::equilibrate`].
+    pub fn equilibrate(mut self, v: bool) -> Self {
+        self.s.equilibrate = v;
+        self
+    }
     /// Sets [`Settings::early_termination`].
     pub fn early_termination(mut self, v: bool) -> Self {
         self.s.early_termination = v;
@@ -306,6 +318,7 @@ mod tests {
         assert_eq!(s.threads, 1);
         assert_eq!(s.cutoff, None);
         assert!(!s.iterative_refinement);
+        assert!(s.equilibrate);
     }
 
     #[test]

@@ -32,7 +32,7 @@ use std::sync::{Arc, OnceLock};
 
 use super::node_prop::NodePropagator;
 use super::problem::{LinearRow, MiqpProblem};
-use super::relax::{RelaxOutcome, Relaxation};
+use super::relax::{FirstAttempt, RelaxOutcome, Relaxation};
 use super::tree::Node;
 
 /// The convex work of relaxation solves: solves (retries included), interior-point iterations and
@@ -109,7 +109,7 @@ pub(crate) struct Setup<'a> {
     pub(crate) fixed: &'a [Option<f64>],
     pub(crate) tol: f64,
     pub(crate) feas_tol: f64,
-    pub(crate) refine: bool,
+    pub(crate) first: FirstAttempt,
 }
 
 /// A new search's data (copied) with its abort flag.
@@ -120,7 +120,7 @@ struct Build {
     fixed: Vec<Option<f64>>,
     tol: f64,
     feas_tol: f64,
-    refine: bool,
+    first: FirstAttempt,
     abort: Arc<AtomicBool>,
 }
 
@@ -211,7 +211,7 @@ impl<'a> Speculator<'a> {
             fixed: setup.fixed.to_vec(),
             tol: setup.tol,
             feas_tol: setup.feas_tol,
-            refine: setup.refine,
+            first: setup.first,
             abort: Arc::clone(&self.abort),
         }));
         self.helper = helper.filter(|h| h.tx.send(msg).is_ok());
@@ -361,10 +361,10 @@ fn spawn() -> Option<Helper> {
                         fixed,
                         tol,
                         feas_tol,
-                        refine,
+                        first,
                         abort,
                     } = *b;
-                    current = Relaxation::new(&problem, &rows, &bins, &fixed, tol, false, feas_tol, refine)
+                    current = Relaxation::new(&problem, &rows, &bins, &fixed, tol, false, feas_tol, first)
                         .ok()
                         .map(|mut r| {
                             r.set_abort(Arc::clone(&abort));

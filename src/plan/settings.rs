@@ -76,6 +76,14 @@ pub struct PlannerSettings {
     /// engine's 1e-9 (both centred): 5.0% fewer interior-point iterations over 20 closed-loop seeds of
     /// the simple scene and 3.7% of the cluttered one, the same nodes and paths (BENCHMARKS.md, issue 6).
     pub relaxation_tol: f64,
+    /// Clarabel's equilibration of each relaxation's data ([`crate::miqp::Settings::equilibrate`]).
+    /// Default false: OptTraj's rows and costs are already in metres, radians, newtons and seconds,
+    /// measured from their reference, and without the rescaling the relaxations take fewer
+    /// interior-point iterations (over 20 closed-loop seeds of posterior 1, `binaries`: -5.7% on the
+    /// simple scene, -6.4% on the cluttered one, -5.0% on the bedside one) and each setup is cheaper;
+    /// a relaxation that does not end solved or infeasible is retried equilibrated (BENCHMARKS.md,
+    /// issue 6).
+    pub equilibrate: bool,
     /// Every how many B&B nodes the rounding heuristic solves the relaxation's rounded binaries
     /// ([`crate::miqp::Settings::rounding_frequency`], 0 never). Default 0: the warm starts (the
     /// previous plan's binaries and the nominal path's) give the first incumbent, and over 20
@@ -210,6 +218,7 @@ impl Default for PlannerSettings {
             lazy_reach: 0.06,
             cover_branching: true,
             relaxation_tol: 1e-8,
+            equilibrate: false,
             rounding_frequency: 0,
             miqp_threads: 2,
             seed_binaries: true,
@@ -398,6 +407,11 @@ impl PlannerSettingsBuilder {
     /// Sets [`PlannerSettings::relaxation_tol`].
     pub fn relaxation_tol(mut self, v: f64) -> Self {
         self.s.relaxation_tol = v;
+        self
+    }
+    /// Sets [`PlannerSettings::equilibrate`].
+    pub fn equilibrate(mut self, v: bool) -> Self {
+        self.s.equilibrate = v;
         self
     }
     /// Sets [`PlannerSettings::cover_branching`].

@@ -191,6 +191,7 @@ impl Planner {
             cutoff,
             cover_branching: self.settings.cover_branching,
             relaxation_tol: self.settings.relaxation_tol,
+            equilibrate: self.settings.equilibrate,
             rounding_frequency: self.settings.rounding_frequency,
             threads: self.settings.miqp_threads,
             ..Settings::default()
