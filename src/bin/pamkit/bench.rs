@@ -87,6 +87,10 @@ pub struct Args {
     /// `planner`: override the threads of each MIQP search, 1 or 2
     #[arg(long)]
     miqp_threads: Option<usize>,
+
+    /// `planner`: override whether clarabel equilibrates each relaxation's data
+    #[arg(long)]
+    equilibrate: Option<bool>,
 }
 
 /// Run the command.
@@ -172,6 +176,7 @@ fn run_planner(args: &Args) -> anyhow::Result<ExitCode> {
             cover_branching: args.cover_branching,
             rounding_frequency: args.rounding_frequency,
             miqp_threads: args.miqp_threads,
+            equilibrate: args.equilibrate,
         },
     )?;
     Ok(ExitCode::SUCCESS)

@@ -24,6 +24,8 @@ pub struct Tune {
     pub rounding_frequency: Option<u64>,
     /// [`pamkit::plan::PlannerSettings::miqp_threads`].
     pub miqp_threads: Option<usize>,
+    /// [`pamkit::plan::PlannerSettings::equilibrate`].
+    pub equilibrate: Option<bool>,
 }
 
 /// One closed-loop run's record.
@@ -87,6 +89,9 @@ pub fn closed_loop(
     }
     if let Some(v) = tune.miqp_threads {
         b = b.miqp_threads(v);
+    }
+    if let Some(v) = tune.equilibrate {
+        b = b.equilibrate(v);
     }
     let settings = b.build().map_err(anyhow::Error::msg)?;
     let dt = settings.dt;
