@@ -7,8 +7,9 @@
 //! variable order does exactly the arithmetic the factorisation of the whole matrix in ascending order
 //! does on it (the entries outside a block are zero and stay zero), so the verdict is that of one
 //! factorisation of all of `P`, at a fraction of its cost: an MPC problem's `P` is a set of short chains
-//! (a state's smoothness terms, a force's rate terms), and one dense factorisation of all its 80
-//! variables took about a third of the build.
+//! (a state's smoothness terms, a force's rate terms), and one dense factorisation of all its
+//! variables (80 with one leg) was about 38% of [`ProblemBuilder::build`](super::ProblemBuilder::build)
+//! on the planner's problems (BENCHMARKS.md, issue 6).
 
 use super::error::{MiqpError, Result};
 use super::problem::shown;
