@@ -317,10 +317,8 @@ impl Planner {
         let held = grasped_leg.and_then(|g| step.spec.legs.iter().position(|l| l.leg == g));
         if let (Some(slot), true) = (held, self.settings.robot_clearance && self.settings.prefer_held_leg) {
             let g = step.spec.legs[slot].leg;
-            let rejected = stats[first..]
-                .iter()
-                .any(|s| s.leg == Some(g) && matches!(s.status, Status::Optimal | Status::LimitWithIncumbent { .. }));
-            if best.as_ref().is_none_or(|(b, _)| b.legs[0] != g) && self.prev_leg[g].is_none() && !rejected {
+            let best_leg = best.as_ref().map(|(b, _)| b.legs[0]);
+            if held_failed_with_rows(&stats[first..], g, best_leg, self.prev_leg[g].is_some()) {
                 let kept = self.held_without_rows(step, slot, object_state, stats, reasons);
                 if let Some(k) = kept.filter(|(k, _)| best.as_ref().is_none_or(|(b, _)| k.total() <= b.total())) {
                     best = Some(k);
@@ -456,9 +454,59 @@ impl Planner {
     }
 }
 
+/// Whether the held leg `g` failed with the robot-clearance rows, so that
+/// [`Planner::solve_with_fallback`] solves it once more without them: the best plan (its first leg
+/// `best_leg`, `None` without one) does not use it, the leg has no plan of its own this step
+/// (`has_plan`: its memory is cleared when it fails), and none of this step's solves of it (`stats`)
+/// ended with a usable status. A usable status without a plan means a safety check rejected the
+/// solution (the executed step's grasp pose): the rows did not fail it, and without them the same
+/// solution comes back.
+fn held_failed_with_rows(stats: &[MiqpStats], g: usize, best_leg: Option<usize>, has_plan: bool) -> bool {
+    let solved = stats
+        .iter()
+        .any(|s| s.leg == Some(g) && matches!(s.status, Status::Optimal | Status::LimitWithIncumbent { .. }));
+    best_leg != Some(g) && !has_plan && !solved
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::miqp::Limit;
+
+    fn solve_of(leg: usize, status: Status) -> MiqpStats {
+        MiqpStats {
+            leg: Some(leg),
+            status,
+            objective: None,
+            nodes: 1,
+            relaxations: 1,
+            iterations: 10,
+            time_s: 1e-3,
+            size: (100, 10),
+            warm_start_accepted: false,
+        }
+    }
+
+    #[test]
+    fn the_held_leg_is_solved_without_rows_only_when_the_rows_failed_it() {
+        let g = 3;
+        let infeasible = [solve_of(0, Status::Optimal), solve_of(g, Status::Infeasible)];
+        // no plan at all, or another leg's: solved once more without the rows
+        assert!(held_failed_with_rows(&infeasible, g, None, false));
+        assert!(held_failed_with_rows(&infeasible, g, Some(0), false));
+        let timed_out = [solve_of(g, Status::LimitNoIncumbent { limit: Limit::Time })];
+        assert!(held_failed_with_rows(&timed_out, g, Some(1), false));
+        // the best plan holds it already, or the leg kept a plan of its own
+        assert!(!held_failed_with_rows(&infeasible, g, Some(g), false));
+        assert!(!held_failed_with_rows(&infeasible, g, Some(0), true));
+        // a solve of it with a usable status but no plan: a safety check rejected the solution, and
+        // without the rows the same solution would come back
+        for status in [Status::Optimal, Status::LimitWithIncumbent { limit: Limit::Time }] {
+            let rejected = [solve_of(g, Status::Infeasible), solve_of(g, status)];
+            assert!(!held_failed_with_rows(&rejected, g, Some(0), false), "{status:?}");
+            assert!(!held_failed_with_rows(&rejected, g, None, false), "{status:?}");
+        }
+    }
 
     #[test]
     fn on_the_way_to_a_new_grasp_its_leg_costs_no_regrasp() {

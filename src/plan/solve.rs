@@ -314,14 +314,9 @@ impl Planner {
                 g.extend_from_slice(guesses);
                 let (sol2, st, why2, _) = self.solve_one(&spec, Some(leg), &g, Vec::new(), cutoff, &rows2);
                 stats.add_work(&st);
-                // the held leg's base keeps its line over the whole horizon in the re-solve's rows, and
-                // beside a wall's end that can hold its first force down: when the first solution (its
-                // executed steps checked clear) pushes now and the re-solve defers, the first is kept
-                // (PlannerSettings::unstick_share)
+                let held = held_line(&spec.cones, leg).is_some();
                 let share = self.settings.unstick_share;
-                let keep_first = held_line(&spec.cones, leg).is_some()
-                    && matches!((&sol, &sol2), (Some(a), Some(b)) if defers(&b.sol, share) && !defers(&a.sol, share));
-                if !keep_first && (sol2.is_some() || sol.is_none()) {
+                if takes_resolve(held, sol.as_ref().map(|s| &s.sol), sol2.as_ref().map(|s| &s.sol), share) {
                     stats.status = st.status;
                     stats.objective = st.objective;
                     (sol2, stats, why2, rows2)
@@ -332,6 +327,23 @@ impl Planner {
             _ => (sol, stats, why, rows),
         }
     }
+}
+
+/// Whether [`Planner::solve_leg_spec`] keeps its re-solve about the first solution's grasp poses
+/// (`second`) rather than the first solution (`first`, present only when the grasp-pose check of its
+/// executed step accepted it): the re-solve when it has a solution or the first has none. Except
+/// that for the held leg (`held`: its base keeps its line over the whole horizon in the re-solve's
+/// rows, and beside a wall's end that can hold its first force down) a first solution that pushes
+/// now is kept over a re-solve that defers
+/// ([`PlannerSettings::unstick_share`](crate::plan::PlannerSettings::unstick_share)).
+pub(super) fn takes_resolve(
+    held: bool,
+    first: Option<&OptTrajSolution>,
+    second: Option<&OptTrajSolution>,
+    share: f64,
+) -> bool {
+    let keep_first = held && matches!((first, second), (Some(a), Some(b)) if defers(b, share) && !defers(a, share));
+    !keep_first && (second.is_some() || first.is_none())
 }
 
 /// Whether `sol` defers its force: its first step's force below `share` of its largest (never with
@@ -359,6 +371,50 @@ mod tests {
         let step = p.step_problem(&s, &robot, Some(3)).unwrap();
         let slot = step.spec.legs.iter().position(|l| l.leg == 3).unwrap();
         (p, step.single_leg(slot))
+    }
+
+    /// A solution whose forces are `forces` (one per step), all else empty.
+    fn with_forces(forces: &[[f64; 2]]) -> OptTrajSolution {
+        OptTrajSolution {
+            states: vec![[0.0; 6]; forces.len() + 1],
+            forces: forces.to_vec(),
+            legs: vec![3; forces.len()],
+            trajectory_cost: 1.0,
+            action_cost: 0.0,
+            switching_cost: 0.0,
+            active_rows: 0,
+        }
+    }
+
+    #[test]
+    fn a_held_leg_that_pushes_now_is_kept_over_a_resolve_that_defers() {
+        let share = PlannerSettings::default().unstick_share;
+        let pushes = with_forces(&[[4.0, 0.0], [4.0, 0.0], [4.0, 0.0]]);
+        // the first step's force a tenth of the largest: below any share above 0.1
+        let defers = with_forces(&[[0.4, 0.0], [4.0, 0.0], [4.0, 0.0]]);
+        assert!(share > 0.1 && !super::defers(&pushes, share) && super::defers(&defers, share));
+        // the held leg: the first solution that pushes now stays
+        assert!(!takes_resolve(true, Some(&pushes), Some(&defers), share));
+        // a leg the robot does not hold, or a first solution that defers too: the re-solve
+        assert!(takes_resolve(false, Some(&pushes), Some(&defers), share));
+        assert!(takes_resolve(true, Some(&defers), Some(&defers), share));
+        // a re-solve that pushes now is taken
+        assert!(takes_resolve(true, Some(&pushes), Some(&pushes), share));
+        // share 0 turns the rule off: nothing defers
+        assert!(takes_resolve(true, Some(&pushes), Some(&defers), 0.0));
+    }
+
+    #[test]
+    fn the_resolve_is_taken_when_it_has_a_solution_or_the_first_has_none() {
+        let share = PlannerSettings::default().unstick_share;
+        let pushes = with_forces(&[[4.0, 0.0], [4.0, 0.0]]);
+        // no re-solve solution: the first stays when it passed the grasp-pose check
+        assert!(!takes_resolve(true, Some(&pushes), None, share));
+        assert!(!takes_resolve(false, Some(&pushes), None, share));
+        // neither has one: the re-solve's outcome (its status and why) is reported
+        assert!(takes_resolve(true, None, None, share));
+        assert!(takes_resolve(false, None, Some(&pushes), share));
+        assert!(takes_resolve(true, None, Some(&pushes), share));
     }
 
     #[test]
