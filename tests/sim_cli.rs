@@ -183,6 +183,80 @@ fn bad_flags_and_files_are_named_in_the_error() {
 }
 
 #[test]
+fn start_poses_in_collision_for_this_object_and_robot_are_named_with_file_line_and_key() {
+    // the scene's own checks pass (each start point inside the room and outside the box), but the
+    // walker's footprint or the robot's disc overlaps a wall or the box
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("x");
+    let cases = [
+        (
+            "[2.0, 2.0, 0.0]",
+            "[0.1, 2.0, 0.0]",
+            "line 6, key `robot.start`",
+            "the room's left wall",
+        ),
+        (
+            "[2.0, 3.9, 0.0]",
+            "[1.3, 2.0, 0.0]",
+            "line 5, key `object.start`",
+            "the room's top wall",
+        ),
+        (
+            "[3.0, 0.8, 0.0]",
+            "[1.3, 2.0, 0.0]",
+            "line 5, key `object.start`",
+            "obstacle `box`",
+        ),
+    ];
+    for (object, robot, key, hit) in cases {
+        let text = TINY
+            .replace(
+                "object: {start: [2.0, 2.0, 0.0]}",
+                &format!("object: {{start: {object}}}"),
+            )
+            .replace("robot: {start: [1.3, 2.0, 0.0]}", &format!("robot: {{start: {robot}}}"));
+        let p = dir.path().join("start.yaml");
+        std::fs::write(&p, text).unwrap();
+        let o = sim(p.to_str().unwrap(), out.to_str().unwrap(), &[]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success(), "{object} / {robot} succeeded");
+        assert!(
+            err.contains("start.yaml") && err.contains(key) && err.contains(hit),
+            "{key}: {err}"
+        );
+        assert!(err.contains("move the start"), "{err}");
+        assert!(!err.contains("panicked"), "{err}");
+        assert!(
+            !out.join("report.json").exists(),
+            "a report was written for {object} / {robot}"
+        );
+    }
+}
+
+#[test]
+fn a_run_without_any_miqp_says_so() {
+    // the goal inside the box: no collision-free path, every step stays put before any MIQP
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("walled.yaml");
+    std::fs::write(&p, TINY.replace("pose: [2.6, 2.5, 0.0]", "pose: [3.3, 0.8, 0.0]")).unwrap();
+    let out = dir.path().join("x");
+    let o = sim(p.to_str().unwrap(), out.to_str().unwrap(), &["--seeds", "1"]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        text.contains("MIQP per step n/a (no MIQP solved)") && !text.contains("NaN"),
+        "{text}"
+    );
+    let steps = std::fs::read_to_string(out.join("seed_0_steps.csv")).unwrap();
+    assert!(
+        steps.lines().count() > 1 && steps.contains("no collision-free path"),
+        "{steps}"
+    );
+    // a step without solves took 0 ms, not -0
+    assert!(!steps.contains("-0.0000"), "{steps}");
+}
+
+#[test]
 fn an_exported_mpc_step_solves_to_the_planners_optimum() {
     let dir = tempfile::tempdir().unwrap();
     for strategy in ["binaries", "enumerate"] {

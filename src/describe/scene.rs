@@ -101,6 +101,8 @@ pub struct SceneDesc {
     pub source: Option<PathBuf>,
     /// Each obstacle's outline (same order as `file.obstacles`).
     pub obstacles: Vec<Polygon>,
+    /// The lines of `object.start` and `robot.start` in the text, when found ([`SceneDesc::location`]).
+    start_lines: [Option<usize>; 2],
 }
 
 impl SceneDesc {
@@ -118,11 +120,40 @@ impl SceneDesc {
         let mut ck = Checker::new(text);
         let obstacles = check(&file, &mut ck);
         ck.finish(path)?;
+        let start_lines = [yaml::locate(text, "object.start"), yaml::locate(text, "robot.start")];
         Ok(Self {
             file,
             source: Some(path.to_path_buf()),
             obstacles,
+            start_lines,
         })
+    }
+
+    /// Where `key` is written, for messages about the scene's start poses that need more than the
+    /// scene to check (the object's footprint, the robot's disc): `FILE: line N, key `KEY``, the line
+    /// only for `object.start` and `robot.start`.
+    ///
+    /// ```
+    /// let text = "name: t\nroom: {min: [0, 0], max: [4, 4]}\nobstacles: []\nobject: {start: [1, 1, 0]}\n\
+    ///             robot: {start: [3, 3, 0]}\ngoal: {pose: [2, 2, 0], tolerance: {position: 0.2, heading: 0.3}}\n";
+    /// let scene = pamkit::describe::SceneDesc::from_yaml_str(text, "room.yaml").unwrap();
+    /// assert_eq!(scene.location("robot.start"), "room.yaml: line 5, key `robot.start`");
+    /// ```
+    pub fn location(&self, key: &str) -> String {
+        let line = match key {
+            "object.start" => self.start_lines[0],
+            "robot.start" => self.start_lines[1],
+            _ => None,
+        };
+        let at = super::Location {
+            key: key.to_string(),
+            line,
+            column: None,
+        };
+        match &self.source {
+            Some(p) => format!("{}: {at}", p.display()),
+            None => at.to_string(),
+        }
     }
 
     /// The room as a polygon.

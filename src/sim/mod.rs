@@ -44,6 +44,16 @@ pub enum SimError {
         /// What is wrong.
         message: String,
     },
+    /// The scene's start pose of the object or the robot is in collision for this object and robot
+    /// (the scene's own checks see only the pose's point, not the object's footprint or the robot's
+    /// disc).
+    #[error("{location}: {message}")]
+    StartInCollision {
+        /// The scene file, line and key (`object.start` or `robot.start`).
+        location: String,
+        /// What overlaps what, and how to fix it.
+        message: String,
+    },
     /// The true state became non-finite.
     #[error("the simulated object state is not finite at t = {t:.3} s")]
     Diverged {

@@ -384,6 +384,7 @@ impl Simulator {
             )));
         }
         let world = World::new(scene, &object.footprint, robot.file.base.radius)?;
+        super::world::check_starts(scene, &object.file.name, robot.file.base.radius, &world)?;
         Ok(Self {
             scene: scene.clone(),
             object: object.clone(),
@@ -571,7 +572,8 @@ impl Simulator {
                 leg: step_leg,
                 force: if act.stay_put.is_none() { act.force } else { [0.0; 2] },
                 stay_put: act.stay_put.clone(),
-                solve_ms: act.solves.iter().map(|s| s.ms).sum(),
+                // a fold from +0: an empty f64 sum is -0, which the steps CSV would show as "-0.0000"
+                solve_ms: act.solves.iter().fold(0.0, |a, s| a + s.ms),
                 nodes: act.solves.iter().map(|s| s.nodes).sum(),
                 solves: act.solves,
                 travel,

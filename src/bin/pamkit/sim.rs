@@ -327,7 +327,7 @@ pub fn run(mut args: Args) -> anyhow::Result<ExitCode> {
         &(serde_json::to_string_pretty(&report)? + "\n"),
     )?;
     crate::out::println(&format!(
-        "{} / {} / {} / h={}: success {:.0}% ({} of {}), {} collisions ({} object, {} robot), steps (1 s) median {:.1} max {:.1}, path ratio max {}, min clearance {:.3} m, base beyond its wheels {} fine steps (max lag {:.3} m), {} approaches and {} pushes stopped by the clearance guard, MIQP per step p50 {:.2} ms p99 {:.2} ms max {:.2} ms; wrote {}",
+        "{} / {} / {} / h={}: success {:.0}% ({} of {}), {} collisions ({} object, {} robot), steps (1 s) median {:.1} max {:.1}, path ratio max {}, min clearance {:.3} m, base beyond its wheels {} fine steps (max lag {:.3} m), {} approaches and {} pushes stopped by the clearance guard, MIQP per step {}; wrote {}",
         report.scene,
         report.model,
         report.strategy,
@@ -346,12 +346,20 @@ pub fn run(mut args: Args) -> anyhow::Result<ExitCode> {
         report.robot_max_lag,
         report.blocked_approaches,
         report.crowded_stops,
-        report.solve_ms.p50,
-        report.solve_ms.p99,
-        report.solve_ms.max,
+        solve_summary(&report.solve_ms),
         args.out.display()
     ));
     Ok(ExitCode::SUCCESS)
+}
+
+/// The MIQP time per step for the summary line: `p50 .. ms p99 .. ms max .. ms`, or `n/a (no MIQP
+/// solved)` when the planner never solved one (it stayed put from the start).
+fn solve_summary(s: &pamkit::sim::SolveSummary) -> String {
+    if s.p50.is_finite() {
+        format!("p50 {:.2} ms p99 {:.2} ms max {:.2} ms", s.p50, s.p99, s.max)
+    } else {
+        "n/a (no MIQP solved)".into()
+    }
 }
 
 fn sweep(args: &Args, hs: &[usize], choice: &ModelChoice, seeds: &[u64]) -> anyhow::Result<ExitCode> {
