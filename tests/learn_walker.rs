@@ -104,6 +104,39 @@ fn learn_command_reports_bad_input() {
 }
 
 #[test]
+fn a_log_too_short_to_learn_from_says_why_and_how_to_fix_it() {
+    // two rows: the walker's `learning.decimate: 2` keeps one, and one row makes no transition
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("short.csv");
+    let header = "trial,time,robot_x,robot_y,robot_phi,robot_xdot,robot_ydot,robot_phidot,object_x,object_y,\
+                  object_phi,object_xdot,object_ydot,object_phidot,force\n";
+    let rows = "0,0.0,0,0,0,0,0,0,0.3,0,0,0,0,0,1\n0,0.1,0,0,0,0,0,0,0.3,0,0,0,0,0,1\n";
+    std::fs::write(&log, format!("{header}{rows}")).unwrap();
+    let out_dir = dir.path().join("out");
+    let (log_s, out_s) = (log.to_str().unwrap(), out_dir.to_str().unwrap());
+    let out = pamkit(&[
+        "learn",
+        "--object",
+        "objects/walker.yaml",
+        "--data",
+        log_s,
+        "--out",
+        out_s,
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("short.csv") && stderr.contains("no transitions to learn from"),
+        "{stderr}"
+    );
+    assert!(
+        stderr.contains("one row in every 2") && stderr.contains("--decimate 1"),
+        "{stderr}"
+    );
+    assert!(!stderr.contains("panicked") && !out_dir.exists(), "{stderr}");
+}
+
+#[test]
 fn online_learner_adds_trials_and_resamples_warm() {
     use pamkit::learn::OnlineLearner;
     let object = ObjectDesc::from_path(root().join("objects/walker.yaml")).unwrap();

@@ -21,7 +21,10 @@ pub enum LearnError {
     #[error(transparent)]
     Nuts(#[from] NutsError),
     /// Nothing to learn from.
-    #[error("no transitions to learn from: give at least one trial with two rows")]
+    #[error(
+        "no transitions to learn from: no prepared trial has two rows (rows left after the rest rows are \
+         trimmed and every `decimate`-th row is kept); give longer trials"
+    )]
     NoData,
 }
 

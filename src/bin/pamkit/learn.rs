@@ -6,7 +6,7 @@ use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
-use anyhow::Context;
+use anyhow::{ensure, Context};
 use clap::{Args as ClapArgs, ValueEnum};
 use pamkit::data::{LowPass, PrepareOptions, TrialLog};
 use pamkit::describe::{ObjectDesc, RobotDesc};
@@ -118,6 +118,25 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         None => prepare,
     };
     let trials = log.prepare(&prepare)?;
+    let longest = trials.iter().map(|t| t.time.len()).max().unwrap_or(0);
+    ensure!(
+        longest >= 2,
+        "{}: no transitions to learn from: {} trial(s), the longest with {longest} row(s) once one row in every {} is \
+         kept{} (a transition needs two); give longer trials{}",
+        args.data.display(),
+        trials.len(),
+        prepare.decimate,
+        if prepare.drop_rest_rows {
+            " and the rest rows trimmed"
+        } else {
+            ""
+        },
+        if prepare.decimate > 1 {
+            " or pass --decimate 1"
+        } else {
+            ""
+        }
+    );
     let model = compile(&object, &CompileOptions::default())?;
     let settings = LearnSettings {
         chains: args.chains,
