@@ -234,6 +234,102 @@ fn start_poses_in_collision_for_this_object_and_robot_are_named_with_file_line_a
 }
 
 #[test]
+fn a_trial_log_given_where_a_yaml_file_belongs_is_named_not_echoed() {
+    // a CSV log reads as YAML as one long plain text: the error quotes its start, not all 375 kB
+    let log = "data/walker_test.csv";
+    let dir = tempfile::tempdir().unwrap();
+    let scene = tiny_scene(dir.path());
+    let out = dir.path().join("x");
+    let out = out.to_str().unwrap();
+    let base = [
+        "--object",
+        "objects/walker.yaml",
+        "--truth",
+        "objects/walker.truth.yaml",
+    ];
+    let runs: Vec<Vec<&str>> = vec![
+        vec![
+            "sim",
+            "--scene",
+            &scene,
+            "--out",
+            out,
+            "--object",
+            log,
+            "--truth",
+            "objects/walker.truth.yaml",
+        ],
+        vec!["sim", "--scene", log, "--out", out],
+        vec![
+            "sim",
+            "--scene",
+            &scene,
+            "--out",
+            out,
+            "--object",
+            "objects/walker.yaml",
+            "--truth",
+            log,
+        ],
+        vec!["sim", "--scene", &scene, "--out", out, "--model", log],
+        vec!["sim", "--scene", &scene, "--out", out, "--robot", log],
+        vec![
+            "predict",
+            "--object",
+            "objects/walker.yaml",
+            "--params",
+            log,
+            "--data",
+            log,
+            "--out",
+            out,
+        ],
+        vec![
+            "predict",
+            "--object",
+            "objects/walker.yaml",
+            "--posterior",
+            log,
+            "--data",
+            log,
+            "--out",
+            out,
+        ],
+        vec![
+            "simulate-trials",
+            "--object",
+            "objects/walker.yaml",
+            "--truth",
+            log,
+            "--trials",
+            "1",
+            "--out",
+            out,
+        ],
+    ];
+    for mut a in runs {
+        if a[0] == "sim" && !a.contains(&"--object") {
+            a.extend(base);
+        } else if a[0] == "sim" && !a.contains(&"--truth") {
+            a.extend(["--truth", "objects/walker.truth.yaml"]);
+        }
+        let o = pamkit(&a);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success(), "{a:?} succeeded");
+        assert!(
+            err.contains("walker_test.csv") && !err.contains("panicked"),
+            "{a:?}: {err}"
+        );
+        assert!(
+            err.len() < 600,
+            "{a:?}: {} bytes of error: {}",
+            err.len(),
+            &err[..600.min(err.len())]
+        );
+    }
+}
+
+#[test]
 fn a_run_without_any_miqp_says_so() {
     // the goal inside the box: no collision-free path, every step stays put before any MIQP
     let dir = tempfile::tempdir().unwrap();

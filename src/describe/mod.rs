@@ -21,7 +21,7 @@ mod robot;
 mod scene;
 mod summary;
 pub mod urdf;
-mod yaml;
+pub(crate) mod yaml;
 
 use std::path::Path;
 

@@ -40,7 +40,15 @@ impl ParamsDesc {
         let path = path.as_ref();
         let value: serde_yaml::Value = super::yaml::parse(path, text)?;
         let mut ck = Checker::new(text);
-        let map = value.as_mapping().cloned().unwrap_or_default();
+        let Some(map) = value.as_mapping().cloned() else {
+            return Err(super::DescribeError::Invalid {
+                file: path.to_path_buf(),
+                problems: vec![super::Problem {
+                    at: super::Location::default(),
+                    message: "not a parameter file: write `name: value` lines (or a `params:` map)".into(),
+                }],
+            });
+        };
         let (params_val, noise_val, prefix) = if map.contains_key("params") {
             for k in map.keys() {
                 let k = k.as_str().unwrap_or("?");

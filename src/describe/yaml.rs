@@ -25,7 +25,7 @@ pub fn parse<T: DeserializeOwned>(file: &Path, text: &str) -> Result<T> {
             Some(l) => (Some(l.line()), Some(l.column())),
             None => (locate(text, &key), None),
         };
-        let mut message = strip_location(&inner.to_string());
+        let mut message = elide_long_quotes(&strip_location(&inner.to_string()));
         // serde_yaml repeats the path at the front of its message; the location already names it
         if let Some(rest) = message.strip_prefix(&format!("{key}: ")) {
             message = rest.to_string();
@@ -47,6 +47,50 @@ fn clean_path(p: &str) -> String {
     } else {
         p.to_string()
     }
+}
+
+/// The longest quoted value an error message shows in full (characters).
+const QUOTE_MAX: usize = 60;
+
+/// `msg` with every double-quoted value longer than [`QUOTE_MAX`] characters cut to its start and its
+/// length: serde quotes the value it could not use, and a file that is not YAML at all (a CSV log
+/// given where a scene belongs) is one plain scalar, the whole file.
+pub(crate) fn elide_long_quotes(msg: &str) -> String {
+    let mut out = String::with_capacity(msg.len().min(512));
+    let mut rest = msg;
+    while let Some(open) = rest.find('"') {
+        out.push_str(&rest[..=open]);
+        let body = &rest[open + 1..];
+        // the closing quote: the next one not escaped by a backslash
+        let mut close = None;
+        let mut escaped = false;
+        for (i, c) in body.char_indices() {
+            match c {
+                '\\' if !escaped => escaped = true,
+                '"' if !escaped => {
+                    close = Some(i);
+                    break;
+                }
+                _ => escaped = false,
+            }
+        }
+        let Some(close) = close else {
+            rest = body;
+            continue;
+        };
+        let inner = &body[..close];
+        let n = inner.chars().count();
+        if n > QUOTE_MAX {
+            let head: String = inner.chars().take(QUOTE_MAX).collect();
+            out.push_str(&format!("{head}...\" ({n} characters)"));
+        } else {
+            out.push_str(inner);
+            out.push('"');
+        }
+        rest = &body[close + 1..];
+    }
+    out.push_str(rest);
+    out
 }
 
 /// serde_yaml appends " at line L column C"; the location is reported separately.
@@ -270,6 +314,37 @@ mod tests {
     use super::*;
 
     const DOC: &str = "name: w\nlegs:\n  - {name: a, at: [0, 0]}\n  - name: b\n    at: [1, 2]\npriors:\n  mass: {mean: 1}\n  inertia:\n    mean: 2\n    bounds: [0, 1]\n";
+
+    #[test]
+    fn long_quoted_values_are_cut_to_their_start_and_length() {
+        let long = "a,b,c ".repeat(50);
+        let msg = format!("invalid type: string \"{long}\", expected struct SceneFile");
+        let short = elide_long_quotes(&msg);
+        assert!(short.len() < 150, "{short}");
+        assert!(short.starts_with("invalid type: string \"a,b,c a,b,c"), "{short}");
+        assert!(
+            short.ends_with("...\" (300 characters), expected struct SceneFile"),
+            "{short}"
+        );
+        // short values, escaped quotes and an unclosed quote stay as they are
+        for m in [
+            "unknown field `legz`, expected one of `legs`",
+            "invalid type: string \"x\", expected f64",
+            "string \"say \\\"hi\\\"\" here",
+            "a lone \" quote",
+        ] {
+            assert_eq!(elide_long_quotes(m), m);
+        }
+        // a file that is not YAML at all names its kind of content, not all of it
+        let csv = "trial,time,x\n".to_string() + &"0,0.1,2.5\n".repeat(1000);
+        let e = parse::<super::super::SceneFile>(Path::new("log.csv"), &csv)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.len() < 300 && e.contains("log.csv") && e.contains("characters)"),
+            "{e}"
+        );
+    }
 
     #[test]
     fn locates_block_and_flow_keys() {

@@ -151,7 +151,7 @@ impl PosteriorFile {
         })?;
         serde_yaml::from_str(&text).map_err(|e| OutputError::Parse {
             file: path.into(),
-            message: e.to_string(),
+            message: crate::describe::yaml::elide_long_quotes(&e.to_string()),
         })
     }
 

@@ -121,10 +121,13 @@ pub struct Truth {
 impl Truth {
     /// Parse a truth file's text; `path` names it in errors.
     pub fn from_yaml_str(text: &str, path: impl AsRef<Path>) -> Result<Self> {
-        let de = serde_yaml::Deserializer::from_str(text);
-        let t: Truth = serde_path_to_error::deserialize(de).map_err(|e| ModelError::Truth {
+        // the description files' parser: errors name the line and key, and quote no long value
+        let t: Truth = crate::describe::yaml::parse(path.as_ref(), text).map_err(|e| ModelError::Truth {
             file: path.as_ref().to_path_buf(),
-            message: format!("key `{}`: {}", e.path(), e.inner()),
+            message: match e {
+                crate::describe::DescribeError::Syntax { at, message, .. } => format!("{at}: {message}"),
+                other => other.to_string(),
+            },
         })?;
         for (k, v) in [
             ("noise.pose", t.noise.pose),

@@ -8,7 +8,7 @@ use std::process::ExitCode;
 use anyhow::{bail, Context};
 use clap::{Args as ClapArgs, ValueEnum};
 use pamkit::data::{LowPass, PrepareOptions, TrialLog};
-use pamkit::describe::{Kinematics, ModelFamily, ObjectDesc, ParamRole, RobotDesc};
+use pamkit::describe::{Kinematics, ModelFamily, ObjectDesc, ParamRole, ParamsDesc, RobotDesc};
 use pamkit::learn::output::PosteriorFile;
 use pamkit::learn::predict::{errors_svg, paths_svg, BaselineReport, ErrorStats, PredictSettings};
 use pamkit::learn::{predict, PredictOptions, PredictReport};
@@ -72,21 +72,10 @@ pub struct Args {
     out: PathBuf,
 }
 
-/// Read a `--params` file: a flat YAML map of names to numbers.
+/// Read a `--params` file: a flat YAML map of names to numbers (or a truth file's `params:` map),
+/// validated by [`ParamsDesc`] (errors name the file, line and key).
 fn read_params(path: &Path) -> anyhow::Result<BTreeMap<String, f64>> {
-    let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
-    let map: BTreeMap<String, serde_yaml::Value> = serde_yaml::from_str(&text)
-        .with_context(|| format!("{}: expected a map from parameter names to numbers", path.display()))?;
-    map.into_iter()
-        .map(|(k, v)| match v.as_f64() {
-            Some(x) if x.is_finite() => Ok((k, x)),
-            _ => bail!(
-                "{}: `{k}` must be a finite number, got {}",
-                path.display(),
-                serde_yaml::to_string(&v).unwrap_or_default().trim()
-            ),
-        })
-        .collect()
+    Ok(ParamsDesc::from_path(path)?.params)
 }
 
 /// All parameters from a map; noise scales default to 0 (unused by predictions); values outside their
