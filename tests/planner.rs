@@ -52,6 +52,47 @@ fn assert_clear(p: &Planner, plan: &Plan) {
 }
 
 #[test]
+fn input_it_cannot_plan_from_stays_put_with_the_reason_and_keeps_its_memory() {
+    let f = fixture();
+    let sc = scene(OPEN);
+    let mut p = planner(&f, &sc, PlannerSettings::default());
+    let s = [1.5, 1.5, 0.0, 0.0, 0.0, 0.0];
+    let robot = [0.8, 1.5, 0.0];
+    // a plan from here sends the robot to a leg; the planner remembers it
+    let first = p.plan(&s, &robot, None);
+    assert!(first.is_ok(), "{:?}", first.status);
+    let n = f64::NAN;
+    // (object state, robot pose, grasped leg, part of the reason)
+    type Case = ([f64; 6], [f64; 3], Option<usize>, &'static str);
+    let cases: [Case; 5] = [
+        ([1.5, n, 0.0, 0.0, 0.0, 0.0], robot, None, "object state"),
+        ([1.5, 1.5, 0.0, f64::INFINITY, 0.0, 0.0], robot, None, "object state"),
+        (s, [0.8, 1.5, n], None, "robot pose"),
+        (
+            s,
+            robot,
+            Some(4),
+            "the grasped leg 4 is not a leg of `walker`, whose legs are numbered 0 to 3",
+        ),
+        ([-10.0, 1.5, 0.0, 0.0, 0.0, 0.0], robot, None, "outside the room"),
+    ];
+    for (obj, rob, leg, why) in cases {
+        let plan = p.plan(&obj, &rob, leg);
+        match &plan.status {
+            PlanStatus::StayPut { reason } => assert!(reason.contains(why), "{reason}"),
+            other => panic!("{obj:?} {rob:?} {leg:?}: {other:?}"),
+        }
+        assert!(plan.leg.is_none() && plan.force == [0.0, 0.0] && plan.stats.is_empty());
+    }
+    // the robot outside the room too
+    let plan = p.plan(&s, &[6.0, 1.5, 0.0], None);
+    assert!(matches!(&plan.status, PlanStatus::StayPut { reason } if reason.contains("robot at [6, 1.5]")));
+    // none of it changed what the planner remembers: the same plan as before
+    let again = p.plan(&s, &robot, None);
+    assert_eq!((again.leg, again.force), (first.leg, first.force));
+}
+
+#[test]
 fn free_space_push_reduces_the_distance_to_the_goal() {
     let f = fixture();
     let sc = scene(OPEN);
