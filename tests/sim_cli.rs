@@ -6,7 +6,7 @@ use std::path::Path;
 use std::process::Output;
 
 mod common;
-use common::pamkit;
+use common::{pamkit, root};
 
 use pamkit::miqp::{mps, solve, Settings, Status};
 use serde_json::Value;
@@ -59,6 +59,7 @@ fn report_json_has_every_field_and_consistent_totals() {
         "model",
         "solve_ms",
         "ipm_iterations",
+        "joint_searches",
         "per_seed",
     ] {
         assert!(r.get(k).is_some(), "report.json lacks `{k}`");
@@ -69,6 +70,9 @@ fn report_json_has_every_field_and_consistent_totals() {
     assert_eq!(per.len(), 2);
     let total: u64 = per.iter().map(|s| s["ipm_iterations"].as_u64().unwrap()).sum();
     assert_eq!(r["ipm_iterations"].as_u64(), Some(total));
+    let joint: u64 = per.iter().map(|s| s["joint_searches"].as_u64().unwrap()).sum();
+    assert_eq!(r["joint_searches"].as_u64(), Some(joint));
+    assert!(per.iter().all(|s| s["joint_searches"].as_u64() <= s["solves"].as_u64()));
     let mut reached = 0;
     let mut collisions = 0;
     let (mut violations, mut lag) = (0, 0.0f64);
@@ -327,6 +331,54 @@ fn a_trial_log_given_where_a_yaml_file_belongs_is_named_not_echoed() {
             &err[..600.min(err.len())]
         );
     }
+}
+
+#[test]
+fn joint_searches_are_counted_for_binaries_and_never_for_enumerate() {
+    // a robot whose leg changes cost nothing: a switch can always pay, so `binaries` runs its joint
+    // search (with PAM's costs it rarely does, BENCHMARKS.md)
+    let dir = tempfile::tempdir().unwrap();
+    let scene = tiny_scene(dir.path());
+    let robot = std::fs::read_to_string(root().join("robots/pam.yaml")).unwrap();
+    let free: String = robot
+        .lines()
+        .map(|l| match l.trim_start() {
+            t if t.starts_with("regrasp_cost:") => "  regrasp_cost: 0.0".to_string(),
+            t if t.starts_with("travel_weight:") => "  travel_weight: 0.0".to_string(),
+            _ => l.to_string(),
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    assert_ne!(free, robot.trim_end());
+    let robot_file = dir.path().join("free_changes.yaml");
+    std::fs::write(&robot_file, free + "\n").unwrap();
+    let count = |strategy: &str| {
+        let out = dir.path().join(strategy);
+        let o = pamkit(&[
+            "sim",
+            "--scene",
+            &scene,
+            "--out",
+            out.to_str().unwrap(),
+            "--object",
+            "objects/walker.yaml",
+            "--truth",
+            "objects/walker.truth.yaml",
+            "--robot",
+            robot_file.to_str().unwrap(),
+            "--seeds",
+            "1",
+            "--max-time",
+            "3",
+            "--strategy",
+            strategy,
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let r: Value = serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
+        r["joint_searches"].as_u64().unwrap()
+    };
+    assert!(count("binaries") > 0);
+    assert_eq!(count("enumerate"), 0);
 }
 
 #[test]

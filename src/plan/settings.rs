@@ -6,6 +6,18 @@ use std::time::Duration;
 use super::opt_traj::{ForceLimit, Weights};
 
 /// How the leg is chosen.
+///
+/// In closed loop the two often solve the same problems. While a leg is held and a change of leg is
+/// not predicted safe ([`PlannerSettings::check_change_drift`]: the object would coast unheld), the
+/// step's problem has the held leg only, and both solve its single-leg MIQP. `Binaries` (with
+/// [`PlannerSettings::seed_binaries`], the default) first solves one leg's problem as its seed (the
+/// held leg, or the cheapest to reach) and runs the joint search
+/// only when a leg switch inside the horizon could beat that seed (`switch_cost` plus the smallest
+/// cost of action below the seed's total); otherwise it solves the other legs' single-leg problems
+/// as `Enumerate` does. On the shipped scenes, with posteriors learned from simulated trials, the
+/// joint search ran in none of the MPC steps of 20 seeds per scene (`joint_searches` in
+/// `pamkit sim`'s report.json): there both strategies make the same plans from the same solves
+/// (BENCHMARKS.md, issue 6).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum LegStrategy {
     /// One MIQP per graspable leg plus its cost of action (the paper's Algorithm 1).

@@ -17,6 +17,9 @@ pub struct SolveStat {
     pub nodes: u64,
     /// Interior-point iterations of its convex solves: the MIQP's work, independent of the machine.
     pub iterations: u64,
+    /// Whether it was the `Binaries` strategy's joint MIQP (the leg chosen inside it) rather than one
+    /// leg's problem.
+    pub joint: bool,
 }
 
 /// What the controller decided for one MPC step.
@@ -53,6 +56,7 @@ impl Controller for Planner {
                 ms: s.time_s * 1e3,
                 nodes: s.nodes,
                 iterations: s.iterations,
+                joint: s.leg.is_none(),
             })
             .collect();
         match plan.status {

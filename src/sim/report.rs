@@ -177,6 +177,9 @@ pub struct SeedReport {
     pub nodes_per_solve: NodeSummary,
     /// MIQPs solved.
     pub solves: usize,
+    /// How many of them were the `Binaries` strategy's joint MIQP (the others are single-leg problems,
+    /// which both strategies solve).
+    pub joint_searches: usize,
     /// Interior-point iterations of all of them (the MIQP work, independent of the machine).
     pub ipm_iterations: u64,
 }
@@ -221,6 +224,7 @@ impl SeedReport {
             solve_ms: SolveSummary::of(&ms),
             nodes_per_solve: NodeSummary::of(&nodes),
             solves: nodes.len(),
+            joint_searches: run.steps.iter().flat_map(|s| &s.solves).filter(|x| x.joint).count(),
             ipm_iterations: run
                 .steps
                 .iter()
@@ -277,6 +281,8 @@ pub struct Report {
     pub crowded_stops: usize,
     /// MIQP time per MPC step over all seeds (ms).
     pub solve_ms: SolveSummary,
+    /// Joint MIQPs of the `Binaries` strategy over all seeds ([`SeedReport::joint_searches`]).
+    pub joint_searches: usize,
     /// Interior-point iterations of every MIQP over all seeds.
     pub ipm_iterations: u64,
     /// Each seed.
@@ -329,6 +335,7 @@ impl Report {
             replanned_travels: per_seed.iter().map(|s| s.replanned_travels).sum(),
             crowded_stops: per_seed.iter().map(|s| s.crowded_stops).sum(),
             solve_ms: SolveSummary::of(&ms),
+            joint_searches: per_seed.iter().map(|s| s.joint_searches).sum(),
             ipm_iterations: per_seed.iter().map(|s| s.ipm_iterations).sum(),
             per_seed,
         }
