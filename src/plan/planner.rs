@@ -220,8 +220,9 @@ impl Planner {
     /// this, two legs of nearly equal cost can swap places from one step to the next, and the robot
     /// turns back and forth between their ways.
     ///
-    /// Input it cannot plan from (a state that is not finite, a leg index the object does not have)
-    /// is answered with "stay put" and the reason, and changes none of the planner's memory.
+    /// Input it cannot plan from (a state that is not finite, a leg index the object does not have, a
+    /// position outside the room) is answered with "stay put" and the reason, and changes none of the
+    /// planner's memory.
     pub fn plan(&mut self, object_state: &[f64; 6], robot_state: &[f64; 3], grasped_leg: Option<usize>) -> Plan {
         if let Some(why) = self.bad_input(object_state, robot_state, grasped_leg) {
             return Plan::stay(why, Vec::new());
@@ -235,38 +236,6 @@ impl Planner {
             _ => None,
         };
         plan
-    }
-
-    /// Why `plan` cannot plan from this input, if it cannot.
-    fn bad_input(&self, object_state: &[f64; 6], robot_state: &[f64; 3], grasped_leg: Option<usize>) -> Option<String> {
-        let n = self.object.legs.len();
-        if let Some(g) = grasped_leg.filter(|&g| g >= n) {
-            return Some(format!(
-                "the grasped leg {g} is not a leg of `{}`, whose legs are numbered 0 to {}",
-                self.object.file.name,
-                n - 1
-            ));
-        }
-        let bad = |v: &[f64]| v.iter().any(|x| !x.is_finite());
-        let room = &self.scene.file.room;
-        let outside = |p: &[f64]| (0..2).any(|k| p[k] < room.min[k] || p[k] > room.max[k]);
-        if bad(object_state) {
-            Some(format!("the object state {object_state:?} is not finite"))
-        } else if bad(robot_state) {
-            Some(format!("the robot pose {robot_state:?} is not finite"))
-        } else if outside(object_state) {
-            Some(format!(
-                "the object at [{}, {}] is outside the room {:?}..{:?} (a tracking fault or the wrong scene?)",
-                object_state[0], object_state[1], room.min, room.max
-            ))
-        } else if outside(robot_state) {
-            Some(format!(
-                "the robot at [{}, {}] is outside the room {:?}..{:?} (a tracking fault or the wrong scene?)",
-                robot_state[0], robot_state[1], room.min, room.max
-            ))
-        } else {
-            None
-        }
     }
 
     fn plan_step(&mut self, object_state: &[f64; 6], robot_state: &[f64; 3], grasped_leg: Option<usize>) -> Plan {

@@ -1,7 +1,8 @@
 //! One MPC step's problem data ([`StepProblem`]): the nominal trajectory, the target, the legs the
 //! robot can reach with their costs of action (leg changes whose predicted coast leaves the free space
 //! dropped), the linearised dynamics and the obstacles within reach (steps 1 to 5 of
-//! [`super::planner`]'s docs).
+//! [`super::planner`]'s docs); and the check of the input a step is planned from (a leg index out of
+//! range, a state that is not finite or outside the room: [`super::Planner::plan`] stays put).
 
 use nalgebra::{SMatrix, SVector};
 
@@ -35,6 +36,43 @@ impl StepProblem {
 }
 
 impl Planner {
+    /// Why [`Planner::plan`] cannot plan from this input, if it cannot.
+    pub(super) fn bad_input(
+        &self,
+        object_state: &[f64; 6],
+        robot_state: &[f64; 3],
+        grasped_leg: Option<usize>,
+    ) -> Option<String> {
+        let n = self.object.legs.len();
+        if let Some(g) = grasped_leg.filter(|&g| g >= n) {
+            return Some(format!(
+                "the grasped leg {g} is not a leg of `{}`, whose legs are numbered 0 to {}",
+                self.object.file.name,
+                n - 1
+            ));
+        }
+        let bad = |v: &[f64]| v.iter().any(|x| !x.is_finite());
+        let room = &self.scene.file.room;
+        let outside = |p: &[f64]| (0..2).any(|k| p[k] < room.min[k] || p[k] > room.max[k]);
+        if bad(object_state) {
+            Some(format!("the object state {object_state:?} is not finite"))
+        } else if bad(robot_state) {
+            Some(format!("the robot pose {robot_state:?} is not finite"))
+        } else if outside(object_state) {
+            Some(format!(
+                "the object at [{}, {}] is outside the room {:?}..{:?} (a tracking fault or the wrong scene?)",
+                object_state[0], object_state[1], room.min, room.max
+            ))
+        } else if outside(robot_state) {
+            Some(format!(
+                "the robot at [{}, {}] is outside the room {:?}..{:?} (a tracking fault or the wrong scene?)",
+                robot_state[0], robot_state[1], room.min, room.max
+            ))
+        } else {
+            None
+        }
+    }
+
     /// Builds one MPC step's problem data, or the reason to stay put.
     pub fn step_problem(
         &self,
