@@ -22,7 +22,7 @@ pub use report::{path_r2, percentile, shortest_path_length, Report, SeedReport, 
 pub use runner::Simulator;
 pub use scenario::{Scenario, ScenarioError};
 pub use setup::{posterior_theta, run_seeds, ModelChoice};
-pub use world::{Clearance, World};
+pub use world::{check_starts, Clearance, World};
 
 /// Errors of the simulator.
 #[derive(Debug, thiserror::Error)]

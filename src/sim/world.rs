@@ -149,7 +149,9 @@ impl World {
 /// Checks the scene's start poses for this object and robot: the object's footprint at
 /// `object.start` and the robot's disc at `robot.start` must overlap no obstacle and no wall (the
 /// scene's own checks see only the poses' points). The error names the file, line and key.
-pub(super) fn check_starts(scene: &SceneDesc, object: &str, robot_radius: f64, world: &World) -> Result<(), SimError> {
+/// [`super::Simulator::new`] runs it, and `pamkit run --emulate` before it places the emulated
+/// object and robot there.
+pub fn check_starts(scene: &SceneDesc, object: &str, robot_radius: f64, world: &World) -> Result<(), SimError> {
     let o = scene.file.object.start;
     if let Some(hit) = world.object_hit(&[o[0], o[1], o[2], 0.0, 0.0, 0.0]) {
         return Err(SimError::StartInCollision {
