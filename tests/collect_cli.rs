@@ -1,6 +1,7 @@
 //! `pamkit collect --emulate`: the paper's data collection on the emulators (the walker moved by its
 //! true model). Interrupted with Ctrl-C (SIGINT) mid-session, it keeps every finished trial, and the
-//! log is readable by `pamkit learn`'s reader and preparation.
+//! log is readable by `pamkit learn`'s reader and preparation. Bad options and a log that is not a
+//! trial log are refused before any device starts, and nothing is written.
 
 use std::path::PathBuf;
 use std::process::{Command, Stdio};
@@ -102,4 +103,35 @@ fn an_interrupted_collection_keeps_every_finished_trial() {
     let log = TrialLog::read(&out).unwrap();
     assert_eq!(log.trials.len(), n + 1);
     assert_eq!(log.trials[n].index, n);
+}
+
+#[test]
+fn bad_options_and_a_foreign_log_are_refused_before_a_device_starts() {
+    let dir = tempfile::tempdir().unwrap();
+    let foreign = dir.path().join("notes.csv");
+    std::fs::write(&foreign, "a,b\n1,2\n").unwrap();
+    let fresh = dir.path().join("new.csv");
+    let cases: [(&std::path::Path, &[&str], &str); 3] = [
+        (&fresh, &["--duration", "7,5"], "the trial duration"),
+        (&fresh, &["--duration", "0,0"], "longer than the rest"),
+        (&foreign, &[], "the trial log to append to"),
+    ];
+    for (out, extra, want) in cases {
+        let o = Command::new(env!("CARGO_BIN_EXE_pamkit"))
+            .current_dir(root())
+            .args(["collect", "--object", "objects/walker.yaml", "--emulate"])
+            .args(["--truth", "objects/walker.truth.yaml", "--out", out.to_str().unwrap()])
+            .args(extra)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success(), "{extra:?}: {err}");
+        assert!(
+            err.contains(want) && !err.contains("robot file") && !err.contains("stopped"),
+            "{err}"
+        );
+    }
+    // nothing written: no new log, the foreign file as it was
+    assert!(!fresh.exists());
+    assert_eq!(std::fs::read_to_string(&foreign).unwrap(), "a,b\n1,2\n");
 }

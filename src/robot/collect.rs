@@ -89,8 +89,8 @@ pub fn plan(
     }
     let (lo, hi) = opts.duration;
     if !(lo > opts.rest && lo <= hi && hi.is_finite()) {
-        return Err(RobotError::Config {
-            key: "duration".into(),
+        return Err(RobotError::Invalid {
+            what: "the trial duration (`CollectOptions::duration`, `--duration`)".into(),
             reason: format!(
                 "range {lo}..{hi} s must be ordered and longer than the rest {} s",
                 opts.rest
@@ -119,8 +119,8 @@ pub fn collect<D: BaseDriver>(
     opts: &CollectOptions,
     mut progress: impl FnMut(&TrialSpec, &Trial),
 ) -> Result<usize> {
-    let log_err = |e: crate::data::LogError| RobotError::Config {
-        key: "--out".into(),
+    let log_err = |e: crate::data::LogError| RobotError::Invalid {
+        what: "the trial log to append to".into(),
         reason: e.to_string(),
     };
     let done = if out.exists() {

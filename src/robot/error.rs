@@ -41,6 +41,14 @@ pub enum RobotError {
         /// How long.
         waited: Duration,
     },
+    /// An option or input file of a run (not the robot file) cannot be used.
+    #[error("{what}: {reason}")]
+    Invalid {
+        /// The option or file (`--duration`, the trial log to append to).
+        what: String,
+        /// What is wrong and what would do.
+        reason: String,
+    },
     /// The robot file lacks something this device needs.
     #[error("robot file: `{key}` {reason}")]
     Config {
