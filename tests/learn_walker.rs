@@ -104,6 +104,33 @@ fn learn_command_reports_bad_input() {
 }
 
 #[test]
+fn chains_and_draws_out_of_range_are_refused_before_sampling() {
+    let dir = tempfile::tempdir().unwrap();
+    let out_dir = dir.path().join("out");
+    let out_s = out_dir.to_str().unwrap();
+    for (flag, value, want) in [
+        ("--chains", "0", "`chains` must be at least 1"),
+        ("--draws", "1", "`draws` must be at least 2"),
+    ] {
+        let o = pamkit(&[
+            "learn",
+            "--object",
+            "objects/walker.yaml",
+            "--data",
+            "data/walker_test.csv",
+            flag,
+            value,
+            "--out",
+            out_s,
+        ]);
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{flag} {value}: {stderr}");
+        assert!(stderr.contains(want) && !stderr.contains("panicked"), "{stderr}");
+        assert!(!out_dir.exists(), "{flag} {value} wrote {out_s}");
+    }
+}
+
+#[test]
 fn a_log_too_short_to_learn_from_says_why_and_how_to_fix_it() {
     // two rows: the walker's `learning.decimate: 2` keeps one, and one row makes no transition
     let dir = tempfile::tempdir().unwrap();

@@ -20,6 +20,14 @@ pub enum LearnError {
     /// The sampler could not run.
     #[error(transparent)]
     Nuts(#[from] NutsError),
+    /// A setting is out of range.
+    #[error("learning setting `{name}` {reason}")]
+    Settings {
+        /// The setting (`chains`, `draws`).
+        name: &'static str,
+        /// What is wrong and what would do.
+        reason: String,
+    },
     /// Nothing to learn from.
     #[error(
         "no transitions to learn from: no prepared trial has two rows (rows left after the rest rows are \
@@ -35,11 +43,11 @@ pub type Result<T> = std::result::Result<T, LearnError>;
 /// 10, target acceptance 0.8, the evaluation path chosen automatically.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LearnSettings {
-    /// Chains, run in parallel.
+    /// Chains, run in parallel. At least 1 ([`LearnError::Settings`] otherwise).
     pub chains: usize,
     /// Warm-up iterations per chain.
     pub tune: usize,
-    /// Kept draws per chain.
+    /// Kept draws per chain. At least 2.
     pub draws: usize,
     /// Seed: the same seed gives the same draws.
     pub seed: u64,
@@ -241,6 +249,18 @@ pub fn fit_density(
     warm: Option<&Adaptation>,
     progress: Option<&AtomicUsize>,
 ) -> Result<Fit> {
+    if settings.chains == 0 {
+        return Err(LearnError::Settings {
+            name: "chains",
+            reason: "must be at least 1 (4 gives R-hat its between-chain check)".into(),
+        });
+    }
+    if settings.draws < 2 {
+        return Err(LearnError::Settings {
+            name: "draws",
+            reason: format!("must be at least 2 for a mean and a spread, got {}", settings.draws),
+        });
+    }
     if density.transitions() == 0 {
         return Err(LearnError::NoData);
     }
@@ -249,7 +269,7 @@ pub fn fit_density(
     let chains = sample_chains(
         &Target(density),
         &settings.nuts(density),
-        settings.chains.max(1),
+        settings.chains,
         warm,
         progress,
     )?;
