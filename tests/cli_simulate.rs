@@ -1,4 +1,5 @@
-//! `pamkit simulate-trials` end to end: writes a log that reads back, with the trials asked for.
+//! `pamkit simulate-trials` end to end: writes a log that reads back, with the trials asked for, and
+//! refuses a bad truth file and a log too large to hold.
 
 use std::process::Command;
 
@@ -38,4 +39,28 @@ fn simulate_trials_writes_a_log_that_reads_back() {
     assert!(!o.status.success());
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("bad.truth.yaml") && err.contains("mu_z"), "{err}");
+}
+
+#[test]
+fn a_log_too_large_to_hold_is_refused_before_it_is_simulated() {
+    // 39 trials of up to 7 s at 1 GHz: 2.7e11 rows; the allocator used to abort the process
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("huge.csv");
+    let o = Command::new(env!("CARGO_BIN_EXE_pamkit"))
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args([
+            "simulate-trials",
+            "--object",
+            "objects/walker.yaml",
+            "--truth",
+            "objects/walker.truth.yaml",
+        ])
+        .args(["--rate-hz", "1e9", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("rows") && err.contains("lower the rate"), "{err}");
+    assert!(!err.contains("memory allocation") && !out.exists(), "{err}");
 }

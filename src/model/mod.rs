@@ -33,7 +33,9 @@ pub use linearize::{grasp_world, Linearization};
 pub use params::{prior_logpdf, Layout, ParamSlot, Transform};
 pub use point_mass_wheel::{friction_matrix, PointMassWheel};
 pub use quasi_static::QuasiStatic;
-pub use simulate::{simulate_trials, step_with, SimOptions, SimulatedTrials, TrialPlan, Truth, TruthNoise};
+pub use simulate::{
+    simulate_trials, step_with, SimOptions, SimulatedTrials, TrialPlan, Truth, TruthNoise, MAX_SIMULATED_ROWS,
+};
 pub use stats::SuffStats;
 
 use crate::data::PreparedTrial;

@@ -246,6 +246,11 @@ fn wrap(a: f64) -> f64 {
     }
 }
 
+/// The most rows [`simulate_trials`] writes (the trials' longest durations times the rate): ten
+/// million (about 1.1 GB in memory at 14 numbers a row), thirty times the paper-sized log of 39 trials at
+/// 1.2 kHz.
+pub const MAX_SIMULATED_ROWS: usize = 10_000_000;
+
 /// Simulate the paper's data collection: each trial grasps a graspable leg and pushes or pulls
 /// along one of 8 equally spaced directions (fixed in the world, `k * 45` degrees from the object's
 /// initial heading) with a smooth force `F sin^2` profile within `limits.max_force`, integrated with
@@ -276,6 +281,15 @@ pub fn simulate_trials(
         return Err(ModelError::Sim(format!(
             "duration range {:?} s must be ordered and longer than the rest time {} s",
             opts.duration, opts.rest
+        )));
+    }
+    // every row is held in memory: refuse a log that would not fit long before the allocator does
+    let rows = opts.trials as f64 * opts.duration.1 * opts.rate_hz;
+    if rows > MAX_SIMULATED_ROWS as f64 {
+        return Err(ModelError::Sim(format!(
+            "{} trials of up to {} s at {} Hz would be about {rows:.3e} rows, more than the {MAX_SIMULATED_ROWS} \
+             a simulated log may have: lower the rate or the number of trials",
+            opts.trials, opts.duration.1, opts.rate_hz
         )));
     }
     let (lo, hi) = opts.peak_fraction;
