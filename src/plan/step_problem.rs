@@ -36,7 +36,7 @@ impl StepProblem {
 }
 
 impl Planner {
-    /// Why [`Planner::plan`] cannot plan from this input, if it cannot.
+    /// Why [`Planner::plan`] (and [`Planner::step_problem`]) cannot plan from this input, if it cannot.
     pub(super) fn bad_input(
         &self,
         object_state: &[f64; 6],
@@ -80,10 +80,10 @@ impl Planner {
         robot_state: &[f64; 3],
         grasped_leg: Option<usize>,
     ) -> Result<StepProblem, String> {
-        let s0 = *object_state;
-        if s0.iter().chain(robot_state).any(|v| !v.is_finite()) {
-            return Err("the object or robot state is not finite".into());
+        if let Some(why) = self.bad_input(object_state, robot_state, grasped_leg) {
+            return Err(why);
         }
+        let s0 = *object_state;
         let st = &self.settings;
         st.validate().map_err(|e| format!("invalid planner settings: {e}"))?;
         let (h, dt) = (st.horizon, st.dt);

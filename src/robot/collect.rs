@@ -22,7 +22,7 @@ use super::create2::driver::BaseDriver;
 use super::error::{Result, RobotError};
 use super::session::{Pam, PERIOD};
 use crate::data::{LogRow, Trial, TrialLog};
-use crate::describe::{Leg, ObjectDesc};
+use crate::describe::{Leg, ObjectDesc, RobotDesc};
 use crate::plan::legs::grasp_pose;
 
 /// How far behind the grasp pose the approach starts (m): the planner's straight approach into a
@@ -110,6 +110,31 @@ pub fn plan(
         .collect())
 }
 
+fn log_err(e: crate::data::LogError) -> RobotError {
+    RobotError::Invalid {
+        what: "the trial log to append to".into(),
+        reason: e.to_string(),
+    }
+}
+
+/// What can be checked before a device is touched: the trials' [`plan`] for `robot` and the log at
+/// `out` to append to (absent, or a trial log). Returns the plan and how many of its trials the log
+/// holds already. [`collect`] starts with it; call it before connecting to refuse bad options early.
+pub fn prepare(
+    object: &ObjectDesc,
+    robot: &RobotDesc,
+    out: &Path,
+    opts: &CollectOptions,
+) -> Result<(Vec<TrialSpec>, usize)> {
+    let plan = plan(object, |l| robot.can_grasp(l), robot.file.limits.max_force, opts)?;
+    let done = if out.exists() {
+        TrialLog::read(out).map_err(log_err)?.trials.len()
+    } else {
+        0
+    };
+    Ok((plan, done))
+}
+
 /// Run the collection, appending to `out`; `progress` hears of each finished trial. Returns the
 /// number of trials in the log at the end.
 pub fn collect<D: BaseDriver>(
@@ -119,17 +144,8 @@ pub fn collect<D: BaseDriver>(
     opts: &CollectOptions,
     mut progress: impl FnMut(&TrialSpec, &Trial),
 ) -> Result<usize> {
-    let log_err = |e: crate::data::LogError| RobotError::Invalid {
-        what: "the trial log to append to".into(),
-        reason: e.to_string(),
-    };
-    let done = if out.exists() {
-        TrialLog::read(out).map_err(log_err)?.trials.len()
-    } else {
-        0
-    };
     let robot = pam.robot().clone();
-    let plan = plan(object, |l| robot.can_grasp(l), robot.file.limits.max_force, opts)?;
+    let (plan, done) = prepare(object, &robot, out, opts)?;
     pam.wait_for_poses(Duration::from_secs(10))?;
     let mut count = done;
     for spec in plan.iter().skip(done) {

@@ -384,7 +384,7 @@ impl Simulator {
             )));
         }
         let world = World::new(scene, &object.footprint, robot.file.base.radius)?;
-        super::world::check_starts(scene, &object.file.name, robot.file.base.radius, &world)?;
+        super::world::check_starts(scene, &object.file.name, &world)?;
         Ok(Self {
             scene: scene.clone(),
             object: object.clone(),

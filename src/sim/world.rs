@@ -23,7 +23,7 @@ pub struct Clearance {
 /// Obstacles and walls of a scene for exact collision checks.
 pub struct World {
     shapes: Vec<(Pose, Box<dyn Shape>)>,
-    /// What each shape is, for messages (`obstacle `bed``, `the room's left wall`).
+    /// What each shape is, for messages: obstacle `bed`, the room's left wall.
     names: Vec<String>,
     footprint: Vec<Polygon>,
     robot: Ball,
@@ -99,17 +99,20 @@ impl World {
         c
     }
 
+    /// The convex parts of the object's footprint at state `s`, in the world frame.
+    fn footprint_at<'a>(&'a self, s: &'a [f64; 6]) -> impl Iterator<Item = ConvexPolygon> + 'a {
+        self.footprint
+            .iter()
+            .filter_map(|part| convex(&footprint_world(part, s), "footprint").ok())
+    }
+
     /// The clearance of the object's exact footprint at state `s` (position and heading).
     pub fn object(&self, s: &[f64; 6]) -> Clearance {
         let mut c = Clearance {
             distance: f64::INFINITY,
             collides: false,
         };
-        for part in &self.footprint {
-            let world = footprint_world(part, s);
-            let Ok(shape) = convex(&world, "footprint") else {
-                continue;
-            };
+        for shape in self.footprint_at(s) {
             let q = self.query(&Pose::IDENTITY, &shape);
             c.distance = c.distance.min(q.distance);
             c.collides |= q.collides;
@@ -134,10 +137,7 @@ impl World {
     /// What the object's footprint at state `s` overlaps first (an obstacle or a wall, by name), if
     /// anything.
     pub fn object_hit(&self, s: &[f64; 6]) -> Option<&str> {
-        self.footprint.iter().find_map(|part| {
-            let shape = convex(&footprint_world(part, s), "footprint").ok()?;
-            self.hit(&Pose::IDENTITY, &shape)
-        })
+        self.footprint_at(s).find_map(|shape| self.hit(&Pose::IDENTITY, &shape))
     }
 
     /// What the robot's disc centred at `(x, y)` overlaps first, if anything.
@@ -146,12 +146,13 @@ impl World {
     }
 }
 
-/// Checks the scene's start poses for this object and robot: the object's footprint at
-/// `object.start` and the robot's disc at `robot.start` must overlap no obstacle and no wall (the
-/// scene's own checks see only the poses' points). The error names the file, line and key.
-/// [`super::Simulator::new`] runs it, and `pamkit run --emulate` before it places the emulated
-/// object and robot there.
-pub fn check_starts(scene: &SceneDesc, object: &str, robot_radius: f64, world: &World) -> Result<(), SimError> {
+/// Checks the scene's start poses for the object named `object` and the robot of `world` (the world
+/// built from this scene): the object's footprint at `object.start` and the robot's disc at
+/// `robot.start` must overlap no obstacle and no wall (the scene's own checks see only the poses'
+/// points). The error names the file, line and key. [`super::Simulator::new`] runs it, and
+/// `pamkit run --emulate` before it places the emulated object and robot there.
+pub fn check_starts(scene: &SceneDesc, object: &str, world: &World) -> Result<(), SimError> {
+    let robot_radius = world.robot.radius;
     let o = scene.file.object.start;
     if let Some(hit) = world.object_hit(&[o[0], o[1], o[2], 0.0, 0.0, 0.0]) {
         return Err(SimError::StartInCollision {
@@ -198,7 +199,7 @@ mod tests {
         let bottom = w.robot_hit([0.5, 0.1]).unwrap();
         assert!(bottom.starts_with("the room's bottom wall"), "{bottom}");
         // the scene's start poses are clear of everything
-        assert!(check_starts(&scene(), "walker", 0.17, &w).is_ok());
+        assert!(check_starts(&scene(), "walker", &w).is_ok());
     }
 
     #[test]
@@ -208,7 +209,7 @@ mod tests {
         let y = "name: t\nroom: {min: [0.0, 0.0], max: [4.0, 4.0]}\nobstacles: []\nobject: {start: [0.1, 2.0, 0.0]}\nrobot: {start: [2.0, 2.0, 0.0]}\ngoal: {pose: [3.5, 3.5, 0.0], tolerance: {position: 0.2, heading: 0.3}}\n";
         let sc = SceneDesc::from_yaml_str(y, "t.yaml").unwrap();
         let w = World::new(&sc, &fp, 0.17).unwrap();
-        let e = check_starts(&sc, "walker", 0.17, &w).unwrap_err().to_string();
+        let e = check_starts(&sc, "walker", &w).unwrap_err().to_string();
         assert!(
             e.starts_with("t.yaml: line 4, key `object.start`: the walker's footprint"),
             "{e}"
@@ -217,7 +218,7 @@ mod tests {
         // the robot's disc over the box
         let sc = SceneDesc::from_yaml_str(&y.replace("[0.1, 2.0, 0.0]", "[3.0, 1.0, 0.0]"), "t.yaml").unwrap();
         let w = World::new(&sc, &fp, 0.17).unwrap();
-        assert!(check_starts(&sc, "walker", 0.17, &w).is_ok());
+        assert!(check_starts(&sc, "walker", &w).is_ok());
         let sc = SceneDesc::from_yaml_str(
             &y.replace("[0.1, 2.0, 0.0]", "[3.0, 1.0, 0.0]")
                 .replace("[2.0, 2.0, 0.0]", "[3.9, 1.0, 0.0]"),
@@ -225,7 +226,7 @@ mod tests {
         )
         .unwrap();
         let w = World::new(&sc, &fp, 0.17).unwrap();
-        let e = check_starts(&sc, "walker", 0.17, &w).unwrap_err().to_string();
+        let e = check_starts(&sc, "walker", &w).unwrap_err().to_string();
         assert!(
             e.starts_with("t.yaml: line 5, key `robot.start`: the robot's disc (radius 0.17 m)"),
             "{e}"

@@ -6,10 +6,9 @@ use std::process::ExitCode;
 
 use anyhow::Context;
 use clap::Args as ClapArgs;
-use pamkit::data::TrialLog;
 use pamkit::describe::{ObjectDesc, RobotDesc};
 use pamkit::model::{compile, CompileOptions, Truth};
-use pamkit::robot::collect::{collect, plan as collect_plan, CollectOptions};
+use pamkit::robot::collect::{collect, prepare, CollectOptions};
 use pamkit::robot::emulated::{self, RigSetup};
 use pamkit::robot::session::connect;
 
@@ -63,11 +62,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         ..CollectOptions::default()
     };
     // what can be checked before a device is touched: the trials' plan and the log to append to
-    collect_plan(&object, |l| robot.can_grasp(l), robot.file.limits.max_force, &opts)?;
-    if args.out.exists() {
-        TrialLog::read(&args.out)
-            .with_context(|| format!("--out {}: the trial log to append to", args.out.display()))?;
-    }
+    prepare(&object, &robot, &args.out, &opts)?;
     let (_rig, mut pam) = if args.emulate {
         let truth_path = args
             .truth

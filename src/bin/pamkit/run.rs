@@ -93,9 +93,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             .as_ref()
             .context("--emulate needs --truth FILE (the object's true parameters)")?;
         // the emulators start the object and the robot at the scene's start poses
-        let radius = robot.file.base.radius;
-        let world = pamkit::sim::World::new(&scene, &object.footprint, radius)?;
-        pamkit::sim::check_starts(&scene, object.name(), radius, &world)?;
+        let world = pamkit::sim::World::new(&scene, &object.footprint, robot.file.base.radius)?;
+        pamkit::sim::check_starts(&scene, object.name(), &world)?;
         let (rig, pam) = emulated::start(RigSetup {
             robot: robot.clone(),
             object: object.clone(),
