@@ -3,6 +3,8 @@
 
 use std::process::Command;
 
+mod common;
+
 #[test]
 fn simulate_trials_writes_a_log_that_reads_back() {
     let dir = tempfile::tempdir().unwrap();
@@ -46,19 +48,17 @@ fn a_log_too_large_to_hold_is_refused_before_it_is_simulated() {
     // 39 trials of up to 7 s at 1 GHz: 2.7e11 rows; the allocator used to abort the process
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("huge.csv");
-    let o = Command::new(env!("CARGO_BIN_EXE_pamkit"))
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .args([
-            "simulate-trials",
-            "--object",
-            "objects/walker.yaml",
-            "--truth",
-            "objects/walker.truth.yaml",
-        ])
-        .args(["--rate-hz", "1e9", "--out"])
-        .arg(&out)
-        .output()
-        .unwrap();
+    let o = common::pamkit(&[
+        "simulate-trials",
+        "--object",
+        "objects/walker.yaml",
+        "--truth",
+        "objects/walker.truth.yaml",
+        "--rate-hz",
+        "1e9",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(1), "{err}");
     assert!(err.contains("rows") && err.contains("lower the rate"), "{err}");

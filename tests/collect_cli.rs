@@ -10,6 +10,8 @@ use std::time::{Duration, Instant};
 use pamkit::data::{PrepareOptions, TrialLog};
 use pamkit::describe::RobotDesc;
 
+mod common;
+
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
@@ -117,13 +119,10 @@ fn bad_options_and_a_foreign_log_are_refused_before_a_device_starts() {
         (&foreign, &[], "the trial log to append to"),
     ];
     for (out, extra, want) in cases {
-        let o = Command::new(env!("CARGO_BIN_EXE_pamkit"))
-            .current_dir(root())
-            .args(["collect", "--object", "objects/walker.yaml", "--emulate"])
-            .args(["--truth", "objects/walker.truth.yaml", "--out", out.to_str().unwrap()])
-            .args(extra)
-            .output()
-            .unwrap();
+        let mut a = vec!["collect", "--object", "objects/walker.yaml", "--emulate", "--truth"];
+        a.extend(["objects/walker.truth.yaml", "--out", out.to_str().unwrap()]);
+        a.extend_from_slice(extra);
+        let o = common::pamkit(&a);
         let err = String::from_utf8_lossy(&o.stderr);
         assert!(!o.status.success(), "{extra:?}: {err}");
         assert!(

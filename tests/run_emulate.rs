@@ -10,6 +10,8 @@
 use std::path::PathBuf;
 use std::process::Command;
 
+mod common;
+
 #[test]
 fn run_emulate_delivers_the_walker_to_the_bedside_without_collision() {
     // the way to a grasp driven one MPC step at a time (the default), and in one piece
@@ -29,7 +31,6 @@ fn run_emulate_delivers_the_walker_to_the_bedside_without_collision() {
 
 #[test]
 fn a_scene_whose_start_puts_the_walker_through_an_obstacle_is_refused_before_the_emulators_start() {
-    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let dir = tempfile::tempdir().unwrap();
     let scene = dir.path().join("through.yaml");
     // the start point is clear of the box, the walker's footprint (0.6 m deep) is not
@@ -38,18 +39,19 @@ fn a_scene_whose_start_puts_the_walker_through_an_obstacle_is_refused_before_the
                 object: {start: [1.0, 1.2, 0.0]}\nrobot: {start: [0.4, 0.5, 0.0]}\n\
                 goal: {pose: [3.8, 4.8, 1.57], tolerance: {position: 0.3, heading: 0.3}}\n";
     std::fs::write(&scene, text).unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_pamkit"))
-        .current_dir(&root)
-        .args([
-            "run",
-            "--object",
-            "objects/walker.yaml",
-            "--scene",
-            scene.to_str().unwrap(),
-        ])
-        .args(["--model", "truth", "--truth", "objects/walker.truth.yaml", "--emulate"])
-        .output()
-        .expect("pamkit starts");
+    let scene_s = scene.to_str().unwrap();
+    let out = common::pamkit(&[
+        "run",
+        "--object",
+        "objects/walker.yaml",
+        "--scene",
+        scene_s,
+        "--model",
+        "truth",
+        "--truth",
+        "objects/walker.truth.yaml",
+        "--emulate",
+    ]);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success(), "{stderr}");
     assert!(

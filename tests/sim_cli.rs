@@ -245,78 +245,50 @@ fn a_trial_log_given_where_a_yaml_file_belongs_is_named_not_echoed() {
     let scene = tiny_scene(dir.path());
     let out = dir.path().join("x");
     let out = out.to_str().unwrap();
-    let base = [
-        "--object",
-        "objects/walker.yaml",
-        "--truth",
-        "objects/walker.truth.yaml",
-    ];
-    let runs: Vec<Vec<&str>> = vec![
-        vec![
-            "sim",
-            "--scene",
-            &scene,
-            "--out",
-            out,
-            "--object",
-            log,
-            "--truth",
-            "objects/walker.truth.yaml",
-        ],
-        vec!["sim", "--scene", log, "--out", out],
-        vec![
-            "sim",
-            "--scene",
-            &scene,
-            "--out",
-            out,
-            "--object",
-            "objects/walker.yaml",
-            "--truth",
-            log,
-        ],
-        vec!["sim", "--scene", &scene, "--out", out, "--model", log],
-        vec!["sim", "--scene", &scene, "--out", out, "--robot", log],
-        vec![
-            "predict",
-            "--object",
-            "objects/walker.yaml",
-            "--params",
-            log,
-            "--data",
-            log,
-            "--out",
-            out,
-        ],
-        vec![
-            "predict",
-            "--object",
-            "objects/walker.yaml",
-            "--posterior",
-            log,
-            "--data",
-            log,
-            "--out",
-            out,
-        ],
-        vec![
-            "simulate-trials",
-            "--object",
-            "objects/walker.yaml",
-            "--truth",
-            log,
-            "--trials",
-            "1",
-            "--out",
-            out,
-        ],
-    ];
-    for mut a in runs {
-        if a[0] == "sim" && !a.contains(&"--object") {
-            a.extend(base);
-        } else if a[0] == "sim" && !a.contains(&"--truth") {
-            a.extend(["--truth", "objects/walker.truth.yaml"]);
-        }
+    // `pamkit sim` with each of its file flags given the log in turn
+    let mut runs: Vec<Vec<&str>> = ["--scene", "--object", "--truth", "--model", "--robot"]
+        .into_iter()
+        .map(|flag| {
+            let mut files = vec![
+                ("--scene", scene.as_str()),
+                ("--object", "objects/walker.yaml"),
+                ("--truth", "objects/walker.truth.yaml"),
+            ];
+            match files.iter_mut().find(|(f, _)| *f == flag) {
+                Some(f) => f.1 = log,
+                None => files.push((flag, log)),
+            }
+            let mut a = vec!["sim", "--out", out];
+            a.extend(files.into_iter().flat_map(|(f, v)| [f, v]));
+            a
+        })
+        .collect();
+    let walker = ["--object", "objects/walker.yaml"];
+    runs.push(
+        [
+            &["predict"][..],
+            &walker,
+            &["--params", log, "--data", log, "--out", out],
+        ]
+        .concat(),
+    );
+    runs.push(
+        [
+            &["predict"][..],
+            &walker,
+            &["--posterior", log, "--data", log, "--out", out],
+        ]
+        .concat(),
+    );
+    runs.push(
+        [
+            &["simulate-trials"][..],
+            &walker,
+            &["--truth", log, "--trials", "1", "--out", out],
+        ]
+        .concat(),
+    );
+    for a in runs {
         let o = pamkit(&a);
         let err = String::from_utf8_lossy(&o.stderr);
         assert!(!o.status.success(), "{a:?} succeeded");
