@@ -4,7 +4,7 @@
 //!
 //! - [`TrialLog`] reads and writes the CSV ([`TrialLog::read`], [`TrialLog::write`],
 //!   [`TrialLog::append_trial`]); every content error ([`LogError`]) names the file, line and column.
-//! - [`prepare`] turns a log into [`PreparedTrial`]s for the model compiler, following the conventions of
+//! - [`prepare()`] turns a log into [`PreparedTrial`]s for the model compiler, following the conventions of
 //!   the real PAM walker data (see [`PrepareOptions`]); [`clean_trial`] gives the cleaned rows themselves.
 //! - [`filter`] holds the Butterworth design and zero-phase filtering (scipy's `butter` and `filtfilt`).
 

@@ -14,7 +14,7 @@
 //! * **Heuristic**: at the root and every `rounding_frequency` nodes, all free binaries are fixed to
 //!   their rounded relaxed values and the resulting convex problem is solved; a feasible result becomes
 //!   an incumbent if better.
-//! * **Warm start** ([`warm_start`](super::warm_start)): a caller-supplied point, or a binary
+//! * **Warm start** ([`super::warm_start`]): a caller-supplied point, or a binary
 //!   assignment, checked for feasibility before it is accepted as the first incumbent. Before the first
 //!   assignment is solved, the root relaxation is: an infeasible root, an integral one, or one whose
 //!   repaired rounding is feasible and within the gaps of its bound ends the search in that one solve

@@ -97,7 +97,7 @@ impl Planner {
     }
 
     /// The robot-clearance rows of `step.spec.legs[slot]` about `reference` (none when
-    /// [`PlannerSettings::robot_clearance`] is off), tied to the leg's binaries in the joint problem.
+    /// [`PlannerSettings::robot_clearance`](super::PlannerSettings::robot_clearance) is off), tied to the leg's binaries in the joint problem.
     pub(super) fn clearance(&self, step: &StepProblem, slot: usize, reference: &RobotRef) -> Corridor {
         if !self.settings.robot_clearance || self.rows_off {
             return Corridor::default();
