@@ -42,15 +42,26 @@
 //! assert_eq!(p.trials[0].open_loop.position_error.len(), 2);
 //! assert!(p.overall_open_loop().position.max >= 0.0);
 //! ```
+//!
+//! This file holds the rollouts ([`rollout`], [`predict`]) and their results; the error summaries
+//! ([`Summary`], [`ErrorStats`]) are in the child module `stats`, the contents of `report.json`
+//! ([`PredictReport`]) in `report`, and the figures ([`paths_svg`], [`errors_svg`]) in `figures`.
 
-use std::collections::BTreeMap;
+mod figures;
+mod report;
+mod stats;
+
 use std::f64::consts::PI;
 
 use serde::Serialize;
 
+pub use figures::{errors_svg, paths_svg};
+pub use report::{BaselineReport, OverallReport, PredictReport, PredictSettings, TrialReport};
+use stats::pooled;
+pub use stats::{ErrorStats, Summary};
+
 use crate::data::PreparedTrial;
 use crate::model::{CompiledModel, ModelError};
-use crate::plot::{Figure, Panel, PALETTE};
 
 /// Errors of [`predict`].
 #[derive(Debug, thiserror::Error)]
@@ -132,66 +143,6 @@ impl Rollout {
     }
 }
 
-/// Mean, median and maximum of one error.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct Summary {
-    /// Mean.
-    pub mean: f64,
-    /// Median.
-    pub median: f64,
-    /// Maximum.
-    pub max: f64,
-}
-
-impl Summary {
-    /// The summary of `values` (all zero when empty).
-    pub fn of(values: &[f64]) -> Self {
-        if values.is_empty() {
-            return Self {
-                mean: 0.0,
-                median: 0.0,
-                max: 0.0,
-            };
-        }
-        let mut v = values.to_vec();
-        v.sort_by(f64::total_cmp);
-        let n = v.len();
-        let median = if n % 2 == 1 {
-            v[n / 2]
-        } else {
-            0.5 * (v[n / 2 - 1] + v[n / 2])
-        };
-        Self {
-            mean: v.iter().sum::<f64>() / n as f64,
-            median,
-            max: v[n - 1],
-        }
-    }
-}
-
-/// Position error (m) and absolute heading error (rad) summaries.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct ErrorStats {
-    /// Rows the summaries are over.
-    pub rows: usize,
-    /// Position error (m).
-    pub position: Summary,
-    /// Absolute heading error (rad).
-    pub heading: Summary,
-}
-
-impl ErrorStats {
-    /// Summaries of position errors and (signed) heading errors.
-    pub fn of(position: &[f64], heading: &[f64]) -> Self {
-        let abs: Vec<f64> = heading.iter().map(|h| h.abs()).collect();
-        Self {
-            rows: position.len(),
-            position: Summary::of(position),
-            heading: Summary::of(&abs),
-        }
-    }
-}
-
 /// The rollouts of one trial.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TrialPrediction {
@@ -227,15 +178,6 @@ impl Prediction {
             .is_some()
             .then(|| pooled(self.trials.iter().filter_map(|t| t.feedback.as_ref())))
     }
-}
-
-fn pooled<'a>(rollouts: impl Iterator<Item = &'a Rollout>) -> ErrorStats {
-    let (mut p, mut h) = (Vec::new(), Vec::new());
-    for r in rollouts {
-        p.extend(&r.position_error);
-        h.extend(&r.heading_error);
-    }
-    ErrorStats::of(&p, &h)
 }
 
 /// An angle wrapped to `[-pi, pi]` (unchanged when already in range).
@@ -402,211 +344,6 @@ pub fn predict(
     Ok(Prediction { trials, options })
 }
 
-/// One trial's line of a [`PredictReport`].
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct TrialReport {
-    /// The trial's index in its log.
-    pub trial: usize,
-    /// Duration (s).
-    pub duration_s: f64,
-    /// Open-loop errors.
-    pub open_loop: ErrorStats,
-    /// Errors with feedback resets (absent without feedback).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub feedback: Option<ErrorStats>,
-    /// Number of feedback resets.
-    pub resets: usize,
-}
-
-/// Errors pooled over all rows of all trials.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct OverallReport {
-    /// Trials.
-    pub trials: usize,
-    /// Open-loop errors.
-    pub open_loop: ErrorStats,
-    /// Errors with feedback resets (absent without feedback).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub feedback: Option<ErrorStats>,
-}
-
-/// Where the parameters came from and how the data was read, for the report.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct PredictSettings {
-    /// Feedback interval (s); absent for open loop only.
-    pub feedback_every_s: Option<f64>,
-    /// The test data file.
-    pub data: String,
-    /// The parameter source (a posterior or a parameter file).
-    pub params_source: String,
-    /// The data preparation (grasp offset, force scale and sign, low-pass, ...).
-    pub prepare: crate::data::PrepareOptions,
-}
-
-/// A second parameter set scored on the same trials with the same settings (`pamkit predict
-/// --baseline-params`), so one report carries both numbers.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct BaselineReport {
-    /// The baseline's parameter file.
-    pub params_source: String,
-    /// Its kinematics (`rigid` or `lumped`).
-    pub kinematics: String,
-    /// Its parameters, by name, physical units.
-    pub params: BTreeMap<String, f64>,
-    /// Its errors pooled over all rows of all trials.
-    pub overall: OverallReport,
-}
-
-impl BaselineReport {
-    /// The baseline `prediction` made by `model` with `theta` from `params_source`.
-    pub fn new(model: &CompiledModel, theta: &[f64], prediction: &Prediction, params_source: String) -> Self {
-        let r = PredictReport::new(
-            model,
-            theta,
-            prediction,
-            PredictSettings {
-                feedback_every_s: None,
-                data: String::new(),
-                params_source: params_source.clone(),
-                prepare: crate::data::PrepareOptions::default(),
-            },
-        );
-        Self {
-            params_source,
-            kinematics: r.kinematics,
-            params: r.params,
-            overall: r.overall,
-        }
-    }
-}
-
-/// The contents of `report.json` written by `pamkit predict`.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct PredictReport {
-    /// The object's name.
-    pub object: String,
-    /// The model family.
-    pub family: String,
-    /// The kinematics used (`rigid` or `lumped`, point_mass_on_wheel only).
-    pub kinematics: String,
-    /// Every parameter used, by name, physical units (the noise scales do not affect predictions).
-    pub params: BTreeMap<String, f64>,
-    /// Settings.
-    pub settings: PredictSettings,
-    /// Errors pooled over all rows of all trials.
-    pub overall: OverallReport,
-    /// Errors per trial.
-    pub trials: Vec<TrialReport>,
-    /// A baseline parameter set on the same trials (absent unless asked for).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub baseline: Option<BaselineReport>,
-}
-
-impl PredictReport {
-    /// The report of `prediction` made by `model` with `theta`.
-    pub fn new(model: &CompiledModel, theta: &[f64], prediction: &Prediction, settings: PredictSettings) -> Self {
-        let spec = model.spec();
-        Self {
-            object: model.name().to_string(),
-            family: spec.family.name().to_string(),
-            kinematics: format!("{:?}", spec.kinematics).to_lowercase(),
-            params: model
-                .layout()
-                .names()
-                .iter()
-                .zip(theta)
-                .map(|(k, v)| (k.to_string(), *v))
-                .collect(),
-            settings,
-            overall: OverallReport {
-                trials: prediction.trials.len(),
-                open_loop: prediction.overall_open_loop(),
-                feedback: prediction.overall_feedback(),
-            },
-            trials: prediction
-                .trials
-                .iter()
-                .map(|t| TrialReport {
-                    trial: t.trial,
-                    duration_s: t.duration,
-                    open_loop: t.open_loop.stats(),
-                    feedback: t.feedback.as_ref().map(Rollout::stats),
-                    resets: t.feedback.as_ref().map_or(0, |f| f.resets.len()),
-                })
-                .collect(),
-            baseline: None,
-        }
-    }
-}
-
-/// Trials to draw: up to `max` spread evenly over the list (first and last included).
-fn pick(n: usize, max: usize) -> Vec<usize> {
-    if n <= max {
-        return (0..n).collect();
-    }
-    let mut v: Vec<usize> = (0..max).map(|k| k * (n - 1) / (max - 1).max(1)).collect();
-    v.dedup();
-    v
-}
-
-/// `paths.svg`: for up to `max_trials` trials (spread over the list), the measured path, the open-loop
-/// prediction (dashed) and the prediction with feedback (its windows as separate lines, each starting at
-/// the measured pose), like the paper's Fig. 5-7. `trials` are the prepared trials predicted, in order.
-pub fn paths_svg(prediction: &Prediction, trials: &[PreparedTrial], max_trials: usize) -> String {
-    let mut fig = Figure::new(3, 340.0, 320.0);
-    for k in pick(prediction.trials.len().min(trials.len()), max_trials.max(1)) {
-        let (p, t) = (&prediction.trials[k], &trials[k]);
-        let mut panel = Panel::new(&format!("trial {}", p.trial), "x (m)", "y (m)").equal_aspect();
-        let actual: Vec<[f64; 2]> = t.state.iter().map(|s| [s[0], s[1]]).collect();
-        panel.line(&actual, PALETTE[7], 1.6).legend("measured", PALETTE[7]);
-        panel.marker(actual[0], PALETTE[7], 3.0);
-        let open: Vec<[f64; 2]> = p.open_loop.poses.iter().map(|q| [q[0], q[1]]).collect();
-        panel.dashed(&open, PALETTE[1], 1.4).legend("open loop", PALETTE[1]);
-        if let Some(f) = &p.feedback {
-            for seg in f.segments(&t.state) {
-                panel.line(&seg, PALETTE[0], 1.2);
-                panel.marker(seg[0], PALETTE[0], 2.0);
-            }
-            panel.legend("feedback", PALETTE[0]);
-        }
-        fig.push(panel);
-    }
-    fig.to_svg()
-}
-
-/// `errors.svg`: position and heading error against time since the trial's start, for up to
-/// `max_trials` trials (spread over the list), open loop (dashed) and with feedback (solid).
-pub fn errors_svg(prediction: &Prediction, trials: &[PreparedTrial], max_trials: usize) -> String {
-    let mut fig = Figure::new(2, 480.0, 260.0);
-    let chosen = pick(prediction.trials.len().min(trials.len()), max_trials.max(1));
-    let mut pos = Panel::new(
-        "position error (dashed: open loop, solid: feedback)",
-        "time since start (s)",
-        "m",
-    );
-    let mut head = Panel::new(
-        "heading error (dashed: open loop, solid: feedback)",
-        "time since start (s)",
-        "rad",
-    );
-    for (c, &k) in chosen.iter().enumerate() {
-        let (p, t) = (&prediction.trials[k], &trials[k]);
-        let color = PALETTE[c % 7];
-        let time: Vec<f64> = t.time[1..].iter().map(|x| x - t.time[0]).collect();
-        let series = |e: &[f64]| -> Vec<[f64; 2]> { time.iter().zip(e).map(|(x, y)| [*x, *y]).collect() };
-        pos.dashed(&series(&p.open_loop.position_error), color, 1.0);
-        head.dashed(&series(&p.open_loop.heading_error), color, 1.0);
-        if let Some(f) = &p.feedback {
-            pos.line(&series(&f.position_error), color, 1.2);
-            head.line(&series(&f.heading_error), color, 1.2);
-        }
-        pos.legend(&format!("trial {}", p.trial), color);
-    }
-    fig.push(pos);
-    fig.push(head);
-    fig.to_svg()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -689,21 +426,5 @@ mod tests {
         }
         assert_eq!(wrap_angle(0.3), 0.3);
         assert!((wrap_angle(2.0 * PI - 0.1) + 0.1).abs() < 1e-12);
-    }
-
-    #[test]
-    fn summary_mean_median_max() {
-        let s = Summary::of(&[3.0, 1.0, 2.0, 10.0]);
-        assert_eq!((s.mean, s.median, s.max), (4.0, 2.5, 10.0));
-        let s = Summary::of(&[5.0, 1.0, 2.0]);
-        assert_eq!((s.median, s.max), (2.0, 5.0));
-        let e = ErrorStats::of(&[1.0], &[-0.5]);
-        assert_eq!(e.heading.max, 0.5);
-    }
-
-    #[test]
-    fn pick_spreads_and_includes_the_ends() {
-        assert_eq!(pick(3, 6), vec![0, 1, 2]);
-        assert_eq!(pick(10, 4), vec![0, 3, 6, 9]);
     }
 }
