@@ -12,22 +12,29 @@
 //! the object with the leg (as before a leg change, [`SimSettings::brake_time`]), lets go and backs
 //! off. Either way the next MPC step plans from there, holding nothing, so the way to the
 //! next grasp is planned around the scene (`SimRun::blocked_approaches`, `SimRun::crowded_stops`).
+//!
+//! This file holds the [`Simulator`] and its per-seed run loop, which decides each MPC step's moves;
+//! one fine step (the object's integration, the robot's grip, the noise and the collision checks) is
+//! in the child module `fine`, the robot's moves made of fine steps (travel, grasp, push, brake, back
+//! off, hold) in `moves`.
+//!
+//! [`CLEARANCE_GUARD`]: crate::robot::run::CLEARANCE_GUARD
+
+mod fine;
+mod moves;
 
 use rand::rngs::StdRng;
 use rand::SeedableRng;
 use rand_distr::{Distribution, Normal};
 
-use super::base::{track, HeldBase, Hold, WheelLimits};
+use super::base::{HeldBase, WheelLimits};
 use super::control::{Controller, Observer};
 use super::records::{SimRun, SimSettings, StepRecord, StopReason, TracePoint};
 use super::world::World;
 use super::SimError;
 use crate::describe::{ObjectDesc, RobotDesc, SceneDesc};
-use crate::geometry::Point;
-use crate::model::{grasp_world, CompiledModel};
-use crate::plan::legs::grasp_pose;
-use crate::robot::force_law::{at_rest, ForceLaw};
-use crate::robot::run::{back_off_distance, predicted_leg, BRAKE_RELEASE_CLEARANCE, CLEARANCE_GUARD};
+use crate::model::CompiledModel;
+use fine::Grip;
 
 /// The simulated world: scene, object, robot and the object's true dynamics.
 #[derive(Debug)]
@@ -40,9 +47,6 @@ pub struct Simulator {
     world: World,
     settings: SimSettings,
 }
-
-/// The longest the base drives on from the end of its travel to a leg's grasp pose (s).
-const APPROACH_LIMIT: f64 = 30.0;
 
 fn wrap(a: f64) -> f64 {
     (a + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI
@@ -67,301 +71,8 @@ struct Loop<'a> {
     /// Whether the last fine step that moved the base toward a leg reached its commanded pose.
     arrived: bool,
     /// Whether the approach to a leg stopped because its next pose would have brought the robot's disc
-    /// closer than [`CLEARANCE_GUARD`] to the scene.
+    /// closer than [`CLEARANCE_GUARD`](crate::robot::run::CLEARANCE_GUARD) to the scene.
     blocked: bool,
-}
-
-/// What the robot does with a leg during a fine step.
-#[derive(Debug, Clone, Copy)]
-enum Grip {
-    /// Nothing (coasting, or driving between grasps: the caller moves the base).
-    Free,
-    /// Reaching the leg and closing the gripper on it: no force yet, the base moves toward the grasp pose
-    /// of the force.
-    Approach(usize, [f64; 2]),
-    /// Holding the leg and applying the force by the executor's force tracking (`Pam::force_track`).
-    Hold(usize, [f64; 2]),
-    /// Holding the leg and braking it with the force along the heading, facing it (`Pam::force_step`).
-    Brake(usize, [f64; 2]),
-    /// Holding the leg without force (staying put): the wheels stopped, the gripper closed.
-    Idle(usize),
-}
-
-impl Loop<'_> {
-    /// One fine step of the object with the robot doing `grip`; returns the robot disc's clearance to
-    /// the scene after it (m).
-    fn fine(&mut self, grip: Grip, h: f64, clear: &mut (f64, f64)) -> Result<f64, SimError> {
-        let sim = self.sim;
-        let before = self.s;
-        // static friction holds an untouched object at rest (`SimSettings::hold_at_rest`)
-        let mut resting = false;
-        let f = match grip {
-            Grip::Hold(l, _) | Grip::Brake(l, _) | Grip::Idle(l) => self.held_step(grip, l, h)?,
-            Grip::Free | Grip::Approach(..) => {
-                resting = sim.settings.hold_at_rest && at_rest(&self.s);
-                if resting {
-                    self.s[3..].fill(0.0);
-                } else {
-                    self.s = sim
-                        .model
-                        .step(&sim.theta, &self.s, [0.0; 2], [self.s[0], self.s[1]], h)?;
-                }
-                if let Grip::Approach(l, u) = grip {
-                    let leg = &sim.object.legs[l];
-                    let target = grasp_pose(&self.s, leg, sim.robot.file.gripper.offset, u);
-                    let moved = track(&self.wheels, self.robot, target, grasp_world(&self.s, leg.at), h);
-                    // the executor's clearance guard: the base stops rather than drive its disc
-                    // closer than CLEARANCE_GUARD to the scene (it may still move away from it)
-                    let next = sim.world.robot([moved.pose[0], moved.pose[1]]).distance;
-                    let now = sim.world.robot([self.robot[0], self.robot[1]]).distance;
-                    if next < CLEARANCE_GUARD && next < now {
-                        self.blocked = true;
-                    } else {
-                        self.robot = moved.pose;
-                        self.arrived = !moved.limited;
-                    }
-                }
-                [0.0; 2]
-            }
-        };
-        // the sds are per 1 / noise_hz seconds: a random walk's spread grows with sqrt(time)
-        if !resting {
-            let k = (h * sim.settings.noise_hz).sqrt();
-            self.s[3] += k * self.noise.0.sample(&mut self.rng);
-            self.s[4] += k * self.noise.0.sample(&mut self.rng);
-            self.s[5] += k * self.noise.1.sample(&mut self.rng);
-        }
-        if self.s.iter().any(|v| !v.is_finite()) {
-            return Err(SimError::Diverged { t: self.t });
-        }
-        self.run.path_length += (self.s[0] - before[0]).hypot(self.s[1] - before[1]);
-        self.t += h;
-        let oc = sim.world.object(&self.s);
-        let rc = sim.world.robot([self.robot[0], self.robot[1]]);
-        if oc.collides || rc.collides {
-            self.run.collision_steps += 1;
-        }
-        if oc.collides && !self.in_collision.0 {
-            self.run.object_collisions += 1;
-        }
-        if rc.collides && !self.in_collision.1 {
-            self.run.robot_collisions += 1;
-        }
-        self.in_collision = (oc.collides, rc.collides);
-        clear.0 = clear.0.min(oc.distance);
-        clear.1 = clear.1.min(rc.distance);
-        self.run.trace.push(TracePoint {
-            t: self.t,
-            state: self.s,
-            robot: self.robot,
-            force: f,
-        });
-        Ok(rc.distance)
-    }
-
-    /// One fine step of `h` of the base holding leg `l` under the executor's force control for `grip`
-    /// (the gripper closes at the first); returns the force on the object at the end of the step.
-    fn held_step(&mut self, grip: Grip, l: usize, h: f64) -> Result<[f64; 2], SimError> {
-        let sim = self.sim;
-        let leg = &sim.object.legs[l];
-        let file = &sim.robot.file;
-        let mut base = match self.held.take() {
-            Some(b) => b,
-            None => {
-                let law = ForceLaw::of(file);
-                let g = grasp_world(&self.s, leg.at);
-                let cap = file.force_sensor.capacity;
-                HeldBase::grasp(law, self.wheels, file.limits.max_speed, cap, self.robot, g)
-            }
-        };
-        let hold = match grip {
-            Grip::Hold(_, u) => {
-                let (t0, traj) = &self.predicted;
-                let tau = ((self.t - t0) / sim.settings.dt).clamp(0.0, 1.0);
-                Hold::Track(u, predicted_leg(traj, leg, tau))
-            }
-            Grip::Brake(_, u) => Hold::Face(u),
-            _ => Hold::Still,
-        };
-        let (model, theta) = (&sim.model, &sim.theta);
-        let r = base.fine(hold, &mut self.robot, &mut self.s, leg.at, h, |s, f, g, dt| {
-            model.step(theta, s, f, g, dt)
-        });
-        self.held = Some(base);
-        let r = r?;
-        // holding the leg asked for more than the wheels give: the base lags behind the leg
-        self.run.robot_speed_violations += usize::from(r.limited);
-        self.step_lag = self.step_lag.max(r.stretch);
-        self.run.robot_max_lag = self.run.robot_max_lag.max(r.stretch);
-        Ok(r.force)
-    }
-
-    /// From the end of its travel the base drives on to the grasp pose of `force` at `leg` (the object
-    /// may have drifted during the travel), then closes the gripper for `grasp_time`; returns whether
-    /// it grasped. The approach ends early at the run's time limit (the run ends after this step) or
-    /// after [`APPROACH_LIMIT`] (a leg that outruns the wheels is grasped where the base got to). When
-    /// the way to a grasp pose that moved with the object would bring the robot's disc closer than
-    /// [`CLEARANCE_GUARD`] to the scene, the base stops there and does not grasp: the next MPC step
-    /// plans again from where the robot is, holding nothing, so its way is planned around the scene.
-    fn grasp(&mut self, leg: usize, force: [f64; 2], clear: &mut (f64, f64)) -> Result<bool, SimError> {
-        let st = &self.sim.settings;
-        self.arrived = false;
-        self.blocked = false;
-        let until = (self.t + APPROACH_LIMIT).min(st.max_time);
-        while !self.arrived && !self.blocked && self.t < until - 1e-9 {
-            self.fine(Grip::Approach(leg, force), st.fine_dt, clear)?;
-        }
-        if self.blocked {
-            return Ok(false);
-        }
-        let closing = st.grasp_time.max(st.fine_dt);
-        Ok(!self.hold_until(Grip::Approach(leg, force), closing, clear, |lp, _| lp.blocked)?)
-    }
-
-    /// Pushes or pulls `leg` with `force` for `duration` in fine steps under the executor's force
-    /// tracking; returns whether it ended early, crowded: the robot's disc closer than
-    /// [`CLEARANCE_GUARD`] to the scene (`pamkit run` then holds still and re-grasps).
-    fn push(&mut self, leg: usize, force: [f64; 2], duration: f64, clear: &mut (f64, f64)) -> Result<bool, SimError> {
-        self.hold_until(Grip::Hold(leg, force), duration, clear, |_, robot_clearance| {
-            robot_clearance < CLEARANCE_GUARD
-        })
-    }
-
-    /// Having let go of a leg, the base backs straight off along its heading by
-    /// [`back_off_distance`] ([`STANDOFF`](crate::robot::collect::STANDOFF), less where that would bring it near the scene) at its speed,
-    /// as `pamkit run` does, while the object coasts.
-    fn back_off(&mut self, clear: &mut (f64, f64)) -> Result<(), SimError> {
-        let sim = self.sim;
-        let d = back_off_distance(&sim.scene, sim.robot.file.base.radius, self.robot);
-        if d <= 0.0 {
-            return Ok(());
-        }
-        let [x, y, heading] = self.robot;
-        let to = [x - d * heading.cos(), y - d * heading.sin()];
-        self.drive_line([x, y], to, heading, clear)
-    }
-
-    /// Drives the base in a straight line from `a` to `b` with its heading at `heading`, at its speed,
-    /// while the object coasts.
-    fn drive_line(&mut self, a: Point, b: Point, heading: f64, clear: &mut (f64, f64)) -> Result<(), SimError> {
-        self.drive_line_until(a, b, heading, clear, f64::INFINITY).map(|_| ())
-    }
-
-    /// [`Self::drive_line`] that stops where it is once the clock reaches `until`; returns whether it
-    /// reached `b`.
-    fn drive_line_until(
-        &mut self,
-        a: Point,
-        b: Point,
-        heading: f64,
-        clear: &mut (f64, f64),
-        until: f64,
-    ) -> Result<bool, SimError> {
-        let sim = self.sim;
-        let speed = sim.robot.file.limits.max_speed.min(sim.robot.file.base.max_wheel_speed);
-        let len = (b[0] - a[0]).hypot(b[1] - a[1]);
-        if len < 1e-9 || speed <= 0.0 {
-            return Ok(true);
-        }
-        let n = (len / (speed * sim.settings.fine_dt)).ceil().max(1.0) as usize;
-        for i in 1..=n {
-            if self.t >= until - 1e-9 {
-                return Ok(false);
-            }
-            let f = i as f64 / n as f64;
-            self.robot = [a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1]), heading];
-            self.fine(Grip::Free, len / n as f64 / speed, clear)?;
-        }
-        Ok(true)
-    }
-
-    /// Does `grip` for `duration` in fine steps.
-    fn hold(&mut self, grip: Grip, duration: f64, clear: &mut (f64, f64)) -> Result<(), SimError> {
-        self.hold_until(grip, duration, clear, |_, _| false).map(|_| ())
-    }
-
-    /// Does `grip` for `duration` in fine steps, or until `stop(self, robot clearance)` holds after
-    /// one; returns whether it stopped early.
-    fn hold_until(
-        &mut self,
-        grip: Grip,
-        duration: f64,
-        clear: &mut (f64, f64),
-        stop: impl Fn(&Self, f64) -> bool,
-    ) -> Result<bool, SimError> {
-        let n = (duration / self.sim.settings.fine_dt).round().max(1.0) as usize;
-        for _ in 0..n {
-            let c = self.fine(grip, duration / n as f64, clear)?;
-            if stop(self, c) {
-                return Ok(true);
-            }
-        }
-        Ok(false)
-    }
-
-    /// Still holding `leg`, damps the leg's velocity with up to the robot's force limit (its component
-    /// along the heading, by `Pam::force_step`'s law, the base facing the leg) until the object is nearly
-    /// at rest (or `brake_time` has passed, or the base, which follows the leg as far as its wheels allow,
-    /// comes within
-    /// [`BRAKE_RELEASE_CLEARANCE`] of an obstacle or a wall).
-    fn brake(&mut self, leg: usize, clear: &mut (f64, f64)) -> Result<(), SimError> {
-        let sim = self.sim;
-        let st = &sim.settings;
-        let law = ForceLaw::of(&sim.robot.file);
-        let mut t = 0.0;
-        while t < st.brake_time - 1e-12 {
-            if at_rest(&self.s) {
-                break;
-            }
-            // the base moves with the leg while braking: release early rather than drive it into an
-            // obstacle or a wall (it moves at most max_wheel_speed / 120 Hz ~ 4 mm per fine step)
-            if sim.world.robot([self.robot[0], self.robot[1]]).distance < BRAKE_RELEASE_CLEARANCE {
-                break;
-            }
-            let f = law.brake_force(&self.s, sim.object.legs[leg].at);
-            self.fine(Grip::Brake(leg, f), st.fine_dt, clear)?;
-            t += st.fine_dt;
-        }
-        Ok(())
-    }
-
-    /// Drives the robot along `path` at its speed while the object coasts, turning in place toward each
-    /// segment first, until the clock reaches `until`; returns the distance driven and whether the
-    /// robot reached the path's end.
-    fn travel(&mut self, path: &[Point], clear: &mut (f64, f64), until: f64) -> Result<(f64, bool), SimError> {
-        let h = self.sim.settings.fine_dt;
-        let mut dist = 0.0;
-        let start = [self.robot[0], self.robot[1]];
-        let pts: Vec<Point> = std::iter::once(start).chain(path.iter().copied()).collect();
-        for w in pts.windows(2) {
-            let (a, b) = (w[0], w[1]);
-            let len = (b[0] - a[0]).hypot(b[1] - a[1]);
-            if len < 1e-9 {
-                continue;
-            }
-            let heading = (b[1] - a[1]).atan2(b[0] - a[0]);
-            // the base turns in place toward the segment at its wheels' limit, then drives it
-            let (h0, turn) = (self.robot[2], wrap(heading - self.robot[2]));
-            let tt = self.wheels.swing_time(0.0, turn);
-            if tt > 0.0 {
-                let n = (tt / h).ceil().max(1.0) as usize;
-                for i in 1..=n {
-                    if self.t >= until - 1e-9 {
-                        return Ok((dist, false));
-                    }
-                    self.robot[2] = wrap(h0 + turn * i as f64 / n as f64);
-                    self.fine(Grip::Free, tt / n as f64, clear)?;
-                }
-            }
-            let at = [self.robot[0], self.robot[1]];
-            let done = self.drive_line_until(a, b, heading, clear, until)?;
-            if !done {
-                return Ok((dist + (self.robot[0] - at[0]).hypot(self.robot[1] - at[1]), false));
-            }
-            dist += len;
-        }
-        Ok((dist, true))
-    }
 }
 
 impl Simulator {
