@@ -10,120 +10,33 @@
 //!
 //! Every command received is logged with its arrival time ([`Create2Emulator::received`]), which is
 //! how tests measure when a stop reached the wire.
+//!
+//! This file holds the settings ([`EmulatorConfig`]), what the emulated robot is doing
+//! ([`EmulatorState`]) and the handle ([`Create2Emulator`]: spawn, inject, wait); the faults
+//! ([`Fault`]) are in the child module `fault`, the handling of each command received in `command`,
+//! the robot's motion, bumpers and sensor readings in `model`, and the emulator thread's loop (reading,
+//! stepping, the stream frames and their corruption) in `thread`.
 
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{Arc, Mutex};
+mod command;
+mod fault;
+mod model;
+mod thread;
+
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use rand::rngs::StdRng;
-use rand::{Rng, SeedableRng};
-
 use super::mode::Mode;
-use super::odometry::Odometry;
-use super::oi::{packet_len, Command, CommandDecoder, Radius, Sensors};
-use super::stream::{encode_frame, frame_size};
+use super::oi::Command;
 use crate::describe::SceneDesc;
-use crate::robot::clock::{rank, Participant, SimClock};
+use crate::robot::clock::{rank, SimClock};
 use crate::robot::emulator_handle::EmulatorHandle;
 use crate::robot::error::Result;
 use crate::robot::pty::{ClientBytes, PtyPair};
 
+pub use fault::Fault;
+
 /// Stream period.
 pub const STREAM_PERIOD: Duration = Duration::from_millis(15);
-
-/// A fault to inject.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Fault {
-    /// Flip one random bit in each of the next `frames` stream frames.
-    BitFlips {
-        /// How many frames.
-        frames: u32,
-    },
-    /// Drop one random byte from each of the next `frames` stream frames.
-    DropBytes {
-        /// How many frames.
-        frames: u32,
-    },
-    /// Print `lines` ASCII status lines between frames, as a charging robot does.
-    AsciiNoise {
-        /// How many lines.
-        lines: u32,
-    },
-    /// Go silent for `duration`: nothing sent, everything received discarded (a pulled cable).
-    LinkLoss {
-        /// How long.
-        duration: Duration,
-    },
-    /// Fall back to Passive (motors stop) as Safe mode does on a cliff, wheel drop or charger.
-    FallToPassive,
-    /// Report the mode one too high (on) or correctly (off), like some firmware.
-    ModeOneHigh(bool),
-    /// Press the bumpers (left, right) for `duration`.
-    Bump {
-        /// Left.
-        left: bool,
-        /// Right.
-        right: bool,
-        /// How long.
-        duration: Duration,
-    },
-    /// A cliff under the front left sensor for `duration` (Safe mode falls back if driving forward).
-    Cliff {
-        /// How long.
-        duration: Duration,
-    },
-    /// Both wheels dropped for `duration` (Safe mode falls back).
-    WheelDrop {
-        /// How long.
-        duration: Duration,
-    },
-    /// The charger connected (home base) for `duration` (Safe mode falls back; ASCII status lines).
-    Charger {
-        /// How long.
-        duration: Duration,
-    },
-}
-
-impl Fault {
-    /// Parse a CLI name: `bit-flips`, `drop-bytes`, `ascii-noise`, `link-loss`, `passive`, `one-high`,
-    /// `bump`, `cliff`, `wheel-drop`.
-    pub fn from_name(name: &str) -> Option<Fault> {
-        let short = Duration::from_millis(500);
-        Some(match name {
-            "bit-flips" => Fault::BitFlips { frames: 5 },
-            "drop-bytes" => Fault::DropBytes { frames: 5 },
-            "ascii-noise" => Fault::AsciiNoise { lines: 5 },
-            "link-loss" => Fault::LinkLoss {
-                duration: Duration::from_secs(1),
-            },
-            "passive" => Fault::FallToPassive,
-            "one-high" => Fault::ModeOneHigh(true),
-            "bump" => Fault::Bump {
-                left: true,
-                right: true,
-                duration: short,
-            },
-            "cliff" => Fault::Cliff { duration: short },
-            "wheel-drop" => Fault::WheelDrop { duration: short },
-            "charger" => Fault::Charger { duration: short },
-            _ => return None,
-        })
-    }
-
-    /// The CLI names [`Fault::from_name`] knows.
-    pub const NAMES: [&'static str; 10] = [
-        "bit-flips",
-        "drop-bytes",
-        "ascii-noise",
-        "link-loss",
-        "passive",
-        "one-high",
-        "bump",
-        "cliff",
-        "wheel-drop",
-        "charger",
-    ];
-}
 
 /// Emulator settings.
 #[derive(Debug, Clone)]
@@ -250,7 +163,7 @@ impl EmulatorHandle<EmulatorState> {
             requested: [0; 2],
         };
         EmulatorHandle::start("create2-emulator", path, state, move |s2, st2| {
-            run(pty, cfg, part, s2, st2)
+            thread::run(pty, cfg, part, s2, st2)
         })
     }
 
@@ -322,312 +235,4 @@ fn fall_back(s: &mut EmulatorState) {
     }
     s.wheels = [0.0; 2];
     s.requested = [0; 2];
-}
-
-const BANNER: &[u8] = b"bl-start\r\nSTR730\r\nbootloader id: #x47186549 82ECCFFF\r\nbootloader info rev: #xF000\r\nbootloader rev: #x0001\r\n2007-05-14-1715-L   \r\nRoomba by iRobot!\r\nstr730\r\n2012-03-22-1549-L   \r\nbattery-current-zero 252\r\n";
-
-struct Model {
-    cfg: EmulatorConfig,
-    rng: StdRng,
-    metres_per_count: f64,
-}
-
-impl Model {
-    fn free(&self, p: [f64; 2]) -> bool {
-        match &self.cfg.scene {
-            Some(sc) => sc.is_free(p),
-            None => true,
-        }
-    }
-
-    /// Bumper contact at a pose: probes at the footprint's rim, 30 degrees left and right of ahead.
-    fn contact(&self, pose: [f64; 3]) -> [bool; 2] {
-        let r = self.cfg.radius + 0.005;
-        let probe = |a: f64| [pose[0] + r * (pose[2] + a).cos(), pose[1] + r * (pose[2] + a).sin()];
-        let ahead = !self.free(probe(0.0));
-        [!self.free(probe(0.5)) || ahead, !self.free(probe(-0.5)) || ahead]
-    }
-}
-
-fn apply(cmd: &Command, s: &mut EmulatorState, m: &Model, out: &mut Vec<u8>, now: Instant) {
-    let before = s.mode;
-    s.mode = s.mode.after(cmd);
-    if !s.mode.drives() && before.drives() {
-        s.wheels = [0.0; 2];
-        s.requested = [0; 2];
-    }
-    let b = m.cfg.wheel_base * 1000.0;
-    match cmd {
-        Command::Stop | Command::Reset => {
-            s.stream.clear();
-            s.wheels = [0.0; 2];
-            s.requested = [0; 2];
-            if matches!(cmd, Command::Reset) {
-                out.extend(BANNER);
-            }
-        }
-        Command::Drive { velocity, radius } if s.mode.drives() => {
-            let v = *velocity as f64;
-            let (l, r) = match radius {
-                Radius::Straight => (v, v),
-                Radius::SpinClockwise => (v, -v),
-                Radius::SpinCounterClockwise => (-v, v),
-                Radius::Turn(rad) => {
-                    let rad = *rad as f64;
-                    (v * (rad - b / 2.0) / rad, v * (rad + b / 2.0) / rad)
-                }
-            };
-            let clamp = |x: f64| x.clamp(-500.0, 500.0);
-            s.requested = [clamp(l) as i16, clamp(r) as i16];
-            s.wheels = [clamp(l) / 1000.0, clamp(r) / 1000.0];
-        }
-        Command::DriveDirect { right, left } if s.mode.drives() => {
-            let (l, r) = ((*left).clamp(-500, 500), (*right).clamp(-500, 500));
-            s.requested = [l, r];
-            s.wheels = [l as f64 / 1000.0, r as f64 / 1000.0];
-        }
-        Command::DrivePwm { right, left } if s.mode.drives() => {
-            let f = |p: i16| p.clamp(-255, 255) as f64 / 255.0 * 0.5;
-            s.requested = [0, 0];
-            s.wheels = [f(*left), f(*right)];
-        }
-        Command::Sensors(id) => {
-            let sensors = sensors_of(s, m, now);
-            sensors.encode_packet(*id, out);
-        }
-        Command::QueryList(ids) => {
-            let sensors = sensors_of(s, m, now);
-            for id in ids {
-                sensors.encode_packet(*id, out);
-            }
-        }
-        Command::Stream(ids) => {
-            s.stream = ids.iter().copied().filter(|&i| packet_len(i).is_some()).collect();
-            s.paused = false;
-        }
-        Command::PauseResume(resume) => s.paused = !resume,
-        _ => {}
-    }
-}
-
-fn sensors_of(s: &EmulatorState, m: &Model, now: Instant) -> Sensors {
-    let mut x = Sensors::new();
-    let (mut bl, mut br) = (s.contact[0], s.contact[1]);
-    if let Some((until, l, r)) = s.bump_until {
-        if now < until {
-            bl |= l;
-            br |= r;
-        }
-    }
-    let dropped = s.drop_until.is_some_and(|t| now < t);
-    let bits = u16::from(br) | u16::from(bl) << 1 | if dropped { 12 } else { 0 };
-    x.set(7, bits);
-    if s.cliff_until.is_some_and(|t| now < t) {
-        x.set(10, 1);
-    }
-    if s.charger_until.is_some_and(|t| now < t) {
-        x.set(34, 2);
-        x.set(21, 2);
-    }
-    x.set(35, (s.mode.code() + u8::from(s.mode_one_high)) as u16);
-    x.set(41, s.requested[1] as u16);
-    x.set(42, s.requested[0] as u16);
-    x.set(43, (s.encoders[0].round() as i64).rem_euclid(65536) as u16);
-    x.set(44, (s.encoders[1].round() as i64).rem_euclid(65536) as u16);
-    x.set(22, 16_000);
-    x.set(25, 2_500);
-    x.set(26, 2_700);
-    x.set(24, 25);
-    let _ = m;
-    x
-}
-
-fn step(s: &mut EmulatorState, m: &Model, dt: f64, now: Instant) {
-    // Safe mode falls back on a wheel drop, or a cliff while driving forward
-    let dropped = s.drop_until.is_some_and(|t| now < t);
-    let cliff = s.cliff_until.is_some_and(|t| now < t);
-    let forward = s.wheels[0] + s.wheels[1] > 0.0;
-    let charger = s.charger_until.is_some_and(|t| now < t);
-    let next = s.mode.after_event(cliff && forward, dropped, charger);
-    if next != s.mode {
-        fall_back(s);
-    }
-    if dropped {
-        s.wheels = [0.0; 2];
-    }
-    let [l, r] = s.wheels;
-    s.encoders[0] += l * dt / m.metres_per_count;
-    s.encoders[1] += r * dt / m.metres_per_count;
-    let mut o = Odometry::new(1.0, 1.0, m.cfg.wheel_base);
-    o.pose = s.pose;
-    o.integrate(l * dt, r * dt);
-    let blocked = |p: [f64; 3]| {
-        let c = m.contact(p);
-        c[0] || c[1]
-    };
-    // moving into an obstacle is blocked (the encoders still count)
-    let toward = (o.pose[0] - s.pose[0]) * s.pose[2].cos() + (o.pose[1] - s.pose[1]) * s.pose[2].sin() > 0.0;
-    if blocked(o.pose) && toward {
-        // the bumper is pressed by the attempt; the robot stays where it was
-        s.pose[2] = o.pose[2];
-        s.contact = m.contact(o.pose);
-    } else {
-        s.pose = o.pose;
-        s.contact = m.contact(s.pose);
-    }
-}
-
-fn corrupt(frame: &mut Vec<u8>, s: &mut EmulatorState, rng: &mut StdRng) {
-    if s.bit_flips > 0 && !frame.is_empty() {
-        s.bit_flips -= 1;
-        let i = rng.random_range(0..frame.len());
-        frame[i] ^= 1 << rng.random_range(0..8);
-    }
-    if s.drop_bytes > 0 && !frame.is_empty() {
-        s.drop_bytes -= 1;
-        let i = rng.random_range(0..frame.len());
-        frame.remove(i);
-    }
-}
-
-fn run(
-    mut pty: PtyPair,
-    cfg: EmulatorConfig,
-    part: Option<Participant>,
-    shared: Arc<Mutex<EmulatorState>>,
-    stop: Arc<AtomicBool>,
-) {
-    let clock = part.as_ref().map(|p| p.clock()).unwrap_or_default();
-    let m = Model {
-        metres_per_count: std::f64::consts::PI * cfg.wheel_diameter / cfg.counts_per_rev,
-        rng: StdRng::seed_from_u64(cfg.seed),
-        cfg,
-    };
-    let mut m = m;
-    let budget = (m.cfg.baud as usize * 15) / 10_000;
-    let mut decoder = CommandDecoder::new();
-    let mut buf = [0u8; 512];
-    let mut last = clock.now();
-    let mut next_frame = clock.now() + STREAM_PERIOD;
-    while !stop.load(Ordering::SeqCst) {
-        // on a simulated clock: wait for the turn, then run up to the time it gives
-        let tick = match &part {
-            Some(p) => match p.next(&stop) {
-                Some(t) => Some(t),
-                None => break,
-            },
-            None => None,
-        };
-        let read = if part.is_some() {
-            pty.read_sent(&mut buf)
-        } else {
-            pty.read_some(&mut buf)
-        };
-        let n = match read {
-            Ok(n) => n,
-            Err(_) => {
-                std::thread::sleep(Duration::from_millis(2));
-                0
-            }
-        };
-        let arrived = tick.unwrap_or_else(Instant::now);
-        let mut out = Vec::new();
-        {
-            let mut s = shared.lock().unwrap_or_else(|p| p.into_inner());
-            let silent = s.silent_until.is_some_and(|t| arrived < t);
-            if !silent {
-                for &b in &buf[..n] {
-                    if let Some(cmd) = decoder.push(b) {
-                        apply(&cmd, &mut s, &m, &mut out, arrived);
-                        if s.received.len() >= 100_000 {
-                            s.received.drain(..10_000);
-                        }
-                        s.received.push((arrived, cmd));
-                    }
-                }
-            }
-            let now = tick.unwrap_or_else(Instant::now);
-            let dt = now.duration_since(last).as_secs_f64().min(0.1);
-            last = now;
-            step(&mut s, &m, dt, now);
-            if now >= next_frame {
-                next_frame += STREAM_PERIOD;
-                if next_frame < now {
-                    next_frame = now + STREAM_PERIOD;
-                }
-                if !silent && !s.stream.is_empty() && !s.paused && s.mode != Mode::Off {
-                    if s.ascii_lines > 0 {
-                        s.ascii_lines -= 1;
-                        out.extend(b"bat:   min 0  sec 12  mV 15996  mA -204  tenths-deg-C 272  mAH 2512  state 5\r\n");
-                    }
-                    let sensors = sensors_of(&s, &m, now);
-                    if let Some(mut frame) = encode_frame(&s.stream, &sensors) {
-                        if frame_size(&s.stream).unwrap_or(0) > budget {
-                            // over the byte budget the real stream corrupts
-                            let i = m.rng.random_range(0..frame.len());
-                            frame[i] = frame[i].wrapping_add(1);
-                        }
-                        corrupt(&mut frame, &mut s, &mut m.rng);
-                        out.extend(frame);
-                        s.frames_sent += 1;
-                    }
-                }
-            }
-            if silent {
-                out.clear();
-            }
-        }
-        if let Some(p) = &part {
-            if !out.is_empty() {
-                pty.write_delivered(&out);
-            }
-            p.done();
-            continue;
-        }
-        if !out.is_empty() {
-            pty.write_lossy(&out);
-        }
-        if n == 0 {
-            // read_some waited up to 2 ms already
-            continue;
-        }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn fault_names_parse() {
-        for n in Fault::NAMES {
-            assert!(Fault::from_name(n).is_some(), "{n}");
-        }
-        assert!(Fault::from_name("nope").is_none());
-    }
-
-    #[test]
-    fn drive_radius_model() {
-        let m = Model {
-            cfg: EmulatorConfig::default(),
-            rng: StdRng::seed_from_u64(0),
-            metres_per_count: 1.0,
-        };
-        let mut s = Create2Emulator::spawn(EmulatorConfig::default()).unwrap().state();
-        s.mode = Mode::Safe;
-        let mut out = Vec::new();
-        apply(&Command::drive(200, 500), &mut s, &m, &mut out, Instant::now());
-        // left slower than right on a left turn
-        assert!(s.wheels[0] < s.wheels[1] && s.wheels[0] > 0.0);
-        apply(&Command::drive(-200, 32767), &mut s, &m, &mut out, Instant::now());
-        assert_eq!(s.wheels, [-0.2, -0.2]);
-        apply(&Command::drive_pwm(255, -255), &mut s, &m, &mut out, Instant::now());
-        assert_eq!(s.wheels, [-0.5, 0.5]);
-        apply(&Command::Start, &mut s, &m, &mut out, Instant::now());
-        assert_eq!(s.wheels, [0.0, 0.0]);
-        apply(&Command::drive_direct(100, 100), &mut s, &m, &mut out, Instant::now());
-        assert_eq!(s.wheels, [0.0, 0.0], "Passive ignores motion");
-        apply(&Command::Sensors(100), &mut s, &m, &mut out, Instant::now());
-        assert_eq!(out.len(), 80);
-    }
 }
