@@ -2,13 +2,14 @@
 //! ([`geometry`], [`nominal`]), the MIQP of one MPC step ([`opt_traj`], on [`crate::miqp`], solved with
 //! lazy obstacle disjunctions by [`lazy`]), legs and the cost of action ([`legs`]), the held leg's force
 //! cone ([`force_cone`]), the planner that ties them together ([`planner`], with its settings, step
-//! problem, leg strategies, robot checks and result types in private modules beside it), and MPS export
-//! of one step's problems ([`export`]).
+//! problem, leg strategies, fallbacks, robot checks and result types in private modules beside it),
+//! and MPS export of one step's problems ([`export`]).
 
 mod binaries;
 mod change;
 mod enumerate;
 pub mod export;
+mod fallback;
 pub mod force_cone;
 pub mod geometry;
 mod guess;
