@@ -51,26 +51,23 @@ impl Planner {
                 n - 1
             ));
         }
-        let bad = |v: &[f64]| v.iter().any(|x| !x.is_finite());
+        // (what it is, who it is, its values): both are checked for finite values before either is
+        // checked against the room
+        let inputs = [
+            ("object state", "object", &object_state[..]),
+            ("robot pose", "robot", &robot_state[..]),
+        ];
+        if let Some((what, _, v)) = inputs.iter().find(|(_, _, v)| v.iter().any(|x| !x.is_finite())) {
+            return Some(format!("the {what} {v:?} is not finite"));
+        }
         let room = &self.scene.file.room;
         let outside = |p: &[f64]| (0..2).any(|k| p[k] < room.min[k] || p[k] > room.max[k]);
-        if bad(object_state) {
-            Some(format!("the object state {object_state:?} is not finite"))
-        } else if bad(robot_state) {
-            Some(format!("the robot pose {robot_state:?} is not finite"))
-        } else if outside(object_state) {
-            Some(format!(
-                "the object at [{}, {}] is outside the room {:?}..{:?} (a tracking fault or the wrong scene?)",
-                object_state[0], object_state[1], room.min, room.max
-            ))
-        } else if outside(robot_state) {
-            Some(format!(
-                "the robot at [{}, {}] is outside the room {:?}..{:?} (a tracking fault or the wrong scene?)",
-                robot_state[0], robot_state[1], room.min, room.max
-            ))
-        } else {
-            None
-        }
+        inputs.iter().find(|(_, _, p)| outside(p)).map(|(_, who, p)| {
+            format!(
+                "the {who} at [{}, {}] is outside the room {:?}..{:?} (a tracking fault or the wrong scene?)",
+                p[0], p[1], room.min, room.max
+            )
+        })
     }
 
     /// Builds one MPC step's problem data, or the reason to stay put.
