@@ -117,22 +117,26 @@ fn log_err(e: crate::data::LogError) -> RobotError {
     }
 }
 
+/// What [`prepare`] checked before a device was touched: the trials to run and where the log stands.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Prepared {
+    /// The trials' [`plan`].
+    pub plan: Vec<TrialSpec>,
+    /// How many of them the log to append to holds already (0 for a new log).
+    pub done: usize,
+}
+
 /// What can be checked before a device is touched: the trials' [`plan`] for `robot` and the log at
-/// `out` to append to (absent, or a trial log). Returns the plan and how many of its trials the log
-/// holds already. [`collect`] starts with it; call it before connecting to refuse bad options early.
-pub fn prepare(
-    object: &ObjectDesc,
-    robot: &RobotDesc,
-    out: &Path,
-    opts: &CollectOptions,
-) -> Result<(Vec<TrialSpec>, usize)> {
+/// `out` to append to (absent, or a trial log). [`collect`] starts with it; call it before connecting
+/// to refuse bad options early, then run the collection with [`collect_prepared`].
+pub fn prepare(object: &ObjectDesc, robot: &RobotDesc, out: &Path, opts: &CollectOptions) -> Result<Prepared> {
     let plan = plan(object, |l| robot.can_grasp(l), robot.file.limits.max_force, opts)?;
     let done = if out.exists() {
         TrialLog::read(out).map_err(log_err)?.trials.len()
     } else {
         0
     };
-    Ok((plan, done))
+    Ok(Prepared { plan, done })
 }
 
 /// Run the collection, appending to `out`; `progress` hears of each finished trial. Returns the
@@ -142,10 +146,23 @@ pub fn collect<D: BaseDriver>(
     object: &ObjectDesc,
     out: &Path,
     opts: &CollectOptions,
+    progress: impl FnMut(&TrialSpec, &Trial),
+) -> Result<usize> {
+    let prepared = prepare(object, pam.robot(), out, opts)?;
+    collect_prepared(pam, object, out, opts, prepared, progress)
+}
+
+/// [`collect`] from what [`prepare`] found for this object, robot, log and options: runs the trials
+/// the log does not hold yet.
+pub fn collect_prepared<D: BaseDriver>(
+    pam: &mut Pam<D>,
+    object: &ObjectDesc,
+    out: &Path,
+    opts: &CollectOptions,
+    prepared: Prepared,
     mut progress: impl FnMut(&TrialSpec, &Trial),
 ) -> Result<usize> {
-    let robot = pam.robot().clone();
-    let (plan, done) = prepare(object, &robot, out, opts)?;
+    let Prepared { plan, done } = prepared;
     pam.wait_for_poses(Duration::from_secs(10))?;
     let mut count = done;
     for spec in plan.iter().skip(done) {

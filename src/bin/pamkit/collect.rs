@@ -8,7 +8,7 @@ use anyhow::Context;
 use clap::Args as ClapArgs;
 use pamkit::describe::{ObjectDesc, RobotDesc};
 use pamkit::model::{compile, CompileOptions, Truth};
-use pamkit::robot::collect::{collect, prepare, CollectOptions};
+use pamkit::robot::collect::{collect_prepared, prepare, CollectOptions};
 use pamkit::robot::emulated::{self, RigSetup};
 use pamkit::robot::session::connect;
 
@@ -62,7 +62,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         ..CollectOptions::default()
     };
     // what can be checked before a device is touched: the trials' plan and the log to append to
-    prepare(&object, &robot, &args.out, &opts)?;
+    let prepared = prepare(&object, &robot, &args.out, &opts)?;
     let (_rig, mut pam) = if args.emulate {
         let truth_path = args
             .truth
@@ -87,7 +87,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     };
     pam.base.watch_ctrl_c()?;
     let out = args.out.clone();
-    let result = collect(&mut pam, &object, &out, &opts, |spec, trial| {
+    let result = collect_prepared(&mut pam, &object, &out, &opts, prepared, |spec, trial| {
         crate::out::println(&format!(
             "trial {}: leg {} direction {} x 45 deg, {} rows, {:.1} s -> {}",
             spec.index,
