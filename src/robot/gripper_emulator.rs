@@ -155,19 +155,10 @@ fn run(
     let mut next_status = start;
     while !stop.load(Ordering::SeqCst) {
         // on a simulated clock: wait for the turn, then run up to the time it gives
-        let tick = match &part {
-            Some(p) => match p.next(&stop) {
-                Some(t) => Some(t),
-                None => break,
-            },
-            None => None,
+        let Some((tick, read)) = pty.turn(part.as_ref(), &stop, &mut buf) else {
+            break;
         };
-        let n = if part.is_some() {
-            pty.read_sent(&mut buf)
-        } else {
-            pty.read_some(&mut buf)
-        }
-        .unwrap_or(0);
+        let n = read.unwrap_or(0);
         let now = tick.unwrap_or_else(Instant::now);
         let mut msgs: Vec<GripperMessage> = Vec::new();
         let mut next_seq = || {

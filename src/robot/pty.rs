@@ -6,12 +6,13 @@
 
 use std::io::{Read, Write};
 use std::os::unix::io::AsRawFd;
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use serialport::{SerialPort, TTYPort};
 
+use super::clock::Participant;
 use super::error::{Result, RobotError};
 
 /// Counts of the bytes a client sent an emulator: `written` by the client (a driver on a simulated
@@ -107,6 +108,26 @@ impl PtyPair {
             n += self.read_some(&mut buf[n..])?;
         }
         Ok(n)
+    }
+
+    /// One turn of an emulator thread's loop. On a simulated clock (`part`): wait for the
+    /// participant's turn ([`Participant::next`]), then read what the client sent before it
+    /// ([`PtyPair::read_sent`]); on the wall clock, read what is there ([`PtyPair::read_some`]).
+    /// Returns the time the turn runs to (`None` on the wall clock) and what the read gave, or `None`
+    /// once `stop` is raised while waiting for the turn.
+    pub(crate) fn turn(
+        &mut self,
+        part: Option<&Participant>,
+        stop: &AtomicBool,
+        buf: &mut [u8],
+    ) -> Option<(Option<Instant>, Result<usize>)> {
+        match part {
+            Some(p) => {
+                let tick = p.next(stop)?;
+                Some((Some(tick), self.read_sent(buf)))
+            }
+            None => Some((None, self.read_some(buf))),
+        }
     }
 
     /// The path a client opens (`/dev/pts/N`).

@@ -40,12 +40,11 @@ pub(super) fn run(
     stop: Arc<AtomicBool>,
 ) {
     let clock = part.as_ref().map(|p| p.clock()).unwrap_or_default();
-    let m = Model {
+    let mut m = Model {
         metres_per_count: std::f64::consts::PI * cfg.wheel_diameter / cfg.counts_per_rev,
         rng: StdRng::seed_from_u64(cfg.seed),
         cfg,
     };
-    let mut m = m;
     let budget = (m.cfg.baud as usize * 15) / 10_000;
     let mut decoder = CommandDecoder::new();
     let mut buf = [0u8; 512];
@@ -53,17 +52,8 @@ pub(super) fn run(
     let mut next_frame = clock.now() + STREAM_PERIOD;
     while !stop.load(Ordering::SeqCst) {
         // on a simulated clock: wait for the turn, then run up to the time it gives
-        let tick = match &part {
-            Some(p) => match p.next(&stop) {
-                Some(t) => Some(t),
-                None => break,
-            },
-            None => None,
-        };
-        let read = if part.is_some() {
-            pty.read_sent(&mut buf)
-        } else {
-            pty.read_some(&mut buf)
+        let Some((tick, read)) = pty.turn(part.as_ref(), &stop, &mut buf) else {
+            break;
         };
         let n = match read {
             Ok(n) => n,
